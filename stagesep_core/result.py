@@ -1,0 +1,177 @@
+"""Time histories of one separation and their headline numbers."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .vehicle import Vehicle
+
+__all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS"]
+
+#: Keys of :meth:`SeparationResult.summary` (and of ``stagesep run --json``), in order.
+HEADLINE_KEYS = (
+    "t_front_release_s",
+    "t_rear_release_s",
+    "roll_between_releases_deg",
+    "upper_lateral_rate_at_front_release_deg_s",
+    "upper_lateral_rate_peak_deg_s",
+    "upper_lateral_rate_at_rear_release_deg_s",
+    "lower_lateral_rate_at_rear_release_deg_s",
+    "relative_angle_at_rear_release_deg",
+    "separation_velocity_decrease_pct",
+    "friction_peak_phase1_lb",
+    "friction_peak_phase2_lb",
+    "tipoff_moment_peak_ft_lb",
+    "coning_angle_at_rear_release_deg",
+)
+
+#: Human-readable label and unit of each headline key.
+HEADLINE_UNITS = {
+    "t_front_release_s": ("front-shoe release time", "s"),
+    "t_rear_release_s": ("rear-shoe release time", "s"),
+    "roll_between_releases_deg": ("roll between releases", "deg"),
+    "upper_lateral_rate_at_front_release_deg_s": ("upper lateral rate at front release", "deg/s"),
+    "upper_lateral_rate_peak_deg_s": ("upper lateral rate, phase-2 peak", "deg/s"),
+    "upper_lateral_rate_at_rear_release_deg_s": ("upper lateral rate at rear release", "deg/s"),
+    "lower_lateral_rate_at_rear_release_deg_s": ("lower lateral rate at rear release", "deg/s"),
+    "relative_angle_at_rear_release_deg": ("relative angle at rear release", "deg"),
+    "separation_velocity_decrease_pct": ("separation velocity decrease", "%"),
+    "friction_peak_phase1_lb": ("friction peak, phase 1", "lb"),
+    "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
+    "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
+    "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
+}
+
+DEG = 180.0 / math.pi
+
+
+@dataclass
+class SeparationResult:
+    """Time histories of one separation, in core units (slug, ft, s, lb, rad).
+
+    Arrays share the time base ``t``; ``phase`` is 1 (all shoes on), 2 (rear
+    shoes only) or 3 (free flight).  At a release time the sample appears twice,
+    once as the end of the old phase and once as the start of the new one, so
+    that forces that jump show the jump.
+
+    Attributes
+    ----------
+    p1, q1, r1, p2, q2, r2 : ndarray
+        Body rates of the upper (1) and lower (2) stage in their own axes, rad/s.
+    f1, f2, g1, g2 : ndarray
+        Pitch-plane (f) and yaw-plane (g) forces on the upper stage's rear (1)
+        and front (2) shoes, lb.  Zero once the shoe is free.
+    friction : ndarray
+        Friction force magnitude μ Σ(|f| + |g|), Eq. (26), lb.
+    dx : ndarray
+        Separation velocity Δẋ, the rear shoe's sliding speed along the rail, ft/s.
+    l3 : ndarray
+        Rail station of the rear shoe, forward of the lower-stage c.g., ft.
+    relative_angle : ndarray
+        Angle between the stages' centerlines, rad.
+    coning_angle : ndarray
+        Eq. (60) coning angle of the upper stage, rad.
+    tipoff_moment : ndarray
+        l1 (f1² + g1²)^½, Eq. (61), ft lb.
+    roll : ndarray
+        ∫ p1 dt from t = 0, rad.
+    energy, friction_work : ndarray or None
+        Kinetic energy about the system c.g. and accumulated friction work,
+        ft lb (models that track them).
+    angular_momentum : ndarray or None
+        System angular momentum about its c.g., inertial axes, shape (n, 3),
+        slug ft²/s (models that track it).
+    """
+
+    model: str
+    vehicle: Vehicle
+    t: np.ndarray
+    phase: np.ndarray
+    p1: np.ndarray
+    q1: np.ndarray
+    r1: np.ndarray
+    p2: np.ndarray
+    q2: np.ndarray
+    r2: np.ndarray
+    f1: np.ndarray
+    f2: np.ndarray
+    g1: np.ndarray
+    g2: np.ndarray
+    friction: np.ndarray
+    dx: np.ndarray
+    l3: np.ndarray
+    relative_angle: np.ndarray
+    roll: np.ndarray
+    t_front_release: float
+    t_rear_release: float
+    energy: np.ndarray | None = None
+    friction_work: np.ndarray | None = None
+    angular_momentum: np.ndarray | None = None
+    constraint_residual: np.ndarray | None = None
+    notes: list = field(default_factory=list)
+
+    # --- derived histories -------------------------------------------------
+    @property
+    def upper_lateral_rate(self) -> np.ndarray:
+        """(q1² + r1²)^½ in upper-stage axes, rad/s."""
+        return np.hypot(self.q1, self.r1)
+
+    @property
+    def lower_lateral_rate(self) -> np.ndarray:
+        """(q2² + r2²)^½ in lower-stage axes, rad/s."""
+        return np.hypot(self.q2, self.r2)
+
+    @property
+    def coning_angle(self) -> np.ndarray:
+        """Eq. (60): atan[(I_yy1 / I_xx1) (q1² + r1²)^½ / p1], rad."""
+        up = self.vehicle.upper
+        return np.arctan(up.iyy / up.ixx * self.upper_lateral_rate / self.p1)  # Eq. (60)
+
+    @property
+    def tipoff_moment(self) -> np.ndarray:
+        """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
+        return self.vehicle.guide.l1 * np.hypot(self.f1, self.g1)  # Eq. (61)
+
+    def in_phase(self, k: int) -> np.ndarray:
+        """Boolean mask of the samples of phase ``k``."""
+        return self.phase == k
+
+    def at(self, name: str, time: float, phase: int) -> float:
+        """Value of history ``name`` at ``time`` (a sample of ``phase``)."""
+        mask = self.in_phase(phase)
+        values = np.asarray(getattr(self, name))[mask]
+        return float(np.interp(time, self.t[mask], values))
+
+    # --- headline numbers --------------------------------------------------
+    def summary(self) -> dict:
+        """Headline numbers in report units (s, deg, deg/s, %, lb, ft lb).
+
+        Keys are :data:`HEADLINE_KEYS`, then ``model`` and ``vehicle``.
+        """
+        p1m, p2m = self.in_phase(1), self.in_phase(2)
+        last2 = np.flatnonzero(p2m)[-1]
+        first2 = np.flatnonzero(p2m)[0]
+        lat = self.upper_lateral_rate
+        dx0 = self.vehicle.conditions.dx0
+        out = {
+            "t_front_release_s": self.t_front_release,
+            "t_rear_release_s": self.t_rear_release,
+            "roll_between_releases_deg": (self.roll[last2] - self.roll[first2]) * DEG,
+            "upper_lateral_rate_at_front_release_deg_s": lat[first2] * DEG,
+            "upper_lateral_rate_peak_deg_s": float(lat[p2m].max()) * DEG,
+            "upper_lateral_rate_at_rear_release_deg_s": lat[last2] * DEG,
+            "lower_lateral_rate_at_rear_release_deg_s": self.lower_lateral_rate[last2] * DEG,
+            "relative_angle_at_rear_release_deg": self.relative_angle[last2] * DEG,
+            "separation_velocity_decrease_pct": 100.0 * (dx0 - self.dx[last2]) / dx0,
+            "friction_peak_phase1_lb": float(self.friction[p1m].max()) if p1m.any() else 0.0,
+            "friction_peak_phase2_lb": float(self.friction[p2m].max()),
+            "tipoff_moment_peak_ft_lb": float(self.tipoff_moment[p2m].max()),
+            "coning_angle_at_rear_release_deg": self.coning_angle[last2] * DEG,
+        }
+        out = {k: float(v) for k, v in out.items()}
+        out["model"] = self.model
+        out["vehicle"] = self.vehicle.name
+        return out

@@ -1,0 +1,340 @@
+"""Vehicle, guide geometry and separation conditions; the Scanner preset.
+
+The core works in one consistent unit system, US customary as in the paper:
+slug, ft, s, lb, rad.  Conversions from SI live in :mod:`stagesep_core.vehicle_io`.
+
+Conventions (Longren's Fig. 1, reconstructed in ``docs/models.md``):
+
+* body axes x forward (roll), y pitch, z yaw; subscript 1 = upper stage,
+  2 = lower stage;
+* ``l1``: rear shoe, aft of the upper-stage c.g. (fixed); the front shoe sits at
+  ``l2 = l1 - shoe_spacing`` aft of the c.g. (negative = ahead of it);
+* ``l30``: rail point of the rear shoe, forward of the lower-stage c.g., at t = 0;
+  the front shoe's rail point is ``l40 = l30 + shoe_spacing``;
+* the rails end at ``l40 + phase1_travel``: the front shoes come free after a
+  travel ``phase1_travel``, the rear ones after ``phase1_travel + shoe_spacing``;
+* ``I_xz`` is ``+∫xz dm`` (the inertia matrix carries ``-I_xz``), Eq. (2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+__all__ = [
+    "InputError",
+    "Stage",
+    "GuideGeometry",
+    "SeparationConditions",
+    "Vehicle",
+    "scanner",
+    "eq63_rates",
+    "SCANNER_CASES",
+    "DEFAULT_PHASE1_TRAVEL_FT",
+]
+
+
+class InputError(ValueError):
+    """A vehicle or condition value outside its allowed range.
+
+    The message names the parameter, its value and what is allowed.
+    """
+
+    def __init__(self, name: str, value, allowed: str):
+        self.parameter = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{name} = {value!r}: {allowed}")
+
+
+def _finite(name: str, value) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(name, value, "must be a real number") from None
+    if not math.isfinite(x):
+        raise InputError(name, value, "must be a finite number")
+    return x
+
+
+def _positive(name: str, value, unit: str) -> float:
+    x = _finite(name, value)
+    if x <= 0.0:
+        raise InputError(name, value, f"must be > 0 {unit}")
+    return x
+
+
+def _nonnegative(name: str, value, unit: str) -> float:
+    x = _finite(name, value)
+    if x < 0.0:
+        raise InputError(name, value, f"must be >= 0 {unit}")
+    return x
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One rigid, axisymmetric stage (I_yy = I_zz, Longren's assumption 1).
+
+    Parameters
+    ----------
+    mass : float
+        Mass, slug.
+    ixx : float
+        Roll moment of inertia about the stage c.g., slug ft².
+    iyy : float
+        Pitch (= yaw) moment of inertia about the stage c.g., slug ft².
+    ixz : float
+        Pitch-plane product of inertia ``+∫xz dm``, slug ft² (0 for the
+        upper stage in the paper, assumption 2).
+    """
+
+    mass: float
+    ixx: float
+    iyy: float
+    ixz: float = 0.0
+    name: str = field(default="stage", compare=False)
+
+    def __post_init__(self):
+        n = self.name
+        object.__setattr__(self, "mass", _positive(f"{n}.mass", self.mass, "slug"))
+        object.__setattr__(self, "ixx", _positive(f"{n}.ixx", self.ixx, "slug ft^2"))
+        object.__setattr__(self, "iyy", _positive(f"{n}.iyy", self.iyy, "slug ft^2"))
+        object.__setattr__(self, "ixz", _finite(f"{n}.ixz", self.ixz))
+        # A real mass distribution has principal moments that satisfy the
+        # triangle inequality (each <= sum of the other two); I_yy = I_zz makes
+        # that I_xx <= 2 I_yy, and the tensor must be positive definite.
+        if self.ixx > 2.0 * self.iyy:
+            raise InputError(f"{n}.ixx", self.ixx,
+                             f"must be <= 2*iyy = {2 * self.iyy:g} slug ft^2 "
+                             "(triangle inequality of principal moments)")
+        lam = self.principal_moments()
+        if min(lam) <= 0.0:
+            raise InputError(f"{n}.ixz", self.ixz,
+                             f"|ixz| must be < sqrt(ixx*iyy) = {math.sqrt(self.ixx * self.iyy):g} "
+                             "slug ft^2 (positive-definite inertia)")
+        a, b, c = lam
+        if a > b + c or b > a + c or c > a + b:
+            raise InputError(f"{n}.ixz", self.ixz,
+                             "gives principal moments that violate the triangle inequality")
+
+    def principal_moments(self) -> tuple[float, float, float]:
+        """Principal moments of the inertia tensor, slug ft²."""
+        mean = 0.5 * (self.ixx + self.iyy)
+        half = math.hypot(0.5 * (self.ixx - self.iyy), self.ixz)
+        return (mean - half, self.iyy, mean + half)
+
+
+@dataclass(frozen=True)
+class GuideGeometry:
+    """Guide shoes and rails.
+
+    Parameters
+    ----------
+    l1 : float
+        Rear shoe, distance aft of the upper-stage c.g., ft (> 0).
+    shoe_spacing : float
+        Rear-to-front shoe distance ``l1 - l2``, ft (> 0).
+    l30 : float
+        Rail point of the rear shoe at t = 0, forward of the lower-stage c.g., ft (> 0).
+    phase1_travel : float
+        Sliding travel until the front shoes come free, ft (>= 0).  The paper
+        does not give it; see :data:`DEFAULT_PHASE1_TRAVEL_FT`.
+    """
+
+    l1: float
+    shoe_spacing: float
+    l30: float
+    phase1_travel: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "l1", _positive("l1", self.l1, "ft"))
+        object.__setattr__(self, "shoe_spacing",
+                           _positive("shoe_spacing", self.shoe_spacing, "ft"))
+        object.__setattr__(self, "l30", _positive("l30", self.l30, "ft"))
+        object.__setattr__(self, "phase1_travel",
+                           _nonnegative("phase1_travel", self.phase1_travel, "ft"))
+
+    @property
+    def l2(self) -> float:
+        """Front shoe, distance aft of the upper-stage c.g., ft (negative = ahead)."""
+        return self.l1 - self.shoe_spacing
+
+    @property
+    def l40(self) -> float:
+        """Rail point of the front shoe at t = 0, forward of the lower-stage c.g., ft."""
+        return self.l30 + self.shoe_spacing
+
+    @property
+    def rail_end(self) -> float:
+        """Forward end of the rails, measured from the lower-stage c.g., ft."""
+        return self.l40 + self.phase1_travel
+
+    @property
+    def front_release_travel(self) -> float:
+        """Sliding travel at which the front shoes come free, ft."""
+        return self.phase1_travel
+
+    @property
+    def rear_release_travel(self) -> float:
+        """Sliding travel at which the rear shoes come free, ft."""
+        return self.phase1_travel + self.shoe_spacing
+
+
+@dataclass(frozen=True)
+class SeparationConditions:
+    """State of the vehicle when staging begins (t = 0).
+
+    Parameters
+    ----------
+    spin : float
+        Roll rate p0 of the combined vehicle, rad/s (> 0).
+    q0, r0 : float
+        Pitch and yaw body rates at t = 0, rad/s.
+    dx0 : float
+        Initial separation velocity Δẋ0, ft/s (> 0).
+    u1 : float
+        Forward speed of the upper stage, ft/s (>= 0).  With no aerodynamics it
+        cannot matter to the relative motion; it enters the paper's phase-2
+        equations and is kept so that this can be shown.
+    mu : float
+        Shoe/rail sliding-friction coefficient (>= 0).
+    """
+
+    spin: float
+    q0: float
+    r0: float
+    dx0: float
+    u1: float
+    mu: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "spin", _positive("spin", self.spin, "rad/s"))
+        object.__setattr__(self, "q0", _finite("q0", self.q0))
+        object.__setattr__(self, "r0", _finite("r0", self.r0))
+        object.__setattr__(self, "dx0", _positive("dx0", self.dx0, "ft/s"))
+        object.__setattr__(self, "u1", _nonnegative("u1", self.u1, "ft/s"))
+        mu = _nonnegative("mu", self.mu, "")
+        if mu > 2.0:
+            raise InputError("mu", mu, "must be in [0, 2] (sliding-friction coefficient)")
+        object.__setattr__(self, "mu", mu)
+
+
+# Flat names accepted by Vehicle.replace(), mapped to (part, field).
+_FLAT = {
+    "spin": ("conditions", "spin"), "q0": ("conditions", "q0"), "r0": ("conditions", "r0"),
+    "dx0": ("conditions", "dx0"), "u1": ("conditions", "u1"), "mu": ("conditions", "mu"),
+    "l1": ("guide", "l1"), "shoe_spacing": ("guide", "shoe_spacing"),
+    "l30": ("guide", "l30"), "phase1_travel": ("guide", "phase1_travel"),
+}
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Two stages, their guides and the conditions at the start of staging."""
+
+    upper: Stage
+    lower: Stage
+    guide: GuideGeometry
+    conditions: SeparationConditions
+    name: str = "vehicle"
+
+    def __post_init__(self):
+        if self.upper.ixz != 0.0:
+            raise InputError("upper.ixz", self.upper.ixz,
+                             "must be 0 (Longren's assumption 2: the upper stage has no "
+                             "product of inertia)")
+
+    @property
+    def reduced_mass(self) -> float:
+        """m_{1,2} = m1 m2 / (m1 + m2), slug (Nomenclature)."""
+        m1, m2 = self.upper.mass, self.lower.mass
+        return m1 * m2 / (m1 + m2)
+
+    def replace(self, **changes) -> "Vehicle":
+        """A copy with flat fields changed: ``spin, q0, r0, dx0, u1, mu, l1,
+        shoe_spacing, l30, phase1_travel``, or whole parts ``upper, lower,
+        guide, conditions, name``."""
+        parts = {"upper": self.upper, "lower": self.lower, "guide": self.guide,
+                 "conditions": self.conditions, "name": self.name}
+        grouped: dict[str, dict] = {}
+        for key, value in changes.items():
+            if key in parts:
+                parts[key] = value
+            elif key in _FLAT:
+                part, fname = _FLAT[key]
+                grouped.setdefault(part, {})[fname] = value
+            else:
+                allowed = ", ".join(sorted(list(_FLAT) + list(parts)))
+                raise InputError(key, value, f"unknown parameter; allowed: {allowed}")
+        for part, kw in grouped.items():
+            parts[part] = dataclasses.replace(parts[part], **kw)
+        return Vehicle(**parts)
+
+
+# --- Scanner, Table 1 (labels corrected as in shared/paper/READING-NOTES.md) ---
+SCANNER_UPPER = dict(mass=28.53, ixx=9.22, iyy=193.8, ixz=0.0)    # Table 1: m1, I_xx1 (printed "I_xz1 = 9.22"), I_yy1
+SCANNER_LOWER = dict(mass=26.05, ixx=22.73, iyy=1344.0, ixz=3.4)  # Table 1: m2, I_xx2 (printed "I_xxz"), I_yy2, I_xz2 (printed "l_xz2")
+SCANNER_L1 = 2.966            # ft, Table 1
+SCANNER_SHOE_SPACING = 2.541  # ft, Table 1: l1 - l2 = 2.966 - 0.425
+SCANNER_L30 = 9.63            # ft, Table 1 (l40 = 12.17 is l30 + spacing, rounded)
+SCANNER_SPIN = 29.8           # rad/s, Table 1 p0
+SCANNER_U1 = 7433.0           # ft/s, Table 1 u1
+SCANNER_DX0 = 20.0            # ft/s, Table 1 Δẋ0 (printed "Δẋ_3")
+SCANNER_MU = 0.1              # Table 1
+
+#: Eq. (63): q0² + (r0 − 0.0285)² = 24.5e-4, radius 0.0495 rad/s.
+EQ63_CENTER_R = 0.0285
+EQ63_RADIUS = math.sqrt(24.5e-4)
+
+#: Cases 1-3 of the illustrative example, (q0, r0) rad/s.
+SCANNER_CASES = {1: (0.0, 0.078), 2: (-0.0495, 0.0285), 3: (0.0, -0.021)}
+
+#: The paper does not say where the rails end.  This default is the travel at
+#: which Longren's printed equations give the paper's 6 % loss of separation
+#: velocity for case 1 (see tests/test_paper_results.py and docs/models.md).
+DEFAULT_PHASE1_TRAVEL_FT = 4.0
+
+
+def eq63_rates(phase_deg: float) -> tuple[float, float]:
+    """Initial rates (q0, r0) at a phase angle on the Eq. (63) circle, rad/s.
+
+    ``q0 = R sin φ``, ``r0 = 0.0285 + R cos φ`` with R = (24.5e-4)^½: φ = 0°
+    is case 1 (r0 ≈ 0.078), 180° case 3 (r0 = −0.021), 270° case 2 (q0 = −0.0495).
+    """
+    phi = math.radians(_finite("phase_deg", phase_deg))
+    return EQ63_RADIUS * math.sin(phi), EQ63_CENTER_R + EQ63_RADIUS * math.cos(phi)
+
+
+def scanner(case: int | None = 1, *, phase_deg: float | None = None, **changes) -> Vehicle:
+    """The Scanner vehicle of Table 1.
+
+    Parameters
+    ----------
+    case : {1, 2, 3} or None
+        Initial rates of the paper's case 1, 2 or 3 (Eq. 63 examples).
+    phase_deg : float, optional
+        Instead of ``case``, any point of the Eq. (63) circle by its phase angle
+        (see :func:`eq63_rates`).
+    **changes
+        Flat overrides passed to :meth:`Vehicle.replace` (``spin``,
+        ``shoe_spacing``, ``phase1_travel``, ``mu``, ...).
+    """
+    if phase_deg is not None:
+        q0, r0 = eq63_rates(phase_deg)
+        name = f"Scanner, Eq. 63 phase {float(phase_deg):g} deg"
+    else:
+        if case not in SCANNER_CASES:
+            raise InputError("case", case, "must be 1, 2 or 3 (or give phase_deg)")
+        q0, r0 = SCANNER_CASES[case]
+        name = f"Scanner case {case}"
+    vehicle = Vehicle(
+        upper=Stage(name="upper", **SCANNER_UPPER),
+        lower=Stage(name="lower", **SCANNER_LOWER),
+        guide=GuideGeometry(l1=SCANNER_L1, shoe_spacing=SCANNER_SHOE_SPACING,
+                            l30=SCANNER_L30, phase1_travel=DEFAULT_PHASE1_TRAVEL_FT),
+        conditions=SeparationConditions(spin=SCANNER_SPIN, q0=q0, r0=r0, dx0=SCANNER_DX0,
+                                        u1=SCANNER_U1, mu=SCANNER_MU),
+        name=name,
+    )
+    return vehicle.replace(**changes) if changes else vehicle
