@@ -1,0 +1,994 @@
+"""Batch engine: many separations at once, each with its own release events.
+
+The one-case path (:func:`stagesep_core.simulate`) integrates one vehicle with
+``scipy.integrate.solve_ivp``; its cost is dominated by solve_ivp's per-step
+Python overhead (several ms a case).  This module integrates a whole batch of
+parameter vectors in compiled code, one case after another:
+
+* **integrator** -- the explicit Runge-Kutta 8(5,3) pair of Dormand & Prince
+  (DOP853), with the very coefficients, error norm, step-size control and
+  initial-step choice of ``solve_ivp(method="DOP853")``; compiled with numba
+  (``cache=True``, so the compile is paid once per machine);
+* **events** -- a sign change of the event function over an accepted step is
+  located by the Illinois variant of regula falsi on the step fraction θ, where
+  each trial re-takes a DOP853 step of size θh from the start of the step:
+  the event state is as accurate as an integration step, and
+  ``|event(t_e, y_e)|`` is driven to round-off;
+* **peaks** -- "peak over a phase" numbers are maxima of the continuous
+  solution, not of the step samples: the step triple with the highest
+  parabolic estimate of the peak is refined by Brent's bounded method, again
+  by re-taking a step from a stored step start.
+
+A *model* is a :class:`BatchModel`: two phases (phase 1 until the first event,
+phase 2 until the second), their right-hand sides written as numba-compilable
+functions that fill output arrays, and a ``headline`` function that turns the
+event states and the peaks into one output row.  :func:`corrected_model`
+builds the model of ``stagesep_core.kernels`` (the ``corrected`` reduced
+equations: phase 1 = all shoes on the rails, event = front-shoe release,
+phase 2 = rear shoes only, event = rear-shoe release); the analytic test
+problems of ``tests/test_batch.py`` use the same machinery.
+
+Compilation and caching
+-----------------------
+numba's cache is keyed on the source file of the function it compiles, so a
+function that merely *calls* a changed kernel would keep stale machine code.
+The engine therefore compiles, for each model, copies of the engine functions
+of this module whose qualified names carry a fingerprint of the model's source
+files (and of this file, numba's and numpy's versions): change any of them and
+a fresh compile happens; stale cache files of the same model are removed.
+First compile ≈ 10-20 s, a cached load ≈ 0.3-1 s (measured by
+``benchmarks/bench_sweeps.py``).  The engine is built lazily, on first use.
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import inspect
+import math
+import os
+import threading
+import time
+import types
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .vehicle import InputError
+
+__all__ = [
+    "BatchModel",
+    "BatchEngine",
+    "BatchOutput",
+    "corrected_model",
+    "get_engine",
+    "simulate_batch",
+    "params_for",
+    "DEFAULT_RTOL",
+    "DEFAULT_ATOL",
+    "STATUS_TEXT",
+]
+
+#: Default relative tolerance of the batch integrator (DOP853 error norm).
+DEFAULT_RTOL = 1e-10
+#: Default absolute tolerance of the batch integrator.
+DEFAULT_ATOL = 1e-12
+#: Default bound on the time of each phase, s: a case whose event does not
+#: happen by then is flagged (status 1 or 11), its row set to NaN.
+DEFAULT_T_MAX = 60.0
+
+#: Meaning of the per-case status codes returned by the engine.
+STATUS_TEXT = {
+    0: "ok",
+    1: "phase 1: no event before t_max",
+    2: "phase 1: step size underflow",
+    11: "phase 2: no event before t_max",
+    12: "phase 2: step size underflow",
+}
+
+# --------------------------------------------------------------------------
+# DOP853 coefficients: exactly solve_ivp's (scipy.integrate._ivp.dop853_coefficients).
+# --------------------------------------------------------------------------
+try:
+    from scipy.integrate._ivp import dop853_coefficients as _dop
+except Exception:  # pragma: no cover - scipy is a hard dependency of the package
+    raise
+_NS = int(_dop.N_STAGES)                                  # 12 stages
+_A = np.ascontiguousarray(_dop.A[:_NS, :_NS], dtype=np.float64)
+_B = np.ascontiguousarray(_dop.B, dtype=np.float64)
+_C = np.ascontiguousarray(_dop.C[:_NS], dtype=np.float64)
+_E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
+_E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+_SAFETY = 0.9                  # scipy.integrate._ivp.rk.SAFETY
+_MIN_FACTOR = 0.2              # rk.MIN_FACTOR
+_MAX_FACTOR = 10.0             # rk.MAX_FACTOR
+_ERR_EXP = -1.0 / 8.0          # -1 / (error_estimator_order + 1), DOP853
+_EVENT_TTOL = 1e-13            # event time tolerance (s, relative to max(1, |t|))
+_PEAK_XTOL = 1e-7              # Brent tolerance, as a fraction of the bracket width
+_GOLD = 0.5 * (3.0 - math.sqrt(5.0))
+_SQRT_EPS = math.sqrt(2.220446049250313e-16)
+
+# Names the engine functions look up; each built engine binds its own model.
+_m_init1 = _m_rhs1 = _m_event1 = _m_to2 = _m_rhs2 = _m_event2 = None
+_m_obs1 = _m_obs2 = _m_headline = None
+_M_NOBS1 = _M_NOBS2 = _M_N1 = _M_N2 = _M_NOUT = 0
+
+
+# ==========================================================================
+# Engine functions (templates).  They are never called as Python: the
+# builder copies them with a model's globals and compiles the copies.
+# ==========================================================================
+def _e_rhs(phase, t, y, P, dy):
+    if phase == 1:
+        _m_rhs1(t, y, P, dy)
+    else:
+        _m_rhs2(t, y, P, dy)
+
+
+def _e_event(phase, t, y, P):
+    if phase == 1:
+        return _m_event1(t, y, P)
+    return _m_event2(t, y, P)
+
+
+def _e_obs(phase, t, y, P, out):
+    if phase == 1:
+        _m_obs1(t, y, P, out)
+    else:
+        _m_obs2(t, y, P, out)
+
+
+def _e_rk_step(phase, t, y, f, h, P, K, ytmp, y_new, f_new):
+    # scipy.integrate._ivp.rk.rk_step with DOP853's tableau.
+    n = y.shape[0]
+    for i in range(n):
+        K[0, i] = f[i]
+    for s in range(1, _NS):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * _A[s, j]
+            ytmp[i] = y[i] + acc * h
+        _e_rhs(phase, t + _C[s] * h, ytmp, P, K[s])
+    for i in range(n):
+        acc = 0.0
+        for j in range(_NS):
+            acc += K[j, i] * _B[j]
+        y_new[i] = y[i] + h * acc
+    _e_rhs(phase, t + h, y_new, P, f_new)
+    for i in range(n):
+        K[_NS, i] = f_new[i]
+
+
+def _e_error_norm(K, h, y, y_new, rtol, atol):
+    # scipy DOP853._estimate_error_norm.
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(_NS + 1):
+            a5 += K[j, i] * _E5[j]
+            a3 += K[j, i] * _E3[j]
+        a5 /= sc
+        a3 /= sc
+        e5 += a5 * a5
+        e3 += a3 * a3
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    denom = e5 + 0.01 * e3
+    return abs(h) * e5 / math.sqrt(denom * n)
+
+
+def _e_initial_step(phase, t0, y0, f0, P, interval, rtol, atol, y1, f1):
+    # scipy.integrate._ivp.common.select_initial_step, order 7, max_step = inf.
+    n = y0.shape[0]
+    if interval <= 0.0:
+        return 0.0
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d0 += (y0[i] / sc) ** 2
+        d1 += (f0[i] / sc) ** 2
+    d0 = math.sqrt(d0 / n)
+    d1 = math.sqrt(d1 / n)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        y1[i] = y0[i] + h0 * f0[i]
+    _e_rhs(phase, t0 + h0, y1, P, f1)
+    d2 = 0.0
+    for i in range(n):
+        sc = atol + abs(y0[i]) * rtol
+        d2 += ((f1[i] - f0[i]) / sc) ** 2
+    d2 = math.sqrt(d2 / n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval)
+
+
+def _e_locate(phase, t, y, f, h, g0, g1, P, K, ytmp, y_out, f_out):
+    """Event time in (t, t+h]; leaves y(t_e), f(t_e) in y_out, f_out."""
+    a = 0.0
+    ga = g0
+    b = 1.0
+    gb = g1
+    side = 0
+    th = 1.0
+    th_prev = -1.0
+    tol = _EVENT_TTOL * max(1.0, abs(t)) / abs(h)
+    for _ in range(200):
+        th = (a * gb - b * ga) / (gb - ga)
+        if not (a < th < b):
+            th = 0.5 * (a + b)
+        _e_rk_step(phase, t, y, f, th * h, P, K, ytmp, y_out, f_out)
+        gt = _e_event(phase, t + th * h, y_out, P)
+        if gt == 0.0 or abs(th - th_prev) <= tol or (b - a) <= tol:
+            break
+        th_prev = th
+        if (gt > 0.0) == (gb > 0.0):
+            b = th
+            gb = gt
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        else:
+            a = th
+            ga = gt
+            if side == 1:
+                gb *= 0.5
+            side = 1
+    return t + th * h
+
+
+def _e_obs_at(phase, j, tau, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov):
+    if tau <= t_mid:
+        h = tau - t_lo
+        if h == 0.0:
+            _e_obs(phase, tau, y_lo, P, ov)
+            return ov[j]
+        _e_rk_step(phase, t_lo, y_lo, f_lo, h, P, K, ytmp, yv, fv)
+    else:
+        h = tau - t_mid
+        _e_rk_step(phase, t_mid, y_mid, f_mid, h, P, K, ytmp, yv, fv)
+    _e_obs(phase, tau, yv, P, ov)
+    return ov[j]
+
+
+def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp, yv, fv, ov):
+    """Maximum of observable j over [t_lo, t_hi]: Brent's bounded method
+    (scipy.optimize.fminbound's algorithm) on u = t - t_lo."""
+    width = t_hi - t_lo
+    if width <= 0.0:
+        return -np.inf
+    xatol = _PEAK_XTOL * width
+    a = 0.0
+    b = width
+    fulc = a + _GOLD * (b - a)
+    nfc = fulc
+    xf = fulc
+    rat = 0.0
+    e = 0.0
+    x = xf
+    fx = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+    ffulc = fx
+    fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    num = 1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            r = e
+            e = rat
+            if abs(p) < abs(0.5 * q * r) and p > q * (a - xf) and p < q * (b - xf):
+                rat = p / q
+                x = xf + rat
+                if (x - a) < tol2 or (b - x) < tol2:
+                    si = 1.0 if xm - xf >= 0.0 else -1.0
+                    rat = tol1 * si
+            else:
+                golden = True
+        if golden:
+            if xf >= xm:
+                e = a - xf
+            else:
+                e = b - xf
+            rat = _GOLD * e
+        si = 1.0 if rat >= 0.0 else -1.0
+        x = xf + si * max(abs(rat), tol1)
+        fu = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc = nfc
+            ffulc = fnfc
+            nfc = xf
+            fnfc = fx
+            xf = x
+            fx = fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if fu <= fnfc or nfc == xf:
+                fulc = nfc
+                ffulc = fnfc
+                nfc = x
+                fnfc = fu
+            elif fu <= ffulc or fulc == xf or fulc == nfc:
+                fulc = x
+                ffulc = fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= 60:
+            break
+    return -fx
+
+
+def _e_parabola_peak(ta, ga, tb, gb, tc, gc):
+    """Peak value of the parabola through three samples (gb if b is not a max)."""
+    if not (gb >= ga and gb >= gc):
+        return gb
+    d1 = (gb - ga) / (tb - ta)
+    d2 = (gc - gb) / (tc - tb)
+    a2 = (d2 - d1) / (tc - ta)
+    if not a2 < 0.0:
+        return gb
+    ts = 0.5 * (ta + tb) - d1 / (2.0 * a2)
+    if ts < ta or ts > tc:
+        return gb
+    return ga + d1 * (ts - ta) + a2 * (ts - ta) * (ts - tb)
+
+
+def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
+    """Integrate one phase from (t0, y0) to its event; fill peaks, y_end.
+
+    Returns (t_event, n_steps, status)."""
+    n = y0.shape[0]
+    nobs = _M_NOBS1 if phase == 1 else _M_NOBS2
+    K = np.empty((_NS + 1, n))
+    ytmp = np.empty(n)
+    y = y0.copy()
+    f = np.empty(n)
+    y_new = np.empty(n)
+    f_new = np.empty(n)
+    yv = np.empty(n)
+    fv = np.empty(n)
+    ov = np.empty(max(nobs, 1))
+    # samples a (previous), b (current), c (new)
+    ya = np.empty(n)
+    fa = np.empty(n)
+    oa = np.empty(max(nobs, 1))
+    ob = np.empty(max(nobs, 1))
+    oc = np.empty(max(nobs, 1))
+    best = np.full(max(nobs, 1), -np.inf)
+    smax = np.full(max(nobs, 1), -np.inf)
+    br_tlo = np.zeros(max(nobs, 1))
+    br_tmid = np.zeros(max(nobs, 1))
+    br_thi = np.zeros(max(nobs, 1))
+    br_ylo = np.zeros((max(nobs, 1), n))
+    br_flo = np.zeros((max(nobs, 1), n))
+    br_ymid = np.zeros((max(nobs, 1), n))
+    br_fmid = np.zeros((max(nobs, 1), n))
+
+    t = t0
+    _e_rhs(phase, t, y, P, f)
+    _e_obs(phase, t, y, P, ob)
+    for j in range(nobs):
+        smax[j] = ob[j]
+    g = _e_event(phase, t, y, P)
+    h_abs = _e_initial_step(phase, t, y, f, P, t_max - t, rtol, atol, y_new, f_new)
+    ta = t
+    have_a = False
+    n_steps = 0
+    status = 0
+    while True:
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        t_new = t
+        while True:
+            if h_abs < min_step:
+                status = 2
+                break
+            h = h_abs
+            t_new = t + h
+            if t_new > t_max:
+                t_new = t_max
+                h = t_new - t
+                h_abs = abs(h)
+            _e_rk_step(phase, t, y, f, h, P, K, ytmp, y_new, f_new)
+            en = _e_error_norm(K, h, y, y_new, rtol, atol)
+            if en < 1.0:
+                if en == 0.0:
+                    factor = _MAX_FACTOR
+                else:
+                    factor = min(_MAX_FACTOR, _SAFETY * en ** _ERR_EXP)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(_MIN_FACTOR, _SAFETY * en ** _ERR_EXP)
+            rejected = True
+        if status != 0:
+            break
+        n_steps += 1
+        g_new = _e_event(phase, t_new, y_new, P)
+        crossed = (g < 0.0 and g_new >= 0.0) or (g > 0.0 and g_new <= 0.0)
+        if crossed:
+            t_new = _e_locate(phase, t, y, f, t_new - t, g, g_new, P, K, ytmp, y_new, f_new)
+        # new sample c = (t_new, y_new)
+        _e_obs(phase, t_new, y_new, P, oc)
+        for j in range(nobs):
+            if oc[j] > smax[j]:
+                smax[j] = oc[j]
+            if have_a:
+                score = _e_parabola_peak(ta, oa[j], t, ob[j], t_new, oc[j])
+            else:
+                score = ob[j]
+            if score > best[j]:
+                best[j] = score
+                br_tmid[j] = t
+                br_thi[j] = t_new
+                for i in range(n):
+                    br_ymid[j, i] = y[i]
+                    br_fmid[j, i] = f[i]
+                if have_a:
+                    br_tlo[j] = ta
+                    for i in range(n):
+                        br_ylo[j, i] = ya[i]
+                        br_flo[j, i] = fa[i]
+                else:
+                    br_tlo[j] = t
+                    for i in range(n):
+                        br_ylo[j, i] = y[i]
+                        br_flo[j, i] = f[i]
+        # shift a <- b <- c
+        ta = t
+        for i in range(n):
+            ya[i] = y[i]
+            fa[i] = f[i]
+            y[i] = y_new[i]
+            f[i] = f_new[i]
+        for j in range(nobs):
+            oa[j] = ob[j]
+            ob[j] = oc[j]
+        have_a = True
+        t = t_new
+        g = g_new
+        if crossed:
+            break
+        if t >= t_max:
+            status = 1
+            break
+    # the last sample (event point) as a boundary candidate, bracket [a, b]
+    for j in range(nobs):
+        if have_a and ob[j] > best[j]:
+            best[j] = ob[j]
+            br_tlo[j] = ta
+            br_tmid[j] = t
+            br_thi[j] = t
+            for i in range(n):
+                br_ylo[j, i] = ya[i]
+                br_flo[j, i] = fa[i]
+                br_ymid[j, i] = y[i]
+                br_fmid[j, i] = f[i]
+    for j in range(nobs):
+        pk = smax[j]
+        if refine and status == 0:
+            v = _e_refine(phase, j, br_tlo[j], br_ylo[j], br_flo[j], br_tmid[j], br_ymid[j],
+                          br_fmid[j], br_thi[j], P, K, ytmp, yv, fv, ov)
+            if v > pk:
+                pk = v
+        peaks[j] = pk
+    for i in range(n):
+        y_end[i] = y[i]
+    return t, n_steps, status
+
+
+def _e_case(P, rtol, atol, t_max, refine, out):
+    """One case: phase 1, hand-off, phase 2, headline row.  Returns (status, steps)."""
+    y1 = np.empty(_M_N1)
+    _m_init1(P, y1)
+    y1e = np.empty(_M_N1)
+    pk1 = np.empty(max(_M_NOBS1, 1))
+    t1, ns1, st1 = _e_phase(1, 0.0, y1, P, rtol, atol, t_max, refine, pk1, y1e)
+    if st1 != 0:
+        for k in range(out.shape[0]):
+            out[k] = np.nan
+        return st1, ns1
+    y2 = np.empty(_M_N2)
+    _m_to2(t1, y1e, P, y2)
+    y2e = np.empty(_M_N2)
+    pk2 = np.empty(max(_M_NOBS2, 1))
+    t2, ns2, st2 = _e_phase(2, t1, y2, P, rtol, atol, t1 + t_max, refine, pk2, y2e)
+    if st2 != 0:
+        for k in range(out.shape[0]):
+            out[k] = np.nan
+        return 10 + st2, ns1 + ns2
+    _m_headline(t1, y1e, y2, t2, y2e, pk1, pk2, P, out)
+    return 0, ns1 + ns2
+
+
+def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
+    """All cases of a (n_params, n_cases) parameter array, one after another."""
+    n_cases = P2d.shape[1]
+    n_par = P2d.shape[0]
+    P = np.empty(n_par)
+    for c in range(n_cases):
+        for k in range(n_par):
+            P[k] = P2d[k, c]
+        st, ns = _e_case(P, rtol, atol, t_max, refine, out[c])
+        status[c] = st
+        n_steps[c] = ns
+
+
+_ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_obs", "_e_rk_step", "_e_error_norm",
+                 "_e_initial_step", "_e_locate", "_e_obs_at", "_e_refine",
+                 "_e_parabola_peak", "_e_phase", "_e_case", "_e_solve")
+
+
+# ==========================================================================
+# Models and the engine builder
+# ==========================================================================
+@dataclass(frozen=True)
+class BatchModel:
+    """A two-phase separation model in the form the batch engine compiles.
+
+    All functions must be numba-compilable (plain functions are compiled with
+    ``numba.njit``); states and parameters are 1-D float64 arrays.
+
+    Parameters
+    ----------
+    name : str
+        Identifier (used in cache file names: letters, digits, underscore).
+    n_phase1, n_phase2 : int
+        Number of states of phase 1 and phase 2.
+    columns : tuple of str
+        Names of the values ``headline`` writes, in order.
+    init1 : callable
+        ``init1(P, y)`` fills the phase-1 state at t = 0.
+    rhs1, rhs2 : callable
+        ``rhs(t, y, P, dy)`` fills the derivatives.
+    event1, event2 : callable
+        ``event(t, y, P) -> float``; a phase ends where it changes sign
+        (front-, rear-shoe release).
+    to2 : callable
+        ``to2(t, y1, P, y2)`` fills the phase-2 state from phase 1's final one.
+    obs1, obs2 : callable or None
+        ``obs(t, y, P, out)`` fills the ``n_obs`` observables whose maximum over
+        the phase is wanted (friction, tip-off moment, ...).
+    n_obs1, n_obs2 : int
+        Number of observables of each phase.
+    headline : callable
+        ``headline(t1, y1_end, y2_start, t2, y2_end, peaks1, peaks2, P, out)``
+        fills one output row (``len(columns)`` values).
+    sources : tuple of str
+        Files whose content the compiled engine depends on (fingerprinted).
+    param_names : tuple of str
+        Layout of the parameter vector (for error messages and documentation).
+    """
+
+    name: str
+    n_phase1: int
+    n_phase2: int
+    columns: tuple
+    init1: Callable
+    rhs1: Callable
+    event1: Callable
+    to2: Callable
+    rhs2: Callable
+    event2: Callable
+    headline: Callable
+    obs1: Callable | None = None
+    obs2: Callable | None = None
+    n_obs1: int = 0
+    n_obs2: int = 0
+    sources: tuple = ()
+    param_names: tuple = ()
+
+
+def _noop_obs(t, y, P, out):
+    pass
+
+
+@dataclass
+class BatchOutput:
+    """Raw engine output for a parameter batch.
+
+    Attributes
+    ----------
+    columns : tuple of str
+        Column names of ``data``.
+    data : ndarray, shape (n_cases, n_columns)
+        One row per case; NaN where the case failed (see ``status``).
+    status : ndarray of int, shape (n_cases,)
+        0 = ok, else a code of :data:`STATUS_TEXT`.
+    n_steps : ndarray of int, shape (n_cases,)
+        Accepted integration steps, both phases.
+    """
+
+    columns: tuple
+    data: np.ndarray
+    status: np.ndarray
+    n_steps: np.ndarray
+
+    def column(self, key: str) -> np.ndarray:
+        """Values of one column."""
+        return self.data[:, self.columns.index(key)]
+
+
+def _fingerprint(model: BatchModel) -> str:
+    import numba
+
+    h = hashlib.sha256()
+    for path in (__file__,) + tuple(model.sources):
+        with open(path, "rb") as fh:
+            h.update(fh.read())
+    h.update(numba.__version__.encode())
+    h.update(np.__version__.encode())
+    h.update(model.name.encode())
+    return h.hexdigest()[:12]
+
+
+def _jit(fn):
+    import numba
+
+    if fn is None:
+        fn = _noop_obs
+    if hasattr(fn, "py_func"):  # already a numba dispatcher
+        return fn
+    return numba.njit(error_model="numpy")(fn)
+
+
+class BatchEngine:
+    """A compiled batch integrator for one :class:`BatchModel`.
+
+    Built lazily: the first :meth:`solve` (or :meth:`compile`) compiles or
+    loads from numba's cache.  Thread-safe build; the compiled function
+    releases no GIL (parallelism comes from process executors).
+    """
+
+    def __init__(self, model: BatchModel):
+        self.model = model
+        self._solve = None
+        self._lock = threading.Lock()
+        self.compile_seconds = None
+
+    def _namespace_for(self, compiled=True):
+        """Globals of the engine functions bound to this model; with
+        ``compiled=False`` the engine functions stay plain Python (debugging)."""
+        import numba
+
+        m = self.model
+        fp = _fingerprint(m)
+        g = dict(globals())
+        g.update(
+            _m_init1=_jit(m.init1), _m_rhs1=_jit(m.rhs1), _m_event1=_jit(m.event1),
+            _m_to2=_jit(m.to2), _m_rhs2=_jit(m.rhs2), _m_event2=_jit(m.event2),
+            _m_obs1=_jit(m.obs1), _m_obs2=_jit(m.obs2), _m_headline=_jit(m.headline),
+            _M_N1=int(m.n_phase1), _M_N2=int(m.n_phase2),
+            _M_NOBS1=int(m.n_obs1 if m.obs1 is not None else 0),
+            _M_NOBS2=int(m.n_obs2 if m.obs2 is not None else 0),
+            _M_NOUT=len(m.columns),
+        )
+        prefix = f"engine_{m.name}_{fp}"
+        for name in _ENGINE_FUNCS:
+            src = globals()[name]
+            fn = types.FunctionType(src.__code__, g, name, src.__defaults__, None)
+            fn.__qualname__ = f"{prefix}.{name}"
+            fn.__module__ = __name__
+            fn.__doc__ = src.__doc__
+            g[name] = numba.njit(cache=True, error_model="numpy")(fn) if compiled else fn
+        return g, fp
+
+    def _build(self):
+        g, fp = self._namespace_for(compiled=True)
+        disp = g["_e_solve"]
+        self._namespace = g
+        _prune_stale_cache(disp, self.model.name, fp)
+        return disp
+
+    def compile(self) -> float:
+        """Build (compile or load from cache) now; returns the seconds it took."""
+        with self._lock:
+            if self._solve is None:
+                t0 = time.perf_counter()
+                disp = self._build()
+                n = self.model
+                P = np.zeros((max(len(n.param_names), 1), 0))
+                out = np.empty((0, len(n.columns)))
+                disp(P, DEFAULT_RTOL, DEFAULT_ATOL, DEFAULT_T_MAX, True, out,
+                     np.empty(0, np.int64), np.empty(0, np.int64))
+                self._solve = disp
+                self.compile_seconds = time.perf_counter() - t0
+        return self.compile_seconds
+
+    def solve(self, P, *, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, t_max=DEFAULT_T_MAX,
+              refine_peaks=True) -> BatchOutput:
+        """Integrate every column of ``P``.
+
+        Parameters
+        ----------
+        P : array_like, shape (n_params, n_cases)
+            Parameter vectors, one column per case.
+        rtol, atol : float
+            DOP853 tolerances (as ``solve_ivp``'s, scalar ``atol``).
+        t_max : float
+            Bound on each phase's duration, s.
+        refine_peaks : bool
+            Refine phase maxima between steps (else: maxima of step samples).
+
+        Returns
+        -------
+        BatchOutput
+        """
+        P = np.ascontiguousarray(np.asarray(P, dtype=np.float64))
+        if P.ndim == 1:
+            P = P[:, None]
+        if P.ndim != 2:
+            raise InputError("P", P.shape, "must be (n_params, n_cases)")
+        npar = len(self.model.param_names)
+        if npar and P.shape[0] != npar:
+            raise InputError("P", P.shape, f"must have {npar} rows ({', '.join(self.model.param_names)})")
+        for name, val in (("rtol", rtol), ("atol", atol)):
+            if not (float(val) > 0.0 and math.isfinite(float(val))):
+                raise InputError(name, val, "must be a finite number > 0")
+        if not (float(t_max) > 0.0):
+            raise InputError("t_max", t_max, "must be > 0 s")
+        self.compile()
+        n = P.shape[1]
+        out = np.empty((n, len(self.model.columns)))
+        status = np.zeros(n, np.int64)
+        steps = np.zeros(n, np.int64)
+        self._solve(P, float(rtol), float(atol), float(t_max), bool(refine_peaks), out,
+                    status, steps)
+        return BatchOutput(tuple(self.model.columns), out, status, steps)
+
+
+def _prune_stale_cache(disp, name, fp):
+    """Remove numba cache files of older builds of the same model."""
+    try:
+        path = disp.stats.cache_path
+    except Exception:  # pragma: no cover
+        return
+    if not path or not os.path.isdir(path):
+        return
+    stem = os.path.splitext(os.path.basename(__file__))[0]
+    for f in glob.glob(os.path.join(path, f"{stem}.engine_{name}_*")):
+        if f"engine_{name}_{fp}." not in os.path.basename(f):
+            try:
+                os.remove(f)
+            except OSError:
+                pass
+
+
+_ENGINES: dict = {}
+_ENGINES_LOCK = threading.Lock()
+
+
+def get_engine(model: BatchModel | str = "corrected") -> BatchEngine:
+    """The (process-wide, lazily built) engine of a model.
+
+    Parameters
+    ----------
+    model : BatchModel or {"corrected"}
+        A model, or the name of a built-in one.
+    """
+    if isinstance(model, str):
+        if model not in _BUILTIN:
+            raise InputError("model", model,
+                             f"the batch engine has: {', '.join(sorted(_BUILTIN))}")
+        model = _BUILTIN[model]()
+    with _ENGINES_LOCK:
+        eng = _ENGINES.get(model.name)
+        if eng is None or eng.model is not model and eng.model != model:
+            eng = BatchEngine(model)
+            _ENGINES[model.name] = eng
+    return eng
+
+
+# ==========================================================================
+# The corrected model of stagesep_core.kernels
+# ==========================================================================
+from . import kernels as _kn  # noqa: E402
+
+_K: dict = {}
+
+
+def _jit_module_functions(mod) -> dict:
+    """numba-compile every plain function of a module, calls between them included.
+
+    The kernels call each other as plain Python functions; numba needs the
+    callees to be dispatchers too, so each function is copied with a globals
+    dict in which the module's functions are replaced by their compiled copies.
+    """
+    import numba
+
+    g = dict(vars(mod))
+    for name, obj in vars(mod).items():
+        if isinstance(obj, types.FunctionType) and obj.__module__ == mod.__name__:
+            fn = types.FunctionType(obj.__code__, g, name, obj.__defaults__, obj.__closure__)
+            fn.__qualname__ = obj.__qualname__
+            g[name] = numba.njit(error_model="numpy")(fn)
+    return g
+
+
+def _kernel(name):
+    if not _K:
+        _K.update(_jit_module_functions(_kn))
+    return _K[name]
+
+
+_I_P, _I_Q, _I_R, _I_S, _I_DX, _I_ROLL, _I_WORK = range(7)
+
+
+def _c_init1(P, y):
+    y[0] = P[_kn.P0]
+    y[1] = P[_kn.Q0]
+    y[2] = P[_kn.R0]
+    y[3] = 0.0
+    y[4] = P[_kn.DX0]
+    y[5] = 0.0
+    y[6] = 0.0
+
+
+def _c_rhs1(t, y, P, dy):
+    d = _k_c_phase1_rhs(t, y, P)
+    for i in range(7):
+        dy[i] = d[i]
+
+
+def _c_event1(t, y, P):
+    return _k_front_release(t, y, P)
+
+
+def _c_to2(t, y1, P, y2):
+    z = _k_phase1_to_phase2(y1)
+    for i in range(13):
+        y2[i] = z[i]
+
+
+def _c_rhs2(t, y, P, dy):
+    d = _k_c_phase2_rhs(t, y, P)
+    for i in range(13):
+        dy[i] = d[i]
+
+
+def _c_event2(t, y, P):
+    return _k_rear_release(t, y, P)
+
+
+def _c_obs1(t, y, P, out):
+    # friction force of phase 1, Eq. (26)
+    p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
+    pdot, qdot, rdot, _ = _k_combined_body_rates(p, q, r, s, dx, P)
+    f1, f2, g1, g2 = _k_corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
+    out[0] = P[_kn.MU] * (abs(f1) + abs(f2) + abs(g1) + abs(g2))
+
+
+def _c_obs2(t, y, P, out):
+    # upper lateral rate, friction, tip-off moment of phase 2
+    f1, g1 = _k_corrected_phase2_forces(y, P)
+    out[0] = math.hypot(y[1], y[2])
+    out[1] = P[_kn.MU] * (abs(f1) + abs(g1))
+    out[2] = P[_kn.L1] * math.hypot(f1, g1)
+
+
+_DEG = 180.0 / math.pi
+
+
+def _c_headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+    # Same definitions as stagesep_core.result.SeparationResult.summary().
+    out[0] = t1
+    out[1] = t2
+    out[2] = (y2e[7] - y2s[7]) * _DEG
+    out[3] = math.hypot(y2s[1], y2s[2]) * _DEG
+    out[4] = pk2[0] * _DEG
+    lat = math.hypot(y2e[1], y2e[2])
+    out[5] = lat * _DEG
+    out[6] = math.hypot(y2e[3], y2e[4]) * _DEG
+    out[7] = math.hypot(y2e[8], y2e[9]) * _DEG
+    dx0 = P[_kn.DX0]
+    out[8] = 100.0 * (dx0 - y2e[6]) / dx0
+    out[9] = pk1[0]
+    out[10] = pk2[1]
+    out[11] = pk2[2]
+    out[12] = math.atan(P[_kn.IYY1] / P[_kn.IXX1] * lat / y2e[0]) * _DEG   # Eq. (60)
+
+
+def corrected_model() -> BatchModel:
+    """The ``corrected`` reduced model (``stagesep_core.kernels``) as a :class:`BatchModel`.
+
+    Output columns are :data:`stagesep_core.result.HEADLINE_KEYS`.
+    """
+    from .result import HEADLINE_KEYS
+
+    g = globals()
+    g["_k_c_phase1_rhs"] = _kernel("corrected_phase1_rhs")
+    g["_k_c_phase2_rhs"] = _kernel("corrected_phase2_rhs")
+    g["_k_front_release"] = _kernel("front_release")
+    g["_k_rear_release"] = _kernel("rear_release")
+    g["_k_phase1_to_phase2"] = _kernel("phase1_to_phase2")
+    g["_k_combined_body_rates"] = _kernel("combined_body_rates")
+    g["_k_corrected_phase1_forces"] = _kernel("corrected_phase1_forces")
+    g["_k_corrected_phase2_forces"] = _kernel("corrected_phase2_forces")
+    if len(_kn.PHASE1_STATES) != 7 or len(_kn.PHASE2_STATES) != 13:
+        raise RuntimeError("stagesep_core.kernels state layout changed; update batch.py")
+    return BatchModel(
+        name="corrected",
+        n_phase1=len(_kn.PHASE1_STATES), n_phase2=len(_kn.PHASE2_STATES),
+        columns=tuple(HEADLINE_KEYS),
+        init1=_c_init1, rhs1=_c_rhs1, event1=_c_event1, to2=_c_to2,
+        rhs2=_c_rhs2, event2=_c_event2,
+        obs1=_c_obs1, n_obs1=1, obs2=_c_obs2, n_obs2=3,
+        headline=_c_headline,
+        sources=(inspect.getfile(_kn),),
+        param_names=tuple(_kn.PARAM_NAMES),
+    )
+
+
+_BUILTIN = {"corrected": corrected_model}
+_CORRECTED = None
+
+
+def params_for(vehicles: Sequence) -> np.ndarray:
+    """Parameter array (n_params, n_cases) of vehicles, layout ``kernels.PARAM_NAMES``."""
+    vehicles = list(vehicles)
+    if not vehicles:
+        return np.zeros((len(_kn.PARAM_NAMES), 0))
+    return _kn.params_batch(vehicles)
+
+
+def simulate_batch(vehicles_or_params, model: str = "corrected", **options) -> BatchOutput:
+    """Headline numbers of many cases with the batch engine.
+
+    Parameters
+    ----------
+    vehicles_or_params : sequence of Vehicle, or ndarray (n_params, n_cases)
+        The cases.
+    model : {"corrected"}
+        Model (the batch engine has the corrected model).
+    **options
+        ``rtol``, ``atol``, ``t_max``, ``refine_peaks`` of :meth:`BatchEngine.solve`.
+
+    Returns
+    -------
+    BatchOutput
+        Columns :data:`stagesep_core.result.HEADLINE_KEYS`.
+    """
+    global _CORRECTED
+    if isinstance(vehicles_or_params, np.ndarray):
+        P = vehicles_or_params
+    else:
+        P = params_for(vehicles_or_params)
+    if model != "corrected":
+        raise InputError("model", model, "the batch engine has: corrected")
+    if _CORRECTED is None:
+        _CORRECTED = get_engine("corrected")
+    return _CORRECTED.solve(P, **options)

@@ -1,0 +1,298 @@
+"""One separation through phase 1, phase 2 and free flight.
+
+Each flight phase is its own :class:`Phase` (right-hand side, terminal events,
+outputs); phases are joined by named hand-offs (``phase1_to_phase2``,
+``phase2_to_free``), never by ``if t > t_sep`` inside one right-hand side.
+Events are small callables with ``terminal`` and ``direction`` attributes, as
+``scipy.integrate.solve_ivp`` expects, located by its root finder on the dense
+output (to solver precision).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import kernels as K
+from .exact import ExactModel
+from .result import SeparationResult
+from .vehicle import InputError, Vehicle
+
+__all__ = ["simulate", "MODELS", "SeparationStalled", "Phase", "build_phases"]
+
+MODELS = ("exact", "longren", "corrected")
+
+HISTORY_FIELDS = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2",
+                  "friction", "dx", "l3", "relative_angle", "roll")
+
+
+class SeparationStalled(RuntimeError):
+    """The stages stopped sliding before the rear shoes came free (binding)."""
+
+
+def event(fun: Callable, terminal: bool = True, direction: float = 0.0) -> Callable:
+    """Mark ``fun(t, y)`` as a solve_ivp event (bound methods are wrapped)."""
+    if not hasattr(fun, "__dict__") or hasattr(fun, "__self__"):
+        method = fun
+
+        def fun(t, y):
+            return method(t, y)
+        fun.__doc__ = method.__doc__
+    fun.terminal = terminal
+    fun.direction = direction
+    return fun
+
+
+@dataclass
+class Phase:
+    """One flight phase: ``rhs(t, y)``, its events, and ``outputs(t, Y) -> dict``.
+
+    ``release`` is the event that ends the phase normally; ``stall`` (optional)
+    ends it with :class:`SeparationStalled`.
+    """
+
+    number: int
+    name: str
+    rhs: Callable
+    outputs: Callable
+    release: Callable | None = None
+    stall: Callable | None = None
+
+
+# ------------------------------------------------------------- reduced models
+class _Reduced:
+    """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`kernels`."""
+
+    def __init__(self, vehicle: Vehicle, printed: bool):
+        self.vehicle = vehicle
+        self.printed = printed
+        self.P = K.params_from_vehicle(vehicle)
+        self.rhs1 = K.longren_phase1_rhs if printed else K.corrected_phase1_rhs
+        self.rhs2 = K.longren_phase2_rhs if printed else K.corrected_phase2_rhs
+
+    def initial_state(self):
+        return np.array(K.phase1_initial(self.P), dtype=float)
+
+    def phase1(self) -> Phase:
+        P = self.P
+
+        def rhs(t, y):
+            return np.array(self.rhs1(t, y, P))
+
+        def outputs(t, Y):
+            p, q, r, s, dx, roll, work = Y
+            if self.printed:
+                f1, f2, g1, g2 = K.longren_phase1_forces(p, q, r, s, dx, P)
+            else:
+                pd, qd, rd, _ = K.combined_body_rates(p, q, r, s, dx, P)
+                f1, f2, g1, g2 = K.corrected_phase1_forces(p, q, r, s, dx, pd, qd, rd, P)
+            zero = np.zeros_like(t)
+            return dict(p1=p, q1=q, r1=r, p2=p, q2=q, r2=r, f1=f1, f2=f2, g1=g1, g2=g2,
+                        friction=K._friction(P[K.MU], f1, f2, g1, g2), dx=dx,
+                        l3=P[K.L30] + s, relative_angle=zero, roll=roll, friction_work=work)
+
+        return Phase(1, "all shoes on the rails", rhs, outputs,
+                     release=event(lambda t, y: K.front_release(t, y, P), True, 1.0),
+                     stall=event(lambda t, y: y[4], True, -1.0))
+
+    def _relative_angle(self, Y):
+        if self.printed:
+            # Eqs. (58)-(59): R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, angle = asin(R/l6).
+            return np.arcsin(np.minimum(1.0, np.hypot(Y[10], Y[11])))
+        return np.hypot(Y[8], Y[9])
+
+    def phase2(self) -> Phase:
+        P = self.P
+        forces = K.longren_phase2_forces if self.printed else K.corrected_phase2_forces
+
+        def rhs(t, y):
+            return np.array(self.rhs2(t, y, P))
+
+        def outputs(t, Y):
+            f1, g1 = forces(Y, P)
+            zero = np.zeros_like(t)
+            return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[0], q2=Y[3], r2=Y[4], f1=f1, f2=zero,
+                        g1=g1, g2=zero, friction=P[K.MU] * (np.abs(f1) + np.abs(g1)),
+                        dx=Y[6], l3=P[K.L30] + Y[5], relative_angle=self._relative_angle(Y),
+                        roll=Y[7], friction_work=Y[12])
+
+        return Phase(2, "rear shoes only", rhs, outputs,
+                     release=event(lambda t, y: K.rear_release(t, y, P), True, 1.0),
+                     stall=event(lambda t, y: y[6], True, -1.0))
+
+    def free(self) -> Phase:
+        P = self.P
+
+        def rhs(t, y):
+            return np.array(K.free_flight_rhs(t, y, P))
+
+        def outputs(t, Y):
+            zero = np.zeros_like(t)
+            if self.printed:
+                rel = np.arcsin(np.minimum(1.0, np.hypot(Y[12], Y[13])))
+            else:
+                rel = np.hypot(Y[10], Y[11])
+            return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[3], q2=Y[4], r2=Y[5], f1=zero, f2=zero,
+                        g1=zero, g2=zero, friction=zero, dx=Y[7], l3=P[K.L30] + Y[6],
+                        relative_angle=rel, roll=Y[8], friction_work=Y[14])
+
+        return Phase(3, "free flight", rhs, outputs)
+
+    def phase1_to_phase2(self, y):
+        return np.array(K.phase1_to_phase2(tuple(y)), dtype=float)
+
+    def phase2_to_free(self, y):
+        return np.array(K.phase2_to_free(tuple(y)), dtype=float)
+
+
+# -------------------------------------------------------------- exact model
+class _Exact:
+    def __init__(self, vehicle: Vehicle):
+        self.m = ExactModel(vehicle)
+        self.vehicle = vehicle
+
+    def initial_state(self):
+        return self.m.initial_state()
+
+    def _outputs(self, phase):
+        return lambda t, Y: self.m.outputs(Y, phase)
+
+    def phase1(self) -> Phase:
+        return Phase(1, "all shoes on the rails", self.m.phase1_rhs, self._outputs(1),
+                     release=event(self.m.front_release, True, 1.0),
+                     stall=event(self.m.stall, True, -1.0))
+
+    def phase2(self) -> Phase:
+        return Phase(2, "rear shoes only", self.m.phase2_rhs, self._outputs(2),
+                     release=event(self.m.rear_release, True, 1.0),
+                     stall=event(self.m.stall, True, -1.0))
+
+    def free(self) -> Phase:
+        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3))
+
+    def phase1_to_phase2(self, y):
+        return self.m.phase1_to_phase2(y)
+
+    def phase2_to_free(self, y):
+        return self.m.phase2_to_free(y)
+
+
+def build_phases(vehicle: Vehicle, model: str):
+    """The model object whose ``phase1()``, ``phase2()``, ``free()`` build the phases."""
+    if model == "exact":
+        return _Exact(vehicle)
+    if model == "longren":
+        return _Reduced(vehicle, printed=True)
+    if model == "corrected":
+        return _Reduced(vehicle, printed=False)
+    raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
+
+
+def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
+    events = [e for e in (phase.release, phase.stall) if e is not None]
+    sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                    events=events or None, dense_output=True)
+    if sol.status == -1:
+        raise RuntimeError(f"integration failed in phase {phase.number}: {sol.message}")
+    t1 = sol.t[-1]
+    y1 = sol.y[:, -1]
+    released = phase.release is not None and len(sol.t_events[0]) > 0
+    if phase.stall is not None and len(sol.t_events[len(events) - 1]) > 0 and not released:
+        raise SeparationStalled(
+            f"separation stalled (binding) in phase {phase.number} at t = {t1:.4f} s: "
+            "friction stopped the sliding before the shoes came free")
+    if phase.release is not None and not released:
+        raise RuntimeError(f"phase {phase.number} did not end by t = {t_end:g} s")
+    n = max(2, int(np.ceil((t1 - t0) / max_output_step)) + 1)
+    ts = np.linspace(t0, t1, n)
+    Y = sol.sol(ts)
+    Y[:, 0], Y[:, -1] = y0, y1
+    return ts, Y, t1, y1, sol
+
+
+def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float = 0.2,
+             rtol: float = 1e-10, atol: float = 1e-12, max_output_step: float = 1e-3,
+             t_max: float = 60.0) -> SeparationResult:
+    """Simulate one separation: phase 1, phase 2, then free flight.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Stages, guides and initial conditions (e.g. ``scanner(case=1)``).
+    model : {"exact", "longren", "corrected"}
+        Which equations to integrate (see ``docs/models.md``).
+    free_flight_time : float
+        Time simulated after rear-shoe release, s (>= 0).
+    rtol, atol : float
+        Integrator tolerances (DOP853).
+    max_output_step : float
+        Largest spacing of the stored samples, s.
+    t_max : float
+        Give up if a phase has not ended by this time, s.
+
+    Returns
+    -------
+    SeparationResult
+
+    Raises
+    ------
+    InputError
+        For an unknown model or a bad numeric option.
+    SeparationStalled
+        If friction stops the sliding before the rear shoes come free.
+    """
+    if not isinstance(vehicle, Vehicle):
+        raise InputError("vehicle", type(vehicle).__name__, "must be a stagesep_core.Vehicle")
+    for name, value, lo in (("free_flight_time", free_flight_time, 0.0),
+                            ("max_output_step", max_output_step, 1e-6),
+                            ("rtol", rtol, 1e-14), ("t_max", t_max, 1e-3)):
+        if not (np.isfinite(value) and value >= lo):
+            raise InputError(name, value, f"must be a finite number >= {lo:g}")
+    m = build_phases(vehicle, model)
+    pieces = []
+    y = m.initial_state()
+    t = 0.0
+    # Phase 1 (skipped when the front shoes start at the rail end).
+    p1 = m.phase1()
+    if vehicle.guide.phase1_travel > 0.0:
+        ts, Y, t, y, _ = _integrate(p1, t, y, t_max, rtol, atol, max_output_step)
+    else:
+        ts, Y = np.array([0.0]), y[:, None]
+    pieces.append((1, ts, p1.outputs(ts, Y)))
+    t_front = t
+    # Hand-off: front shoes free.
+    y = m.phase1_to_phase2(y)
+    p2 = m.phase2()
+    ts, Y, t, y, _ = _integrate(p2, t, y, t + t_max, rtol, atol, max_output_step)
+    pieces.append((2, ts, p2.outputs(ts, Y)))
+    t_rear = t
+    # Hand-off: rear shoes free.
+    y = m.phase2_to_free(y)
+    p3 = m.free()
+    if free_flight_time > 0.0:
+        ts, Y, t, y, _ = _integrate(p3, t, y, t + free_flight_time, rtol, atol, max_output_step)
+        pieces.append((3, ts, p3.outputs(ts, Y)))
+    return _assemble(vehicle, model, pieces, t_front, t_rear)
+
+
+def _assemble(vehicle, model, pieces, t_front, t_rear):
+    cols = {}
+    keys = list(HISTORY_FIELDS) + [k for k in ("energy", "friction_work", "angular_momentum",
+                                               "constraint_residual") if k in pieces[0][2]]
+    for key in keys:
+        parts = [np.broadcast_to(np.asarray(out[key], dtype=float),
+                                 (len(ts),) + np.shape(out[key])[1:]) for _, ts, out in pieces]
+        cols[key] = np.concatenate(parts)
+    t = np.concatenate([ts for _, ts, _ in pieces])
+    phase = np.concatenate([np.full(len(ts), k) for k, ts, _ in pieces])
+    extra = {k: cols.pop(k) for k in ("energy", "friction_work", "angular_momentum",
+                                      "constraint_residual") if k in cols}
+    if model != "exact":
+        extra.pop("energy", None)
+        extra["angular_momentum"] = None
+    return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
+                            t_front_release=float(t_front), t_rear_release=float(t_rear),
+                            **cols, **extra)
