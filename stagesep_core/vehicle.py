@@ -61,14 +61,14 @@ def _finite(name: str, value) -> float:
 def _positive(name: str, value, unit: str) -> float:
     x = _finite(name, value)
     if x <= 0.0:
-        raise InputError(name, value, f"must be > 0 {unit}")
+        raise InputError(name, value, f"must be > 0 {unit}".rstrip())
     return x
 
 
 def _nonnegative(name: str, value, unit: str) -> float:
     x = _finite(name, value)
     if x < 0.0:
-        raise InputError(name, value, f"must be >= 0 {unit}")
+        raise InputError(name, value, f"must be >= 0 {unit}".rstrip())
     return x
 
 
@@ -291,9 +291,11 @@ EQ63_RADIUS = math.sqrt(24.5e-4)
 SCANNER_CASES = {1: (0.0, 0.078), 2: (-0.0495, 0.0285), 3: (0.0, -0.021)}
 
 #: The paper does not say where the rails end.  This default is the travel at
-#: which Longren's printed equations give the paper's 6 % loss of separation
-#: velocity for case 1 (see tests/test_paper_results.py and docs/models.md).
-DEFAULT_PHASE1_TRAVEL_FT = 4.0
+#: which Longren's printed equations best reproduce the paper's stated results
+#: (peak rate near 30 deg/s, 6 % loss of separation velocity, 0.26 deg relative
+#: angle): ``stagesep_core.paper.fit_phase1_travel()`` finds 5.35 ft; see
+#: tests/test_paper_results.py and docs/models.md.
+DEFAULT_PHASE1_TRAVEL_FT = 5.3
 
 
 def eq63_rates(phase_deg: float) -> tuple[float, float]:
