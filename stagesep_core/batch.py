@@ -83,8 +83,10 @@ STATUS_TEXT = {
     0: "ok",
     1: "phase 1: no event before t_max",
     2: "phase 1: step size underflow",
+    3: "phase 1: separation stalled (binding): sliding stopped before front release",
     11: "phase 2: no event before t_max",
     12: "phase 2: step size underflow",
+    13: "phase 2: separation stalled (binding): sliding stopped before rear release",
 }
 
 # --------------------------------------------------------------------------
@@ -105,13 +107,14 @@ _MIN_FACTOR = 0.2              # rk.MIN_FACTOR
 _MAX_FACTOR = 10.0             # rk.MAX_FACTOR
 _ERR_EXP = -1.0 / 8.0          # -1 / (error_estimator_order + 1), DOP853
 _EVENT_TTOL = 1e-13            # event time tolerance (s, relative to max(1, |t|))
-_PEAK_XTOL = 1e-7              # Brent tolerance, as a fraction of the bracket width
+_PEAK_XTOL = 1e-4              # Brent tolerance, as a fraction of the bracket width
+_PEAK_EDGE = 1e-3              # probe offset (fraction of the bracket) of a boundary maximum
 _GOLD = 0.5 * (3.0 - math.sqrt(5.0))
 _SQRT_EPS = math.sqrt(2.220446049250313e-16)
 
 # Names the engine functions look up; each built engine binds its own model.
 _m_init1 = _m_rhs1 = _m_event1 = _m_to2 = _m_rhs2 = _m_event2 = None
-_m_obs1 = _m_obs2 = _m_headline = None
+_m_obs1 = _m_obs2 = _m_headline = _m_stall1 = _m_stall2 = None
 _M_NOBS1 = _M_NOBS2 = _M_N1 = _M_N2 = _M_NOUT = 0
 
 
@@ -130,6 +133,12 @@ def _e_event(phase, t, y, P):
     if phase == 1:
         return _m_event1(t, y, P)
     return _m_event2(t, y, P)
+
+
+def _e_stall(phase, t, y, P):
+    if phase == 1:
+        return _m_stall1(t, y, P)
+    return _m_stall2(t, y, P)
 
 
 def _e_obs(phase, t, y, P, out):
@@ -270,6 +279,15 @@ def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp,
     width = t_hi - t_lo
     if width <= 0.0:
         return -np.inf
+    if t_lo == t_mid or t_mid == t_hi:
+        # Boundary candidate (phase start or event point): if the observable
+        # falls away from the boundary, the boundary sample is the maximum.
+        edge = t_lo if t_lo == t_mid else t_hi
+        inner = t_lo + 0.5 * width * _PEAK_EDGE if edge == t_lo else t_hi - 0.5 * width * _PEAK_EDGE
+        g_edge = _e_obs_at(phase, j, edge, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+        g_in = _e_obs_at(phase, j, inner, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+        if g_in <= g_edge:
+            return g_edge
     xatol = _PEAK_XTOL * width
     a = 0.0
     b = width
@@ -401,6 +419,14 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     for j in range(nobs):
         smax[j] = ob[j]
     g = _e_event(phase, t, y, P)
+    gs = _e_stall(phase, t, y, P)
+    if g >= 0.0:
+        # Already at the event (e.g. zero phase-1 travel): the phase is empty.
+        for j in range(nobs):
+            peaks[j] = ob[j]
+        for i in range(n):
+            y_end[i] = y[i]
+        return t, 0, 0
     h_abs = _e_initial_step(phase, t, y, f, P, t_max - t, rtol, atol, y_new, f_new)
     ta = t
     have_a = False
@@ -439,9 +465,15 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
             break
         n_steps += 1
         g_new = _e_event(phase, t_new, y_new, P)
-        crossed = (g < 0.0 and g_new >= 0.0) or (g > 0.0 and g_new <= 0.0)
+        gs_new = _e_stall(phase, t_new, y_new, P)
+        crossed = g < 0.0 and g_new >= 0.0        # rising, as solve_ivp's direction=+1
         if crossed:
             t_new = _e_locate(phase, t, y, f, t_new - t, g, g_new, P, K, ytmp, y_new, f_new)
+            gs_new = _e_stall(phase, t_new, y_new, P)
+        if gs > 0.0 and gs_new <= 0.0:
+            # falling stall event before (or at) the release: the sliding stopped
+            status = 3
+            break
         # new sample c = (t_new, y_new)
         _e_obs(phase, t_new, y_new, P, oc)
         for j in range(nobs):
@@ -481,6 +513,7 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         have_a = True
         t = t_new
         g = g_new
+        gs = gs_new
         if crossed:
             break
         if t >= t_max:
@@ -517,22 +550,27 @@ def _e_case(P, rtol, atol, t_max, refine, out):
     _m_init1(P, y1)
     y1e = np.empty(_M_N1)
     pk1 = np.empty(max(_M_NOBS1, 1))
-    t1, ns1, st1 = _e_phase(1, 0.0, y1, P, rtol, atol, t_max, refine, pk1, y1e)
-    if st1 != 0:
-        for k in range(out.shape[0]):
-            out[k] = np.nan
-        return st1, ns1
     y2 = np.empty(_M_N2)
-    _m_to2(t1, y1e, P, y2)
     y2e = np.empty(_M_N2)
     pk2 = np.empty(max(_M_NOBS2, 1))
-    t2, ns2, st2 = _e_phase(2, t1, y2, P, rtol, atol, t1 + t_max, refine, pk2, y2e)
-    if st2 != 0:
-        for k in range(out.shape[0]):
-            out[k] = np.nan
-        return 10 + st2, ns1 + ns2
+    t1 = 0.0
+    t2 = 0.0
+    n_steps = 0
+    # A loop, not two calls: the phase number stays a run-time integer, so
+    # each engine function is compiled once (not once per literal phase).
+    for phase in range(1, 3):
+        if phase == 1:
+            t1, ns, st = _e_phase(phase, 0.0, y1, P, rtol, atol, t_max, refine, pk1, y1e)
+        else:
+            _m_to2(t1, y1e, P, y2)
+            t2, ns, st = _e_phase(phase, t1, y2, P, rtol, atol, t1 + t_max, refine, pk2, y2e)
+        n_steps += ns
+        if st != 0:
+            for k in range(out.shape[0]):
+                out[k] = np.nan
+            return st + 10 * (phase - 1), n_steps
     _m_headline(t1, y1e, y2, t2, y2e, pk1, pk2, P, out)
-    return 0, ns1 + ns2
+    return 0, n_steps
 
 
 def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
@@ -548,7 +586,7 @@ def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
         n_steps[c] = ns
 
 
-_ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_obs", "_e_rk_step", "_e_error_norm",
+_ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_stall", "_e_obs", "_e_rk_step", "_e_error_norm",
                  "_e_initial_step", "_e_locate", "_e_obs_at", "_e_refine",
                  "_e_parabola_peak", "_e_phase", "_e_case", "_e_solve")
 
@@ -580,6 +618,9 @@ class BatchModel:
         (front-, rear-shoe release).
     to2 : callable
         ``to2(t, y1, P, y2)`` fills the phase-2 state from phase 1's final one.
+    stall1, stall2 : callable or None
+        ``stall(t, y, P) -> float``; if it falls through zero before the
+        phase's event, the case is flagged as stalled (status 3 or 13).
     obs1, obs2 : callable or None
         ``obs(t, y, P, out)`` fills the ``n_obs`` observables whose maximum over
         the phase is wanted (friction, tip-off moment, ...).
@@ -609,12 +650,18 @@ class BatchModel:
     obs2: Callable | None = None
     n_obs1: int = 0
     n_obs2: int = 0
+    stall1: Callable | None = None
+    stall2: Callable | None = None
     sources: tuple = ()
     param_names: tuple = ()
 
 
 def _noop_obs(t, y, P, out):
     pass
+
+
+def _never_stall(t, y, P):
+    return 1.0
 
 
 @dataclass
@@ -656,11 +703,11 @@ def _fingerprint(model: BatchModel) -> str:
     return h.hexdigest()[:12]
 
 
-def _jit(fn):
+def _jit(fn, default=_noop_obs):
     import numba
 
     if fn is None:
-        fn = _noop_obs
+        fn = default
     if hasattr(fn, "py_func"):  # already a numba dispatcher
         return fn
     return numba.njit(error_model="numpy")(fn)
@@ -692,6 +739,7 @@ class BatchEngine:
             _m_init1=_jit(m.init1), _m_rhs1=_jit(m.rhs1), _m_event1=_jit(m.event1),
             _m_to2=_jit(m.to2), _m_rhs2=_jit(m.rhs2), _m_event2=_jit(m.event2),
             _m_obs1=_jit(m.obs1), _m_obs2=_jit(m.obs2), _m_headline=_jit(m.headline),
+            _m_stall1=_jit(m.stall1, _never_stall), _m_stall2=_jit(m.stall2, _never_stall),
             _M_N1=int(m.n_phase1), _M_N2=int(m.n_phase2),
             _M_NOBS1=int(m.n_obs1 if m.obs1 is not None else 0),
             _M_NOBS2=int(m.n_obs2 if m.obs2 is not None else 0),
@@ -884,6 +932,14 @@ def _c_event2(t, y, P):
     return _k_rear_release(t, y, P)
 
 
+def _c_stall1(t, y, P):
+    return y[4]          # Δẋ: sliding stops (simulate's phase-1 stall event)
+
+
+def _c_stall2(t, y, P):
+    return y[6]          # Δẋ in phase 2
+
+
 def _c_obs1(t, y, P, out):
     # friction force of phase 1, Eq. (26)
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
@@ -947,6 +1003,7 @@ def corrected_model() -> BatchModel:
         init1=_c_init1, rhs1=_c_rhs1, event1=_c_event1, to2=_c_to2,
         rhs2=_c_rhs2, event2=_c_event2,
         obs1=_c_obs1, n_obs1=1, obs2=_c_obs2, n_obs2=3,
+        stall1=_c_stall1, stall2=_c_stall2,
         headline=_c_headline,
         sources=(inspect.getfile(_kn),),
         param_names=tuple(_kn.PARAM_NAMES),
