@@ -20,3 +20,25 @@ except ImportError:  # pragma: no cover
         return fn if fn is not None else (lambda f: f)
 
     HAVE_NUMBA = False
+
+
+def jit_module(mod, cache: bool = True) -> dict:
+    """Compile every plain function of ``mod`` with numba, calls between them included.
+
+    Kernels call each other as plain Python functions; numba needs the callees
+    to be dispatchers too, so each function is copied with a globals dict in
+    which the module's functions are replaced by their compiled copies.
+    Returns that dict (name -> dispatcher, plus the module's constants).
+    Without numba the module's own functions are returned.
+    """
+    import types
+
+    g = dict(vars(mod))
+    if not HAVE_NUMBA:
+        return g
+    for name, obj in vars(mod).items():
+        if isinstance(obj, types.FunctionType) and obj.__module__ == mod.__name__:
+            fn = types.FunctionType(obj.__code__, g, name, obj.__defaults__, obj.__closure__)
+            fn.__qualname__ = obj.__qualname__
+            g[name] = _njit(cache=cache, error_model="numpy")(fn)
+    return g

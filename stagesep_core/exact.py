@@ -252,18 +252,29 @@ def phase2_rhs(y, prm):
 
 
 @njit
+def _torque_free_rates(w, ixx, iyy, ixz):
+    """ω̇ of a torque-free body with I = [[ixx, 0, −ixz], [0, iyy, 0], [−ixz, 0, iyy]] (Eq. 2)."""
+    p, q, r = w[0], w[1], w[2]
+    rx = ixz * p * q                                  # −(ω × I ω), x
+    ry = (iyy - ixx) * p * r - ixz * (p * p - r * r)  # y
+    rz = (ixx - iyy) * p * q - ixz * q * r            # z
+    det = ixx * iyy - ixz * ixz
+    return np.array([(iyy * rx + ixz * rz) / det, ry / iyy, (ixz * rx + ixx * rz) / det])
+
+
+@njit
 def free_rhs(z, prm):
     """Torque-free rigid bodies (Eqs. 1-2 applied to each stage)."""
     dz = np.zeros(FREE_SIZE)
-    i1 = np.diag(np.array([prm[PIXX1], prm[PIYY1], prm[PIYY1]]))
-    i2 = _inertia2(prm)
     for k in range(2):
         o = 10 * k
-        inertia = i1 if k == 0 else i2
         w = z[o + 7:o + 10].copy()
         dz[o:o + 4] = quat_rate(z[o:o + 4], w)
-        dz[o + 4:o + 7] = -_cross(w, z[o + 4:o + 7].copy())                  # Eq. (1), no force
-        dz[o + 7:o + 10] = np.linalg.solve(inertia, -_cross(w, inertia @ w))  # Eq. (2), no moment
+        dz[o + 4:o + 7] = -_cross(w, z[o + 4:o + 7].copy())      # Eq. (1), no force
+        if k == 0:
+            dz[7:10] = _torque_free_rates(w, prm[PIXX1], prm[PIYY1], 0.0)
+        else:
+            dz[17:20] = _torque_free_rates(w, prm[PIXX2], prm[PIYY2], prm[PIXZ2])
     dz[20:23] = quat_to_matrix(z[0:4]) @ z[4:7] - quat_to_matrix(z[10:14]) @ z[14:17]
     dz[23] = z[7]
     return dz

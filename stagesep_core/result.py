@@ -9,7 +9,7 @@ import numpy as np
 
 from .vehicle import Vehicle
 
-__all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS"]
+__all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
 
 #: Keys of :meth:`SeparationResult.summary` (and of ``stagesep run --json``), in order.
 HEADLINE_KEYS = (
@@ -46,6 +46,22 @@ HEADLINE_UNITS = {
 }
 
 DEG = 180.0 / math.pi
+
+
+def refined_peak(values: np.ndarray) -> float:
+    """Maximum of uniformly sampled ``values``, refined by a parabola through the
+    largest sample and its neighbours (the sampling error of a sinusoid's peak
+    drops from O(h²) to O(h⁴)); an end sample is returned as it is."""
+    values = np.asarray(values, dtype=float)
+    i = int(np.argmax(values))
+    if 0 < i < len(values) - 1:
+        y0, y1, y2 = values[i - 1], values[i], values[i + 1]
+        curv = y0 - 2.0 * y1 + y2
+        if curv < 0.0:
+            delta = 0.5 * (y0 - y2) / curv
+            if abs(delta) <= 1.0:
+                return float(y1 - 0.25 * (y0 - y2) * delta)
+    return float(values[i])
 
 
 @dataclass
@@ -161,14 +177,14 @@ class SeparationResult:
             "t_rear_release_s": self.t_rear_release,
             "roll_between_releases_deg": (self.roll[last2] - self.roll[first2]) * DEG,
             "upper_lateral_rate_at_front_release_deg_s": lat[first2] * DEG,
-            "upper_lateral_rate_peak_deg_s": float(lat[p2m].max()) * DEG,
+            "upper_lateral_rate_peak_deg_s": refined_peak(lat[p2m]) * DEG,
             "upper_lateral_rate_at_rear_release_deg_s": lat[last2] * DEG,
             "lower_lateral_rate_at_rear_release_deg_s": self.lower_lateral_rate[last2] * DEG,
             "relative_angle_at_rear_release_deg": self.relative_angle[last2] * DEG,
             "separation_velocity_decrease_pct": 100.0 * (dx0 - self.dx[last2]) / dx0,
-            "friction_peak_phase1_lb": float(self.friction[p1m].max()) if p1m.any() else 0.0,
-            "friction_peak_phase2_lb": float(self.friction[p2m].max()),
-            "tipoff_moment_peak_ft_lb": float(self.tipoff_moment[p2m].max()),
+            "friction_peak_phase1_lb": refined_peak(self.friction[p1m]),
+            "friction_peak_phase2_lb": refined_peak(self.friction[p2m]),
+            "tipoff_moment_peak_ft_lb": refined_peak(self.tipoff_moment[p2m]),
             "coning_angle_at_rear_release_deg": self.coning_angle[last2] * DEG,
         }
         out = {k: float(v) for k, v in out.items()}

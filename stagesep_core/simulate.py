@@ -63,6 +63,17 @@ class Phase:
 
 
 # ------------------------------------------------------------- reduced models
+_COMPILED: dict = {}
+
+
+def _compiled(name: str):
+    """The numba-compiled kernel ``name`` (plain Python without numba)."""
+    if not _COMPILED:
+        from ._jit import jit_module
+        _COMPILED.update(jit_module(K))
+    return _COMPILED[name]
+
+
 class _Reduced:
     """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`kernels`."""
 
@@ -70,8 +81,10 @@ class _Reduced:
         self.vehicle = vehicle
         self.printed = printed
         self.P = K.params_from_vehicle(vehicle)
-        self.rhs1 = K.longren_phase1_rhs if printed else K.corrected_phase1_rhs
-        self.rhs2 = K.longren_phase2_rhs if printed else K.corrected_phase2_rhs
+        kind = "longren" if printed else "corrected"
+        self.rhs1 = _compiled(f"{kind}_phase1_rhs")
+        self.rhs2 = _compiled(f"{kind}_phase2_rhs")
+        self.rhs3 = _compiled("free_flight_rhs")
 
     def initial_state(self):
         return np.array(K.phase1_initial(self.P), dtype=float)
@@ -127,7 +140,7 @@ class _Reduced:
         P = self.P
 
         def rhs(t, y):
-            return np.array(K.free_flight_rhs(t, y, P))
+            return np.array(self.rhs3(t, y, P))
 
         def outputs(t, Y):
             zero = np.zeros_like(t)

@@ -67,3 +67,18 @@ def test_kernel_events_sign_convention():
     assert K.front_release(0.0, y, P) == -P[K.TRAVEL]
     y[3] = P[K.TRAVEL] + 0.1
     assert K.front_release(0.0, y, P) > 0
+
+
+def test_refined_peak_of_a_sampled_sinusoid():
+    from stagesep_core.result import refined_peak
+    t = np.linspace(0.0, 0.2, 201)
+    y = 3.0 + np.cos(29.8 * (t - 0.0537))
+    assert abs(refined_peak(y) - 4.0) < 1e-6 < abs(y.max() - 4.0)
+    assert refined_peak(np.array([1.0, 2.0, 3.0])) == 3.0
+
+
+def test_summary_peaks_do_not_depend_on_sampling():
+    fine = simulate(scanner(1), model="corrected", max_output_step=2.5e-4).summary()
+    coarse = simulate(scanner(1), model="corrected", max_output_step=1e-3).summary()
+    for key in ("upper_lateral_rate_peak_deg_s", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb"):
+        assert abs(fine[key] - coarse[key]) <= 1e-4 * abs(fine[key]), key
