@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 #: Default relative tolerance of the batch integrator (DOP853 error norm).
-DEFAULT_RTOL = 1e-10
+DEFAULT_RTOL = 1e-8
 #: Default absolute tolerance of the batch integrator.
 DEFAULT_ATOL = 1e-12
 #: Default bound on the time of each phase, s: a case whose event does not
@@ -109,6 +109,7 @@ _ERR_EXP = -1.0 / 8.0          # -1 / (error_estimator_order + 1), DOP853
 _EVENT_TTOL = 1e-13            # event time tolerance (s, relative to max(1, |t|))
 _PEAK_XTOL = 1e-4              # Brent tolerance, as a fraction of the bracket width
 _PEAK_EDGE = 1e-3              # probe offset (fraction of the bracket) of a boundary maximum
+_FASTMATH = {"contract", "arcp", "nsz"}  # FMA contraction etc.; no "nnan"/"ninf" (NaN must propagate)
 _GOLD = 0.5 * (3.0 - math.sqrt(5.0))
 _SQRT_EPS = math.sqrt(2.220446049250313e-16)
 
@@ -717,8 +718,9 @@ class BatchEngine:
     """A compiled batch integrator for one :class:`BatchModel`.
 
     Built lazily: the first :meth:`solve` (or :meth:`compile`) compiles or
-    loads from numba's cache.  Thread-safe build; the compiled function
-    releases no GIL (parallelism comes from process executors).
+    loads from numba's cache.  The build is thread-safe and the compiled
+    function releases the GIL, so a ``ThreadPoolExecutor`` runs chunks on
+    several cores.
     """
 
     def __init__(self, model: BatchModel):
@@ -752,7 +754,8 @@ class BatchEngine:
             fn.__qualname__ = f"{prefix}.{name}"
             fn.__module__ = __name__
             fn.__doc__ = src.__doc__
-            g[name] = numba.njit(cache=True, error_model="numpy")(fn) if compiled else fn
+            g[name] = (numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=_FASTMATH)(fn)
+                       if compiled else fn)
         return g, fp
 
     def _build(self):

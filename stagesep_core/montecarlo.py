@@ -1,0 +1,532 @@
+"""Monte Carlo dispersion analysis of the separation.
+
+Every sample k draws its random numbers from its own generator,
+``numpy.random.default_rng([seed, k])``: sample k is the same whatever the
+number of samples, the chunking or the executor.  Each generator yields one
+uniform variate per *slot* of :data:`SLOTS` (always all of them, in this fixed
+order), and a dispersion turns its slot's variate into a value by its inverse
+CDF: switching one dispersion on or off does not change the draws of the others.
+
+Dispersions
+-----------
+A dispersion TOML file has one table per group (``upper``, ``lower``,
+``guide``, ``conditions``, ``rates``) and one inline table per parameter::
+
+    [conditions]
+    spin = { dist = "normal", sigma_pct = 2.0 }          # mean = nominal
+    mu   = { dist = "uniform", low = 0.05, high = 0.15 }
+    dx0  = { dist = "normal", mean = 20.0, sigma = 1.0, low = 15.0 }   # truncated
+    u1   = { dist = "fixed", value = 7433.0 }
+
+``dist`` is ``normal`` (``mean`` default nominal; ``sigma`` or ``sigma_pct``
+of the mean; optional truncation ``low``/``high``), ``uniform`` (``low``,
+``high``) or ``fixed`` (``value``, default nominal).  Parameters not in the
+file are not dispersed (they keep the nominal vehicle's value).
+:data:`DEFAULT_DISPERSIONS_TOML` is the default set (``docs/sweeps.md``
+explains the choices).
+
+Product of inertia direction
+----------------------------
+The models carry the lower stage's product of inertia in the pitch plane
+(``I_xz2``).  A real stage has it at some azimuth ψ: in body axes its
+products are ``(I_xy, I_xz) = |I_xz2| (−sin ψ, cos ψ)``, i.e. ψ is the
+right-handed rotation about the roll axis from +z to the product's
+direction.  In axes rotated by ψ about x the product lies in the x-z plane
+and the body rates read ``(q', r') = R(−ψ) (q, r)``:
+``q' = q cos ψ + r sin ψ``, ``r' = −q sin ψ + r cos ψ``.  Every other part of
+the models is symmetric about the roll axis except friction, Eq. (26)
+``μ(|f| + |g|)``, whose rails are at 0°/90°: the equivalence is exact for
+ψ a multiple of 90° or μ = 0, and for other ψ it moves the rails by −ψ
+relative to the product of inertia (checked in ``tests/test_montecarlo.py``:
+ψ = 180° against the one-case path, any ψ on the torque-free lower stage).
+So each sample integrates the pitch-plane model with ``|I_xz2|`` and
+the rates rotated by −ψ.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernels as _kn
+from .result import HEADLINE_KEYS
+from .sweeps import BATCH_MODELS, Table, _as_executor, _check_model, _chunk_slices, run_chunks
+from .vehicle import EQ63_CENTER_R, InputError, Vehicle, scanner
+
+__all__ = [
+    "SLOTS",
+    "DEFAULT_DISPERSIONS_TOML",
+    "DEFAULT_CONING_LIMIT_DEG",
+    "Dispersion",
+    "load_dispersions",
+    "default_dispersions",
+    "sample_inputs",
+    "monte_carlo",
+    "MonteCarloResult",
+    "binomial_interval",
+    "INPUT_COLUMNS",
+]
+
+#: Dispersable parameters, in slot order (slot = index of the sample's variate).
+SLOTS = (
+    "upper.mass", "upper.ixx", "upper.iyy",
+    "lower.mass", "lower.ixx", "lower.iyy", "lower.ixz", "lower.ixz_direction_deg",
+    "guide.l1", "guide.shoe_spacing", "guide.l30", "guide.phase1_travel",
+    "conditions.spin", "conditions.dx0", "conditions.mu", "conditions.u1",
+    "rates.phase_deg", "rates.radius", "rates.center_q", "rates.center_r",
+)
+
+#: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
+INPUT_COLUMNS = (
+    "sample",
+    "upper_mass_slug", "upper_ixx_slug_ft2", "upper_iyy_slug_ft2",
+    "lower_mass_slug", "lower_ixx_slug_ft2", "lower_iyy_slug_ft2",
+    "lower_ixz_slug_ft2", "lower_ixz_direction_deg",
+    "l1_ft", "shoe_spacing_ft", "l30_ft", "phase1_travel_ft",
+    "spin_rad_s", "dx0_ft_s", "mu", "u1_ft_s",
+    "rate_phase_deg", "rate_radius_rad_s",
+    "q0_rad_s", "r0_rad_s",                  # body axes
+    "q0_model_rad_s", "r0_model_rad_s",      # rotated by -psi: what the model integrates
+)
+
+#: Default limit of the coning angle at rear release (Eq. 60) for the
+#: exceedance probability, deg.  The paper gives none; 10 deg is a round
+#: number above the nominal Scanner cases.
+DEFAULT_CONING_LIMIT_DEG = 10.0
+
+#: The default dispersions (see docs/sweeps.md for the reasoning).
+DEFAULT_DISPERSIONS_TOML = """\
+# stagesep Monte Carlo dispersions (defaults).  Nominal values come from the
+# vehicle (Scanner, Table 1, unless --vehicle/--case/... say otherwise).
+# dist = "normal" (mean = nominal unless given; sigma or sigma_pct; optional
+# truncation low/high), "uniform" (low, high) or "fixed" (value).
+
+[upper]                                   # upper stage, slug and slug ft^2
+mass = { dist = "normal", sigma_pct = 1.0 }
+ixx  = { dist = "normal", sigma_pct = 3.0 }
+iyy  = { dist = "normal", sigma_pct = 3.0 }
+
+[lower]                                   # lower stage
+mass = { dist = "normal", sigma_pct = 1.0 }
+ixx  = { dist = "normal", sigma_pct = 3.0 }
+iyy  = { dist = "normal", sigma_pct = 3.0 }
+# |I_xz2|, slug ft^2: nominal 3.4 (Table 1), 30 % scatter, never negative
+ixz  = { dist = "normal", sigma_pct = 30.0, low = 0.0 }
+# azimuth psi of the product of inertia about the roll axis, deg (unknown: any)
+ixz_direction_deg = { dist = "uniform", low = 0.0, high = 360.0 }
+
+[conditions]
+spin = { dist = "normal", sigma_pct = 3.0 }                 # p0, rad/s
+dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocity, ft/s
+mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # friction coefficient
+
+[rates]
+# initial rates q0 = center_q + radius sin(phase), r0 = center_r + radius cos(phase):
+# on and around the Eq. (63) circle q0^2 + (r0 - 0.0285)^2 = 24.5e-4 (radius 0.0495 rad/s)
+phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
+radius    = { dist = "normal", mean = 0.04949747468305833, sigma_pct = 10.0, low = 0.0 }
+"""
+
+
+# ==========================================================================
+# Dispersions
+# ==========================================================================
+@dataclass(frozen=True)
+class Dispersion:
+    """One dispersed parameter.
+
+    Parameters
+    ----------
+    name : str
+        A slot of :data:`SLOTS` (``"conditions.spin"``).
+    dist : {"normal", "uniform", "fixed"}
+    mean, sigma, sigma_pct, low, high, value : float or None
+        Distribution parameters (None = not given / nominal).
+    """
+
+    name: str
+    dist: str
+    mean: float | None = None
+    sigma: float | None = None
+    sigma_pct: float | None = None
+    low: float | None = None
+    high: float | None = None
+    value: float | None = None
+
+    def draw(self, u: np.ndarray, nominal: float) -> np.ndarray:
+        """Values for uniform variates ``u`` in (0, 1) (inverse CDF)."""
+        if self.dist == "fixed":
+            v = nominal if self.value is None else self.value
+            return np.full(u.shape, float(v))
+        if self.dist == "uniform":
+            return self.low + (self.high - self.low) * u
+        from scipy.special import ndtr, ndtri
+
+        mean = nominal if self.mean is None else self.mean
+        sigma = self.sigma if self.sigma is not None else abs(mean) * self.sigma_pct / 100.0
+        if sigma == 0.0:
+            return np.full(u.shape, float(mean))
+        a = 0.0 if self.low is None else float(ndtr((self.low - mean) / sigma))
+        b = 1.0 if self.high is None else float(ndtr((self.high - mean) / sigma))
+        x = mean + sigma * ndtri(a + (b - a) * u)
+        if self.low is not None:
+            x = np.maximum(x, self.low)
+        if self.high is not None:
+            x = np.minimum(x, self.high)
+        return x
+
+
+_DIST_KEYS = {"normal": {"mean", "sigma", "sigma_pct", "low", "high"},
+              "uniform": {"low", "high"}, "fixed": {"value"}}
+
+
+def _parse_one(name, spec) -> Dispersion:
+    if not isinstance(spec, dict):
+        raise InputError(name, spec, 'must be an inline table, e.g. { dist = "normal", sigma_pct = 2.0 }')
+    spec = dict(spec)
+    dist = spec.pop("dist", None)
+    if dist not in _DIST_KEYS:
+        raise InputError(f"{name}.dist", dist, "must be normal, uniform or fixed")
+    unknown = set(spec) - _DIST_KEYS[dist]
+    if unknown:
+        raise InputError(f"{name}.{sorted(unknown)[0]}", spec[sorted(unknown)[0]],
+                         f"not a parameter of dist = {dist!r}; allowed: "
+                         f"{', '.join(sorted(_DIST_KEYS[dist]))}")
+    vals = {}
+    for k, v in spec.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"{name}.{k}", v, "must be a finite number")
+        vals[k] = float(v)
+    if dist == "uniform":
+        if "low" not in vals or "high" not in vals:
+            raise InputError(name, spec, "uniform needs low and high")
+        if not vals["low"] <= vals["high"]:
+            raise InputError(f"{name}.high", vals["high"], f"must be >= low = {vals['low']:g}")
+    if dist == "normal":
+        if ("sigma" in vals) == ("sigma_pct" in vals):
+            raise InputError(name, spec, "normal needs exactly one of sigma, sigma_pct")
+        s = vals.get("sigma", vals.get("sigma_pct"))
+        if s < 0:
+            raise InputError(f"{name}.{'sigma' if 'sigma' in vals else 'sigma_pct'}", s,
+                             "must be >= 0")
+        if "low" in vals and "high" in vals and not vals["low"] < vals["high"]:
+            raise InputError(f"{name}.high", vals["high"], f"must be > low = {vals['low']:g}")
+    return Dispersion(name=name, dist=dist, **vals)
+
+
+def _parse_dispersions(doc: dict, source: str) -> dict:
+    out = {}
+    groups = sorted({s.split(".")[0] for s in SLOTS})
+    for group, table in doc.items():
+        if group not in groups:
+            raise InputError(f"{source}: [{group}]", group, f"unknown group; allowed: {', '.join(groups)}")
+        if not isinstance(table, dict):
+            raise InputError(f"{source}: {group}", table, "must be a table")
+        for key, spec in table.items():
+            name = f"{group}.{key}"
+            if name not in SLOTS:
+                allowed = ", ".join(s.split(".")[1] for s in SLOTS if s.startswith(group + "."))
+                raise InputError(f"{source}: {name}", key, f"unknown parameter; [{group}] has {allowed}")
+            out[name] = _parse_one(name, spec)
+    return out
+
+
+def default_dispersions() -> dict:
+    """The default dispersions, ``{slot: Dispersion}``."""
+    return _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
+
+
+def load_dispersions(path) -> dict:
+    """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
+    try:
+        with open(path, "rb") as fh:
+            doc = tomllib.load(fh)
+    except OSError as exc:
+        raise InputError("--dispersions", str(path), f"cannot be read: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("--dispersions", str(path), f"is not valid TOML: {exc}") from None
+    return _parse_dispersions(doc, str(path))
+
+
+# ==========================================================================
+# Sampling
+# ==========================================================================
+def _nominals(vehicle: Vehicle) -> dict:
+    up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
+    dq, dr = c.q0 - 0.0, c.r0 - EQ63_CENTER_R
+    return {
+        "upper.mass": up.mass, "upper.ixx": up.ixx, "upper.iyy": up.iyy,
+        "lower.mass": lo.mass, "lower.ixx": lo.ixx, "lower.iyy": lo.iyy,
+        "lower.ixz": abs(lo.ixz), "lower.ixz_direction_deg": 0.0 if lo.ixz >= 0 else 180.0,
+        "guide.l1": g.l1, "guide.shoe_spacing": g.shoe_spacing, "guide.l30": g.l30,
+        "guide.phase1_travel": g.phase1_travel,
+        "conditions.spin": c.spin, "conditions.dx0": c.dx0, "conditions.mu": c.mu,
+        "conditions.u1": c.u1,
+        "rates.phase_deg": math.degrees(math.atan2(dq, dr)) % 360.0,
+        "rates.radius": math.hypot(dq, dr),
+        "rates.center_q": 0.0, "rates.center_r": EQ63_CENTER_R,
+    }
+
+
+def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
+    """Variates of samples k0..k1-1, shape (k1 - k0, len(SLOTS)); row k depends
+    only on (seed, k): ``numpy.random.default_rng([seed, k]).random(len(SLOTS))``."""
+    n_slots = len(SLOTS)
+    out = np.empty((k1 - k0, n_slots))
+    for i, k in enumerate(range(k0, k1)):
+        out[i] = np.random.default_rng([seed, k]).random(n_slots)
+    return out
+
+
+def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehicle) -> np.ndarray:
+    """Input table of samples k0..k1-1, columns :data:`INPUT_COLUMNS`."""
+    u = uniforms(seed, k0, k1)
+    nom = _nominals(vehicle)
+    vals = {}
+    for j, slot in enumerate(SLOTS):
+        d = dispersions.get(slot)
+        vals[slot] = d.draw(u[:, j], nom[slot]) if d is not None else np.full(k1 - k0, nom[slot])
+    phi = np.radians(vals["rates.phase_deg"])
+    q0 = vals["rates.center_q"] + vals["rates.radius"] * np.sin(phi)   # eq63_rates convention
+    r0 = vals["rates.center_r"] + vals["rates.radius"] * np.cos(phi)
+    psi = np.radians(vals["lower.ixz_direction_deg"])
+    qm = q0 * np.cos(psi) + r0 * np.sin(psi)        # R(-psi) (q0, r0)
+    rm = -q0 * np.sin(psi) + r0 * np.cos(psi)
+    cols = [np.arange(k0, k1, dtype=float)]
+    cols += [vals[s] for s in SLOTS[:16]]
+    cols += [vals["rates.phase_deg"], vals["rates.radius"], q0, r0, qm, rm]
+    return np.stack(cols, axis=1)
+
+
+def _validity(X: np.ndarray) -> np.ndarray:
+    """Status 0 or 90 (invalid input) per sample row of :func:`sample_inputs`."""
+    c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
+    ok = np.ones(X.shape[0], bool)
+    for k in ("upper_mass_slug", "upper_ixx_slug_ft2", "upper_iyy_slug_ft2", "lower_mass_slug",
+              "lower_ixx_slug_ft2", "lower_iyy_slug_ft2", "l1_ft", "shoe_spacing_ft", "l30_ft",
+              "spin_rad_s", "dx0_ft_s"):
+        ok &= c[k] > 0
+    ok &= c["phase1_travel_ft"] >= 0
+    ok &= (c["mu"] >= 0) & (c["mu"] <= 2.0)
+    ok &= c["u1_ft_s"] >= 0
+    ok &= c["upper_ixx_slug_ft2"] <= 2 * c["upper_iyy_slug_ft2"]
+    ok &= c["lower_ixx_slug_ft2"] <= 2 * c["lower_iyy_slug_ft2"]
+    ok &= c["lower_ixz_slug_ft2"] ** 2 < c["lower_ixx_slug_ft2"] * c["lower_iyy_slug_ft2"]
+    ok &= np.all(np.isfinite(X), axis=1)
+    return np.where(ok, 0, 90).astype(np.int64)
+
+
+def _params(X: np.ndarray) -> np.ndarray:
+    """Kernel parameter array (n_params, n) of sample rows."""
+    c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
+    P = np.empty((len(_kn.PARAM_NAMES), X.shape[0]))
+    rows = {
+        "m1": "upper_mass_slug", "m2": "lower_mass_slug", "ixx1": "upper_ixx_slug_ft2",
+        "iyy1": "upper_iyy_slug_ft2", "ixx2": "lower_ixx_slug_ft2", "iyy2": "lower_iyy_slug_ft2",
+        "ixz2": "lower_ixz_slug_ft2", "l1": "l1_ft", "spacing": "shoe_spacing_ft", "l30": "l30_ft",
+        "travel": "phase1_travel_ft", "mu": "mu", "u1": "u1_ft_s", "dx0": "dx0_ft_s",
+        "p0": "spin_rad_s", "q0": "q0_model_rad_s", "r0": "r0_model_rad_s",
+    }
+    for i, name in enumerate(_kn.PARAM_NAMES):
+        P[i] = c[rows[name]]
+    return P
+
+
+def sample_vehicle(row: np.ndarray, template: Vehicle) -> Vehicle:
+    """The vehicle (pitch-plane I_xz2, rotated rates) that sample ``row`` integrates."""
+    import dataclasses
+
+    c = dict(zip(INPUT_COLUMNS, row.tolist()))
+    up = dataclasses.replace(template.upper, mass=c["upper_mass_slug"], ixx=c["upper_ixx_slug_ft2"],
+                             iyy=c["upper_iyy_slug_ft2"])
+    lo = dataclasses.replace(template.lower, mass=c["lower_mass_slug"], ixx=c["lower_ixx_slug_ft2"],
+                             iyy=c["lower_iyy_slug_ft2"], ixz=c["lower_ixz_slug_ft2"])
+    return template.replace(
+        upper=up, lower=lo, l1=c["l1_ft"], shoe_spacing=c["shoe_spacing_ft"], l30=c["l30_ft"],
+        phase1_travel=c["phase1_travel_ft"], spin=c["spin_rad_s"], dx0=c["dx0_ft_s"],
+        mu=c["mu"], u1=c["u1_ft_s"], q0=c["q0_model_rad_s"], r0=c["r0_model_rad_s"],
+        name=f"Monte Carlo sample {int(c['sample'])}")
+
+
+def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
+    """Worker: samples k0..k1-1 -> (inputs, data, status)."""
+    from .sweeps import _batch_chunk, _simulate_chunk
+
+    X = sample_inputs(seed, k0, k1, dispersions, vehicle)
+    status = _validity(X)
+    data = np.full((k1 - k0, len(HEADLINE_KEYS)), np.nan)
+    good = np.flatnonzero(status == 0)
+    if good.size:
+        if model in BATCH_MODELS:
+            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good])), options)
+        else:
+            d, s = _simulate_chunk([sample_vehicle(X[i], vehicle) for i in good], model, options)
+        data[good] = d
+        status[good] = s
+    return X, data, status
+
+
+# ==========================================================================
+# Statistics
+# ==========================================================================
+def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "clopper-pearson"):
+    """Confidence interval of a binomial proportion k/n.
+
+    Parameters
+    ----------
+    k, n : int
+        Successes and trials (n >= 1).
+    confidence : float
+        Two-sided confidence level.
+    method : {"clopper-pearson", "wilson"}
+        Exact (conservative) Clopper-Pearson, or Wilson's score interval.
+
+    Returns
+    -------
+    (low, high) : tuple of float
+    """
+    if n <= 0:
+        return (float("nan"), float("nan"))
+    alpha = 1.0 - confidence
+    if method == "wilson":
+        from scipy.special import ndtri
+
+        z = float(ndtri(1 - alpha / 2))
+        p = k / n
+        den = 1 + z * z / n
+        mid = (p + z * z / (2 * n)) / den
+        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+        return (max(0.0, mid - half), min(1.0, mid + half))
+    if method != "clopper-pearson":
+        raise InputError("method", method, "must be clopper-pearson or wilson")
+    from scipy.special import betaincinv
+
+    lo = 0.0 if k == 0 else float(betaincinv(k, n - k + 1, alpha / 2))
+    hi = 1.0 if k == n else float(betaincinv(k + 1, n - k, 1 - alpha / 2))
+    return (lo, hi)
+
+
+@dataclass
+class MonteCarloResult(Table):
+    """Monte Carlo samples (inputs + headline numbers) and their statistics.
+
+    Attributes
+    ----------
+    seed : int
+    dispersions : dict
+        ``{slot: Dispersion}`` used.
+    """
+
+    seed: int = 0
+    dispersions: dict = field(default_factory=dict)
+
+    def percentiles(self, q=(1, 5, 50, 95, 99), keys=HEADLINE_KEYS) -> dict:
+        """``{key: {q: value}}`` over the completed samples (NaN if none)."""
+        ok = self.ok
+        out = {}
+        for key in keys:
+            x = self.column(key)[ok]
+            x = x[np.isfinite(x)]
+            out[key] = {float(p): (float(np.percentile(x, p)) if x.size else float("nan"))
+                        for p in q}
+        return out
+
+    def exceedance(self, limit_deg: float, key: str = "coning_angle_at_rear_release_deg",
+                   confidence: float = 0.95, method: str = "clopper-pearson") -> dict:
+        """Probability that ``key`` exceeds ``limit_deg``, with a confidence interval.
+
+        Over the completed samples; stalled or invalid samples are counted
+        separately (``n_failed``).
+        """
+        x = self.column(key)[self.ok]
+        n = int(x.size)
+        k = int(np.sum(x > limit_deg))
+        lo, hi = binomial_interval(k, n, confidence, method)
+        return {"key": key, "limit": float(limit_deg), "exceed": k, "n": n,
+                "p": (k / n if n else float("nan")), "ci_low": lo, "ci_high": hi,
+                "confidence": confidence, "method": method,
+                "n_failed": int(len(self) - n)}
+
+    def summary(self, coning_limit_deg: float = DEFAULT_CONING_LIMIT_DEG,
+                q=(1, 5, 50, 95, 99)) -> dict:
+        """Percentiles and the coning-angle exceedance, as one JSON-able dict."""
+        return {"samples": len(self), "seed": self.seed, "model": self.model,
+                "completed": int(self.ok.sum()),
+                "status_counts": {str(k): int(v) for k, v in
+                                  zip(*np.unique(self.status, return_counts=True))},
+                "percentiles": self.percentiles(q),
+                "coning_exceedance": self.exceedance(coning_limit_deg)}
+
+
+def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle | None = None,
+                model: str = "corrected", executor=None, chunk_size=None, progress=None,
+                rtol=None, atol=None, first_sample: int = 0) -> MonteCarloResult:
+    """Run a Monte Carlo dispersion analysis.
+
+    Parameters
+    ----------
+    samples : int
+        Number of samples (>= 1).
+    seed : int
+        Seed (>= 0); sample k uses ``default_rng([seed, k])``.
+    dispersions : dict, path or None
+        ``{slot: Dispersion}``, a TOML file, or None for :data:`DEFAULT_DISPERSIONS_TOML`.
+    vehicle : Vehicle, optional
+        Nominal vehicle (default Scanner case 1).
+    model : {"corrected", "exact", "longren"}
+        ``corrected`` on the batch engine, others case by case.
+    executor, chunk_size, progress
+        As in :func:`stagesep_core.sweeps.sweep`.
+    rtol, atol : float, optional
+        Integrator tolerances.
+    first_sample : int
+        Index of the first sample (a run of samples k0..k0+N-1 gives the same
+        rows as the matching slice of a longer run).
+
+    Returns
+    -------
+    MonteCarloResult
+    """
+    _check_model(model)
+    for name, val, lo in (("--samples", samples, 1), ("--seed", seed, 0),
+                          ("first_sample", first_sample, 0)):
+        if isinstance(val, bool) or int(val) != val or val < lo:
+            raise InputError(name, val, f"must be a whole number >= {lo}")
+    samples, seed, first_sample = int(samples), int(seed), int(first_sample)
+    if dispersions is None:
+        dispersions = default_dispersions()
+    elif not isinstance(dispersions, dict):
+        dispersions = load_dispersions(dispersions)
+    vehicle = scanner(1) if vehicle is None else vehicle
+    if not isinstance(vehicle, Vehicle):
+        raise InputError("vehicle", type(vehicle).__name__, "must be a Vehicle")
+    executor = _as_executor(executor)
+    options = {}
+    if rtol is not None:
+        options["rtol"] = rtol
+    if atol is not None:
+        options["atol"] = atol
+    if chunk_size is None:
+        if model not in BATCH_MODELS:
+            chunk_size = 4
+        elif executor is None:
+            chunk_size = 2048
+        else:
+            workers = getattr(executor, "_max_workers", None) or 2
+            chunk_size = int(min(8192, max(128, math.ceil(samples / (4 * workers)))))
+    elif int(chunk_size) != chunk_size or chunk_size < 1:
+        raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
+    slices = [(first_sample + a, first_sample + b) for a, b in _chunk_slices(samples, chunk_size)]
+    chunks = [(seed, a, b, dispersions, vehicle, model, options) for a, b in slices]
+    res = run_chunks(_mc_chunk, chunks, [b - a for a, b in slices], executor=executor,
+                     progress=progress, unit="sample")
+    X = np.concatenate([r[0] for r in res], axis=0)
+    data = np.concatenate([r[1] for r in res], axis=0)
+    status = np.concatenate([r[2] for r in res]).astype(np.int64)
+    return MonteCarloResult(columns=INPUT_COLUMNS + tuple(HEADLINE_KEYS),
+                            data=np.concatenate([X, data], axis=1), status=status, model=model,
+                            int_columns=("sample",), n_inputs=len(INPUT_COLUMNS), seed=seed,
+                            dispersions=dispersions)
