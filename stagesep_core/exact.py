@@ -172,7 +172,7 @@ def _solve(y, phase, prm):
     Q_s = −μ sgn(ṡ) Σ(|f| + |g|) (Eq. 26), with the shoe forces themselves
     linear in u̇; the scalar equation is solved exactly for its sign pattern.
     """
-    v2, w2, s, ds = y[4:7], y[7:10], y[10], y[11]
+    v2, w2, s, ds = y[4:7].copy(), y[7:10].copy(), y[10], y[11]
     if phase == 1:
         n = 7
         beta = gamma = db = dg = 0.0
