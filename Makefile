@@ -29,6 +29,69 @@ $(STAMP): requirements.lock pyproject.toml
 test: $(STAMP)
 	@mkdir -p .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
 	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -p no:cacheprovider --nbval-lax --nbval-current-env notebooks/
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py
+
+# --- workbook: notebooks, report, JupyterLab ---------------------------------------
+# make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
+# make lab      JupyterLab on the project's kernel (the venv's python3)
+# make golden   re-execute the notebooks and store their NBVAL_CHECK_OUTPUT outputs
+# make clean    remove build outputs (.build/, reports/*.html|pdf), keep the venv
+JUPYTER_DIRS := .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
+APT_PACKAGES := pandoc texlive-xetex texlive-fonts-recommended texlive-plain-generic poppler-utils
+SYSTEM_TOOLS := pandoc xelatex pdftotext pdftoppm
+NPM_DIR := .build/npm
+MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
+REPORT := reports/scanner-study.html reports/scanner-study.pdf
+REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py) \
+	reports/build_report.py $(wildcard reports/templates/*/*))
+
+.PHONY: report lab golden clean sysdeps mathjax
+
+# Needed by tests/test_report.py (it builds the report when it is out of date).
+test: $(MATHJAX) | sysdeps
+
+report: $(REPORT)
+
+$(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) | sysdeps
+	@mkdir -p $(JUPYTER_DIRS)
+	$(BIN)/python reports/build_report.py
+
+# System tools of the PDF build and of the report test. As root with apt, install them.
+sysdeps:
+	@missing=""; for t in $(SYSTEM_TOOLS); do command -v $$t >/dev/null 2>&1 || missing="$$missing $$t"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "missing system tools:$$missing; installing Debian packages (about 160 MB download, 1-2 min)"; \
+	    export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get update && apt-get install -y --no-install-recommends $(APT_PACKAGES) || exit 1; \
+	  else \
+	    echo "error: missing system tools:$$missing" >&2; \
+	    echo "  install (Debian/Ubuntu, as root): apt-get update && apt-get install -y --no-install-recommends $(APT_PACKAGES)" >&2; \
+	    exit 1; \
+	  fi; \
+	fi
+
+# MathJax 3 (npm mathjax@3.2.2, pinned by package-lock.json), inlined into the HTML report.
+mathjax: $(MATHJAX)
+
+$(MATHJAX): package.json package-lock.json
+	@command -v npm >/dev/null 2>&1 || { echo "error: npm not found; install Node.js and npm (Debian: apt-get install -y nodejs npm)" >&2; exit 1; }
+	@mkdir -p $(NPM_DIR)
+	cp package.json package-lock.json $(NPM_DIR)/
+	cd $(NPM_DIR) && npm ci --no-audit --no-fund --ignore-scripts --loglevel=error
+	@test -f $@ || { echo "error: npm did not install $@" >&2; exit 1; }
+	@touch $@
+
+lab: $(STAMP)
+	@mkdir -p $(JUPYTER_DIRS)
+	$(BIN)/jupyter lab --notebook-dir=notebooks $$( [ "$$(id -u)" = 0 ] && echo --allow-root ) $(LAB_ARGS)
+
+golden: $(STAMP)
+	@mkdir -p $(JUPYTER_DIRS)
+	$(BIN)/python reports/refresh_golden.py
+
+clean:
+	rm -rf .build reports/scanner-study.html reports/scanner-study.pdf reports/*.tmp notebooks/.ipynb_checkpoints

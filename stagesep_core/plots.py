@@ -154,16 +154,32 @@ def table_markdown(headers: Sequence[str], rows: Iterable[Sequence], caption: st
     align = align or ("l" + "r" * (ncol - 1))
     if len(align) != ncol:
         raise ValueError("align needs one character per column")
-    rule = ["---:" if a == "r" else (":---:" if a == "c" else ":---") for a in align]
-    lines_ = [f"**Table {number}.** {caption}" if number is not None else caption, "",
-              "| " + " | ".join(_md_cell(h) for h in headers) + " |",
-              "| " + " | ".join(rule) + " |"]
+    body = []
     for row in rows:
-        row = list(row)
+        row = [_md_cell(c) for c in row]
         if len(row) != ncol:
             raise ValueError(f"row {row!r} has {len(row)} cells, expected {ncol}")
-        lines_.append("| " + " | ".join(_md_cell(c) for c in row) + " |")
+        body.append(row)
+    head = [_md_cell(h) for h in headers]
+    # Dash counts proportional to the widest entry: pandoc sizes wide tables by them.
+    width = [max([_visible_len(head[j])] + [_visible_len(r[j]) for r in body]) for j in range(ncol)]
+    rule = []
+    for a, w in zip(align, width):
+        d = "-" * max(3, min(w, 40))
+        rule.append(d + ":" if a == "r" else (":" + d + ":" if a == "c" else ":" + d))
+    lines_ = [f"**Table {number}.** {caption}" if number is not None else caption, "",
+              "| " + " | ".join(head) + " |",
+              "| " + " | ".join(rule) + " |"]
+    lines_ += ["| " + " | ".join(r) + " |" for r in body]
     return "\n".join(lines_) + "\n"
+
+
+def _visible_len(text: str) -> int:
+    """Rough printed width of a cell (math and markup count less than their source)."""
+    import re
+
+    t = re.sub(r"\$([^$]*)\$", lambda m: "x" * max(1, len(re.sub(r"\\[a-zA-Z]+|[{}^_]", "", m.group(1)))), text)
+    return len(t.replace("`", "").replace("**", ""))
 
 
 def table(headers: Sequence[str], rows: Iterable[Sequence], caption: str,
@@ -199,8 +215,8 @@ def vehicle_table(v, caption: str = "Scanner vehicle data (Table 1 of the paper,
         ("forward speed of the upper stage", "$u_1$", f"{c.u1:.0f}", "ft/s"),
         ("initial separation velocity", r"$\Delta\dot x_0$", f"{c.dx0:.1f}", "ft/s"),
         ("sliding-friction coefficient", r"$\mu$", f"{c.mu:.2f}", "--"),
-        ("initial rates (Eq. 63 circle)", "$q_0, r_0$",
-         r"$q_0^2 + (r_0 - 0.0285)^2 = 24.5\times10^{-4}$", "rad/s"),
+        (r"initial rates: any point of the circle $q_0^2 + (r_0 - 0.0285)^2 = 24.5\times10^{-4}$"
+         " (Eq. 63)", "$q_0, r_0$", "radius 0.0495", "rad/s"),
         ("rail travel until the front shoes come free (not in the paper)", "--",
          f"{g.phase1_travel:.2f}", "ft"),
     ]
@@ -252,7 +268,19 @@ def fmt(value, spec: str) -> str:
             return "--"
     except TypeError:
         return str(value)
-    return format(value, spec)
+    text = format(value, spec)
+    if text.startswith("-") and float(text) == 0.0:
+        text = text[1:]  # no "-0.00"
+    return text
+
+
+def decade_bound(x: float) -> str:
+    """``"< 1e-10"``: the smallest power of ten above ``|x|`` (stable across machines
+    for round-off-sized numbers, unlike their digits)."""
+    x = abs(float(x))
+    if x == 0.0:
+        return "0"
+    return f"< 1e{math.floor(math.log10(x)) + 1:+03d}"
 
 
 def summary_table(results: Sequence, labels: Sequence[str], caption: str,
@@ -290,7 +318,7 @@ def _mark_releases(ax, res, style: dict | None = None) -> None:
     if style and "color" in style:
         kw["color"] = style["color"]
     for t in (res.t_front_release, res.t_rear_release):
-        if t is not None and np.isfinite(t):
+        if t is not None and np.isfinite(t) and res.t[0] <= t <= res.t[-1]:
             ax.axvline(t, **kw)
 
 
@@ -509,8 +537,8 @@ def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
                     va="bottom", color="0.2")
     for name, xv in (vlines or {}).items():
         ax.axvline(xv, color="0.3", lw=0.9, ls=":")
-        ax.annotate(name, (xv, 0.98), xycoords=("data", "axes fraction"), fontsize=7.5,
-                    rotation=90, va="top", ha="right", color="0.2")
+        ax.annotate(name, (xv, 0.02), xycoords=("data", "axes fraction"), fontsize=7.5,
+                    rotation=90, va="bottom", ha="right", color="0.2")
     if logy:
         ax.set_yscale("log")
     if ylim is not None:
@@ -682,3 +710,83 @@ def explorer(run, *, spacing: tuple, spin: tuple):
     display(widgets.VBox([widgets.HBox([w_s, w_p]), out]))
     redraw()
     return w_s, w_p
+
+
+def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
+                     vlines: Mapping[str, float] | None = None) -> Figure:
+    """Panels of curves against ``x`` with an optional reference band.
+
+    Each panel is a mapping with ``series`` ({label: y}, where a 2-D ``y`` of
+    shape (len(x), k) draws k curves labelled ``label``, column j as
+    ``label j+1``), ``ylabel``, optional ``band`` = (value, half_width, label)
+    drawn as a grey band, optional ``logy`` and ``styles`` ({label: kwargs}).
+    """
+    n = len(panels)
+    fig = Figure(figsize=(WIDTH, 1.75 * n + 0.5), layout="constrained")
+    axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    ls_cycle = ["-", "--", "-.", ":"]
+    for ax, panel in zip(axs, panels):
+        styles = panel.get("styles", {})
+        for name, y in panel["series"].items():
+            y = np.asarray(y, dtype=float)
+            st = dict(styles.get(name, {}))
+            if y.ndim == 2:
+                for j in range(y.shape[1]):
+                    kw = dict(st)
+                    kw.setdefault("ls", ls_cycle[j % 4])
+                    ax.plot(x, y[:, j], label=f"{name} {panel.get('column_prefix', 'case')} {j + 1}", **kw)
+            else:
+                ax.plot(x, y, label=name, **st)
+        band = panel.get("band")
+        if band is not None:
+            value, half, label = band
+            ax.axhspan(value - half, value + half, color="0.85", zorder=0, label=label)
+            ax.axhline(value, color="0.45", lw=0.8, zorder=0)
+        for name, xv in (vlines or {}).items():
+            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+            ax.annotate(name, (xv, 0.03), xycoords=("data", "axes fraction"), rotation=90,
+                        fontsize=7.5, ha="right", va="bottom", color="0.2")
+        if panel.get("logy"):
+            ax.set_yscale("log")
+        ax.set_ylabel(panel["ylabel"])
+        ax.legend(loc="best", fontsize=6.5, ncol=panel.get("ncol", 2))
+    axs[-1].set_xlabel(xlabel)
+    return fig
+
+
+def relative_spread(x) -> float:
+    """(max - min) / |first value| of a history (a drift measure, dimensionless)."""
+    x = np.asarray(x, dtype=float)
+    return float((x.max() - x.min()) / abs(x[0]))
+
+
+def max_deviation(vectors) -> float:
+    """max_t |v(t) - v(0)| / |v(0)| of a history of vectors, shape (n, k)."""
+    v = np.asarray(vectors, dtype=float)
+    return float(np.linalg.norm(v - v[0], axis=1).max() / np.linalg.norm(v[0]))
+
+
+def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
+    """Energy bookkeeping and angular momentum of results that track them:
+    kinetic energy E and E + friction work W (ft lb, relative to E(0)), and the
+    change of the angular-momentum vector |H(t) - H(0)| / |H(0)|."""
+    fig = Figure(figsize=(WIDTH, 5.0), layout="constrained")
+    axs = fig.subplots(3, 1, sharex=True)
+    for i, (res, lab) in enumerate(zip(results, labels)):
+        st = list(CASE_STYLE.values())[i % 3]
+        e0 = res.energy[0]
+        axs[0].plot(res.t, res.energy - e0, label=f"{lab}: $E - E_0$", **st)
+        axs[0].plot(res.t, -res.friction_work, color=st["color"], lw=0.8, ls=":",
+                    label=f"{lab}: $-W$ (friction work)")
+        axs[1].plot(res.t, (res.energy + res.friction_work - e0) / abs(e0), label=lab, **st)
+        h = np.asarray(res.angular_momentum)
+        axs[2].plot(res.t, np.linalg.norm(h - h[0], axis=1) / np.linalg.norm(h[0]), label=lab, **st)
+        for ax in axs:
+            _mark_releases(ax, res, st)
+    axs[0].set_ylabel("energy change\n(ft lb)")
+    axs[1].set_ylabel("$(E + W - E_0)/E_0$\n(-)")
+    axs[2].set_ylabel("$|H - H_0|/|H_0|$\n(-)")
+    axs[2].set_xlabel("time t (s)")
+    for ax in axs:
+        ax.legend(loc="best", fontsize=7)
+    return fig
