@@ -106,8 +106,14 @@ _SAFETY = 0.9                  # scipy.integrate._ivp.rk.SAFETY
 _MIN_FACTOR = 0.2              # rk.MIN_FACTOR
 _MAX_FACTOR = 10.0             # rk.MAX_FACTOR
 _ERR_EXP = -1.0 / 8.0          # -1 / (error_estimator_order + 1), DOP853
-_EVENT_TTOL = 1e-13            # event time tolerance (s, relative to max(1, |t|))
-_PEAK_XTOL = 1e-4              # Brent tolerance, as a fraction of the bracket width
+_AX = np.ascontiguousarray(_dop.A[_NS + 1:, :], dtype=np.float64)   # dense-output stages
+_CX = np.ascontiguousarray(_dop.C[_NS + 1:], dtype=np.float64)
+_D = np.ascontiguousarray(_dop.D, dtype=np.float64)
+_EVENT_XTOL = 4 * 2.220446049250313e-16   # event root tolerance, step fraction (brentq's 4 eps)
+_KINK_MIN = 0.02               # kink aiming: smallest step fraction worth it
+_KINK_AIMS = 3                 # kink aims per step, at most
+_KINK_OVERSHOOT = 1e-3         # aim this fraction past the estimated kink
+_PEAK_XTOL = 1e-6              # Brent tolerance, as a fraction of the bracket width
 _PEAK_EDGE = 1e-3              # probe offset (fraction of the bracket) of a boundary maximum
 _FASTMATH = {"contract", "arcp", "nsz"}  # FMA contraction etc.; no "nnan"/"ninf" (NaN must propagate)
 _GOLD = 0.5 * (3.0 - math.sqrt(5.0))
@@ -115,7 +121,8 @@ _SQRT_EPS = math.sqrt(2.220446049250313e-16)
 
 # Names the engine functions look up; each built engine binds its own model.
 _m_init1 = _m_rhs1 = _m_event1 = _m_to2 = _m_rhs2 = _m_event2 = None
-_m_obs1 = _m_obs2 = _m_headline = _m_stall1 = _m_stall2 = None
+_m_obs1 = _m_obs2 = _m_headline = _m_stall1 = _m_stall2 = _m_switch1 = _m_switch2 = None
+_M_NSW1 = _M_NSW2 = 0
 _M_NOBS1 = _M_NOBS2 = _M_N1 = _M_N2 = _M_NOUT = 0
 
 
@@ -140,6 +147,13 @@ def _e_stall(phase, t, y, P):
     if phase == 1:
         return _m_stall1(t, y, P)
     return _m_stall2(t, y, P)
+
+
+def _e_switch(phase, t, y, P, out):
+    if phase == 1:
+        _m_switch1(t, y, P, out)
+    else:
+        _m_switch2(t, y, P, out)
 
 
 def _e_obs(phase, t, y, P, out):
@@ -226,8 +240,48 @@ def _e_initial_step(phase, t0, y0, f0, P, interval, rtol, atol, y1, f1):
     return min(100.0 * h0, h1, interval)
 
 
-def _e_locate(phase, t, y, f, h, g0, g1, P, K, ytmp, y_out, f_out):
-    """Event time in (t, t+h]; leaves y(t_e), f(t_e) in y_out, f_out."""
+def _e_dense(phase, t, y, f, y_new, f_new, h, P, K, ytmp, F):
+    """DOP853's 7th-order dense output of the step (t, y) -> (t + h, y_new)
+    whose stages are in K[0:13]: three more stages, then the interpolant
+    coefficients F (scipy DOP853._dense_output_impl)."""
+    n = y.shape[0]
+    for s3 in range(3):
+        s = _NS + 1 + s3
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += K[j, i] * _AX[s3, j]
+            ytmp[i] = y[i] + acc * h
+        _e_rhs(phase, t + _CX[s3] * h, ytmp, P, K[s])
+    for i in range(n):
+        dy = y_new[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * f[i] - dy
+        F[2, i] = 2.0 * dy - h * (f_new[i] + f[i])
+        for r in range(4):
+            acc = 0.0
+            for j in range(_NS + 4):
+                acc += _D[r, j] * K[j, i]
+            F[3 + r, i] = h * acc
+
+
+def _e_dense_eval(F, y_old, x, out):
+    """Interpolant at step fraction x (scipy Dop853DenseOutput._call_impl)."""
+    n = y_old.shape[0]
+    for i in range(n):
+        v = 0.0
+        for r in range(7):
+            v += F[6 - r, i]
+            if r % 2 == 0:
+                v *= x
+            else:
+                v *= 1.0 - x
+        out[i] = v + y_old[i]
+
+
+def _e_locate(phase, t, y, h, g0, g1, P, F, y_out):
+    """Event time in (t, t+h] on the dense output F of the step; leaves
+    y(t_e) (interpolated, as solve_ivp does) in y_out."""
     a = 0.0
     ga = g0
     b = 1.0
@@ -235,14 +289,13 @@ def _e_locate(phase, t, y, f, h, g0, g1, P, K, ytmp, y_out, f_out):
     side = 0
     th = 1.0
     th_prev = -1.0
-    tol = _EVENT_TTOL * max(1.0, abs(t)) / abs(h)
     for _ in range(200):
         th = (a * gb - b * ga) / (gb - ga)
         if not (a < th < b):
             th = 0.5 * (a + b)
-        _e_rk_step(phase, t, y, f, th * h, P, K, ytmp, y_out, f_out)
+        _e_dense_eval(F, y, th, y_out)
         gt = _e_event(phase, t + th * h, y_out, P)
-        if gt == 0.0 or abs(th - th_prev) <= tol or (b - a) <= tol:
+        if gt == 0.0 or abs(th - th_prev) <= _EVENT_XTOL or (b - a) <= _EVENT_XTOL:
             break
         th_prev = th
         if (gt > 0.0) == (gb > 0.0):
@@ -260,23 +313,35 @@ def _e_locate(phase, t, y, f, h, g0, g1, P, K, ytmp, y_out, f_out):
     return t + th * h
 
 
-def _e_obs_at(phase, j, tau, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov):
-    if tau <= t_mid:
-        h = tau - t_lo
-        if h == 0.0:
-            _e_obs(phase, tau, y_lo, P, ov)
-            return ov[j]
-        _e_rk_step(phase, t_lo, y_lo, f_lo, h, P, K, ytmp, yv, fv)
+def _e_obs_at(phase, j, tau, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov):
+    if tau <= t_mid and t_mid > t_lo:
+        _e_dense_eval(F1, y_lo, (tau - t_lo) / (t_mid - t_lo), yv)
+    elif t_hi > t_mid:
+        _e_dense_eval(F2, y_mid, (tau - t_mid) / (t_hi - t_mid), yv)
     else:
-        h = tau - t_mid
-        _e_rk_step(phase, t_mid, y_mid, f_mid, h, P, K, ytmp, yv, fv)
+        for i in range(y_mid.shape[0]):
+            yv[i] = y_mid[i]
     _e_obs(phase, tau, yv, P, ov)
     return ov[j]
 
 
-def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp, yv, fv, ov):
-    """Maximum of observable j over [t_lo, t_hi]: Brent's bounded method
-    (scipy.optimize.fminbound's algorithm) on u = t - t_lo."""
+def _e_bracket_dense(phase, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp, yv, fv,
+                     F1, F2):
+    """Dense output of the (one or two) steps of a peak bracket: the steps are
+    re-taken from their stored starts (same inputs, same result)."""
+    if t_mid > t_lo:
+        _e_rk_step(phase, t_lo, y_lo, f_lo, t_mid - t_lo, P, K, ytmp, yv, fv)
+        _e_dense(phase, t_lo, y_lo, f_lo, yv, fv, t_mid - t_lo, P, K, ytmp, F1)
+    if t_hi > t_mid:
+        _e_rk_step(phase, t_mid, y_mid, f_mid, t_hi - t_mid, P, K, ytmp, yv, fv)
+        _e_dense(phase, t_mid, y_mid, f_mid, yv, fv, t_hi - t_mid, P, K, ytmp, F2)
+
+
+def _e_refine(phase, j, t_lo, y_lo, t_mid, y_mid, t_hi, P, yv, ov, F1, F2):
+    """Maximum of observable j over [t_lo, t_hi] (one or two steps) whose
+    dense outputs are F1, F2: Brent's bounded method (the algorithm of
+    scipy.optimize.fminbound) on the observable of the interpolated state,
+    u = t - t_lo."""
     width = t_hi - t_lo
     if width <= 0.0:
         return -np.inf
@@ -285,8 +350,8 @@ def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp,
         # falls away from the boundary, the boundary sample is the maximum.
         edge = t_lo if t_lo == t_mid else t_hi
         inner = t_lo + 0.5 * width * _PEAK_EDGE if edge == t_lo else t_hi - 0.5 * width * _PEAK_EDGE
-        g_edge = _e_obs_at(phase, j, edge, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
-        g_in = _e_obs_at(phase, j, inner, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+        g_edge = _e_obs_at(phase, j, edge, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
+        g_in = _e_obs_at(phase, j, inner, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
         if g_in <= g_edge:
             return g_edge
     xatol = _PEAK_XTOL * width
@@ -298,7 +363,7 @@ def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp,
     rat = 0.0
     e = 0.0
     x = xf
-    fx = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+    fx = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
     ffulc = fx
     fnfc = fx
     xm = 0.5 * (a + b)
@@ -334,7 +399,7 @@ def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp,
             rat = _GOLD * e
         si = 1.0 if rat >= 0.0 else -1.0
         x = xf + si * max(abs(rat), tol1)
-        fu = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, P, K, ytmp, yv, fv, ov)
+        fu = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
         num += 1
         if fu <= fx:
             if x >= xf:
@@ -363,9 +428,44 @@ def _e_refine(phase, j, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp,
         xm = 0.5 * (a + b)
         tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
         tol2 = 2.0 * tol1
-        if num >= 60:
+        if num >= 100:
             break
     return -fx
+
+
+def _e_kink_root(ta, sa, tb, sb, tc, sc, have_a):
+    """Step fraction in (0, 1] of (tb, tc] where a switch function crosses zero:
+    root of the parabola through (ta, sa), (tb, sb), (tc, sc) (sb, sc of
+    opposite signs), or of the chord without a previous point."""
+    h = tc - tb
+    lin = sb / (sb - sc)
+    if not have_a or ta >= tb:
+        return lin
+    # s(x) = sb + b1 x + a2 x (x - 1) on x = (t - tb) / h, through the three points
+    b1 = sc - sb
+    xa = (ta - tb) / h
+    den = xa * (xa - 1.0)
+    if den == 0.0:
+        return lin
+    a2 = (sa - sb - b1 * xa) / den
+    if a2 == 0.0:
+        return lin
+    # a2 x^2 + (b1 - a2) x + sb = 0, root in (0, 1)
+    bq = b1 - a2
+    disc = bq * bq - 4.0 * a2 * sb
+    if disc < 0.0:
+        return lin
+    sq = math.sqrt(disc)
+    q = -0.5 * (bq + (sq if bq >= 0.0 else -sq))
+    best = 2.0
+    if q != 0.0:
+        r1 = q / a2
+        r2 = sb / q
+        if 0.0 < r1 <= 1.0 and r1 < best:
+            best = r1
+        if 0.0 < r2 <= 1.0 and r2 < best:
+            best = r2
+    return best if best <= 1.0 else lin
 
 
 def _e_parabola_peak(ta, ga, tb, gb, tc, gc):
@@ -389,7 +489,13 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     Returns (t_event, n_steps, status)."""
     n = y0.shape[0]
     nobs = _M_NOBS1 if phase == 1 else _M_NOBS2
-    K = np.empty((_NS + 1, n))
+    nsw = _M_NSW1 if phase == 1 else _M_NSW2
+    sw = np.empty(max(nsw, 1))
+    swn = np.empty(max(nsw, 1))
+    swa = np.empty(max(nsw, 1))
+    K = np.empty((_NS + 4, n))         # 13 stages + 3 of the dense output
+    F = np.empty((7, n))
+    F2 = np.empty((7, n))
     ytmp = np.empty(n)
     y = y0.copy()
     f = np.empty(n)
@@ -429,6 +535,7 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
             y_end[i] = y[i]
         return t, 0, 0
     h_abs = _e_initial_step(phase, t, y, f, P, t_max - t, rtol, atol, y_new, f_new)
+    _e_switch(phase, t, y, P, sw)
     ta = t
     have_a = False
     n_steps = 0
@@ -438,6 +545,9 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         if h_abs < min_step:
             h_abs = min_step
         rejected = False
+        kink_try = False
+        n_aims = 0
+        h_resume = 0.0
         t_new = t
         while True:
             if h_abs < min_step:
@@ -459,8 +569,33 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
                 if rejected:
                     factor = min(1.0, factor)
                 h_abs *= factor
+                if kink_try:
+                    # stepped onto a kink: resume with the step size wanted before it
+                    h_abs = max(h_abs, h_resume)
                 break
             h_abs *= max(_MIN_FACTOR, _SAFETY * en ** _ERR_EXP)
+            kink_try = False
+            if nsw > 0 and n_aims < _KINK_AIMS:
+                # Rejected step: if a switch function (e.g. a shoe force inside
+                # |f| of Eq. 26) changes sign in it, the right-hand side has a
+                # kink there; aim the next attempt at the kink instead of
+                # shrinking blindly -- a step that ends at a kink is smooth, so
+                # it passes, and the one after it starts past the kink.  The
+                # kink time is the root of the parabola through the switch
+                # values at the previous and current points and the rejected end.
+                n_aims += 1
+                _e_switch(phase, t_new, y_new, P, swn)
+                th_k = 2.0
+                for k in range(nsw):
+                    if (sw[k] > 0.0 and swn[k] <= 0.0) or (sw[k] < 0.0 and swn[k] >= 0.0):
+                        th = _e_kink_root(ta, swa[k], t, sw[k], t_new, swn[k], have_a)
+                        if th < th_k:
+                            th_k = th
+                if _KINK_MIN < th_k < 1.0 and th_k * h > h_abs:
+                    if h_resume == 0.0:
+                        h_resume = h
+                    h_abs = th_k * h * (1.0 + _KINK_OVERSHOOT)
+                    kink_try = True
             rejected = True
         if status != 0:
             break
@@ -469,7 +604,12 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         gs_new = _e_stall(phase, t_new, y_new, P)
         crossed = g < 0.0 and g_new >= 0.0        # rising, as solve_ivp's direction=+1
         if crossed:
-            t_new = _e_locate(phase, t, y, f, t_new - t, g, g_new, P, K, ytmp, y_new, f_new)
+            h_step = t_new - t
+            _e_dense(phase, t, y, f, y_new, f_new, h_step, P, K, ytmp, F)
+            t_new = _e_locate(phase, t, y, h_step, g, g_new, P, F, yv)
+            for i in range(n):
+                y_new[i] = yv[i]
+            _e_rhs(phase, t_new, y_new, P, f_new)
             gs_new = _e_stall(phase, t_new, y_new, P)
         if gs > 0.0 and gs_new <= 0.0:
             # falling stall event before (or at) the release: the sliding stopped
@@ -515,6 +655,10 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         t = t_new
         g = g_new
         gs = gs_new
+        if nsw > 0:
+            for k in range(nsw):
+                swa[k] = sw[k]
+            _e_switch(phase, t, y, P, sw)
         if crossed:
             break
         if t >= t_max:
@@ -532,11 +676,21 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
                 br_flo[j, i] = fa[i]
                 br_ymid[j, i] = y[i]
                 br_fmid[j, i] = f[i]
+    last_lo = np.nan
+    last_mid = np.nan
+    last_hi = np.nan
     for j in range(nobs):
         pk = smax[j]
         if refine and status == 0:
-            v = _e_refine(phase, j, br_tlo[j], br_ylo[j], br_flo[j], br_tmid[j], br_ymid[j],
-                          br_fmid[j], br_thi[j], P, K, ytmp, yv, fv, ov)
+            if not (br_tlo[j] == last_lo and br_tmid[j] == last_mid and br_thi[j] == last_hi):
+                # observables often peak in the same bracket: dense output once
+                _e_bracket_dense(phase, br_tlo[j], br_ylo[j], br_flo[j], br_tmid[j], br_ymid[j],
+                                 br_fmid[j], br_thi[j], P, K, ytmp, yv, fv, F, F2)
+                last_lo = br_tlo[j]
+                last_mid = br_tmid[j]
+                last_hi = br_thi[j]
+            v = _e_refine(phase, j, br_tlo[j], br_ylo[j], br_tmid[j], br_ymid[j], br_thi[j],
+                          P, yv, ov, F, F2)
             if v > pk:
                 pk = v
         peaks[j] = pk
@@ -587,9 +741,10 @@ def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
         n_steps[c] = ns
 
 
-_ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_stall", "_e_obs", "_e_rk_step", "_e_error_norm",
-                 "_e_initial_step", "_e_locate", "_e_obs_at", "_e_refine",
-                 "_e_parabola_peak", "_e_phase", "_e_case", "_e_solve")
+_ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_stall", "_e_switch", "_e_obs", "_e_rk_step", "_e_error_norm",
+                 "_e_initial_step", "_e_dense", "_e_dense_eval", "_e_locate",
+                 "_e_obs_at", "_e_bracket_dense", "_e_refine",
+                 "_e_parabola_peak", "_e_kink_root", "_e_phase", "_e_case", "_e_solve")
 
 
 # ==========================================================================
@@ -622,6 +777,10 @@ class BatchModel:
     stall1, stall2 : callable or None
         ``stall(t, y, P) -> float``; if it falls through zero before the
         phase's event, the case is flagged as stalled (status 3 or 13).
+    switch1, switch2 : callable or None
+        ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
+        changes are kinks of the right-hand side (the shoe forces inside
+        Eq. 26's |f|); used to aim a rejected step at the kink.
     obs1, obs2 : callable or None
         ``obs(t, y, P, out)`` fills the ``n_obs`` observables whose maximum over
         the phase is wanted (friction, tip-off moment, ...).
@@ -653,6 +812,10 @@ class BatchModel:
     n_obs2: int = 0
     stall1: Callable | None = None
     stall2: Callable | None = None
+    switch1: Callable | None = None
+    switch2: Callable | None = None
+    n_switch1: int = 0
+    n_switch2: int = 0
     sources: tuple = ()
     param_names: tuple = ()
 
@@ -742,6 +905,9 @@ class BatchEngine:
             _m_to2=_jit(m.to2), _m_rhs2=_jit(m.rhs2), _m_event2=_jit(m.event2),
             _m_obs1=_jit(m.obs1), _m_obs2=_jit(m.obs2), _m_headline=_jit(m.headline),
             _m_stall1=_jit(m.stall1, _never_stall), _m_stall2=_jit(m.stall2, _never_stall),
+            _m_switch1=_jit(m.switch1), _m_switch2=_jit(m.switch2),
+            _M_NSW1=int(m.n_switch1 if m.switch1 is not None else 0),
+            _M_NSW2=int(m.n_switch2 if m.switch2 is not None else 0),
             _M_N1=int(m.n_phase1), _M_N2=int(m.n_phase2),
             _M_NOBS1=int(m.n_obs1 if m.obs1 is not None else 0),
             _M_NOBS2=int(m.n_obs2 if m.obs2 is not None else 0),
@@ -943,6 +1109,23 @@ def _c_stall2(t, y, P):
     return y[6]          # Δẋ in phase 2
 
 
+def _c_switch1(t, y, P, out):
+    # the four shoe forces: kinks of μ(|f1| + |f2| + |g1| + |g2|), Eq. (26)
+    p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
+    pdot, qdot, rdot, _ = _k_combined_body_rates(p, q, r, s, dx, P)
+    f1, f2, g1, g2 = _k_corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
+    out[0] = f1
+    out[1] = f2
+    out[2] = g1
+    out[3] = g2
+
+
+def _c_switch2(t, y, P, out):
+    f1, g1 = _k_corrected_phase2_forces(y, P)
+    out[0] = f1
+    out[1] = g1
+
+
 def _c_obs1(t, y, P, out):
     # friction force of phase 1, Eq. (26)
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
@@ -1007,6 +1190,7 @@ def corrected_model() -> BatchModel:
         rhs2=_c_rhs2, event2=_c_event2,
         obs1=_c_obs1, n_obs1=1, obs2=_c_obs2, n_obs2=3,
         stall1=_c_stall1, stall2=_c_stall2,
+        switch1=_c_switch1, n_switch1=4, switch2=_c_switch2, n_switch2=2,
         headline=_c_headline,
         sources=(inspect.getfile(_kn),),
         param_names=tuple(_kn.PARAM_NAMES),
