@@ -603,7 +603,8 @@ def scatter_circle(q0, r0, values: Mapping[str, np.ndarray], *, phase_deg, value
     for name, ph in (marks or {}).items():
         ax1.axvline(ph, color="0.4", lw=0.8, ls=":")
         ax1.annotate(name, (ph, 0.02), xycoords=("data", "axes fraction"), rotation=90,
-                     fontsize=7.5, ha="right", va="bottom", color="0.2")
+                     xytext=(2, 0), textcoords="offset points", fontsize=7.5, ha="left",
+                     va="bottom", color="0.2")
     ax1.set_xlabel("phase angle on the Eq. (63) circle (deg)")
     ax1.set_ylabel(value_label)
     ax1.set_xlim(0, 360)
@@ -789,4 +790,27 @@ def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
     axs[2].set_xlabel("time t (s)")
     for ax in axs:
         ax.legend(loc="best", fontsize=7)
+    return fig
+
+
+def scatter(x, y, c, *, xlabel: str, ylabel: str, clabel: str,
+            overlay: Mapping[str, tuple] | None = None,
+            vlines: Mapping[str, float] | None = None) -> Figure:
+    """Points (x, y) coloured by ``c``, with optional labelled curves ``{label: (x, y)}``."""
+    fig = Figure(figsize=(WIDTH, 3.4), layout="constrained")
+    ax = fig.subplots()
+    sc = ax.scatter(np.asarray(x), np.asarray(y), c=np.asarray(c), s=5, cmap="viridis",
+                    alpha=0.8, linewidths=0)
+    cb = fig.colorbar(sc, ax=ax)
+    cb.set_label(clabel)
+    for name, (ox, oy) in (overlay or {}).items():
+        ax.plot(ox, oy, color="k", lw=1.4, label=name)
+    for name, xv in (vlines or {}).items():
+        ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+        ax.annotate(name, (xv, 0.98), xycoords=("data", "axes fraction"), rotation=90,
+                    fontsize=7.5, ha="right", va="top", color="0.2")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if overlay:
+        ax.legend(loc="upper right")
     return fig
