@@ -73,16 +73,19 @@ BATCH_MODELS = ("corrected",)
 # ==========================================================================
 # Parsing lists and ranges
 # ==========================================================================
-def _number(flag, text, whole):
+def _number(flag, text, whole, spec=None):
+    """One number of ``spec`` (errors quote the whole flag value ``spec``)."""
+    shown = text if spec is None else spec
+    where = "" if spec is None or spec == text else f"item {str(text).strip()!r}: "
     try:
         x = float(text)
     except (TypeError, ValueError):
-        raise InputError(flag, text, f"must be {_RANGE_HELP}") from None
+        raise InputError(flag, shown, f"{where}not a number; must be {_RANGE_HELP}") from None
     if not math.isfinite(x):
-        raise InputError(flag, text, "must be finite")
+        raise InputError(flag, shown, f"{where}must be finite")
     if whole:
         if x != int(x):
-            raise InputError(flag, text, "must be a whole number")
+            raise InputError(flag, shown, f"{where}must be a whole number")
         return int(x)
     return x
 
@@ -133,8 +136,8 @@ def parse_values(flag: str, spec, *, whole: bool = False) -> np.ndarray:
         if len(parts) != 3:
             raise InputError(flag, spec, "a range must be START:STOP:N (three fields), "
                              f"e.g. 20:40:5; allowed: {_RANGE_HELP}")
-        start = _number(flag, parts[0], False)
-        stop = _number(flag, parts[1], False)
+        start = _number(flag, parts[0], False, spec)
+        stop = _number(flag, parts[1], False, spec)
         try:
             n_f = float(parts[2])
         except ValueError:
@@ -156,7 +159,7 @@ def parse_values(flag: str, spec, *, whole: bool = False) -> np.ndarray:
     items = [x.strip() for x in text.split(",")]
     if any(not x for x in items):
         raise InputError(flag, spec, f"has an empty item; must be {_RANGE_HELP}")
-    return np.array([_number(flag, x, whole) for x in items], dtype=dtype)
+    return np.array([_number(flag, x, whole, spec) for x in items], dtype=dtype)
 
 
 # ==========================================================================
@@ -319,6 +322,10 @@ def _as_executor(executor):
                      "must be a concurrent.futures.Executor (or a dask distributed.Client)")
 
 
+#: A progress bar appears only once a run has lasted this long, s.
+PROGRESS_DELAY_S = 1.5
+
+
 def _progress_bar(total, progress, unit):
     if progress is False or total <= 0:
         return None
@@ -327,7 +334,7 @@ def _progress_bar(total, progress, unit):
     except ImportError:  # pragma: no cover - tqdm is pinned
         return None
     # `delay`: nothing is drawn unless the run lasts more than 1.5 s.
-    return tqdm(total=total, unit=unit, file=sys.stderr, delay=1.5, leave=False,
+    return tqdm(total=total, unit=unit, file=sys.stderr, delay=PROGRESS_DELAY_S, leave=False,
                 dynamic_ncols=True, mininterval=0.25)
 
 

@@ -1,0 +1,236 @@
+"""Monte Carlo: per-sample reproducibility, dispersions, the product-of-inertia
+direction equivalence, statistics, executors, CLI."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from stagesep_core import montecarlo as mc
+from stagesep_core import scanner, simulate
+from stagesep_core.cli import main
+from stagesep_core.result import HEADLINE_KEYS
+from stagesep_core.vehicle import InputError
+
+N_IN = len(mc.INPUT_COLUMNS)
+
+
+@pytest.fixture(scope="module")
+def run40():
+    return mc.monte_carlo(40, seed=7, progress=False)
+
+
+# --------------------------------------------------------------- seeding
+def test_sample_k_is_the_same_whatever_n_or_chunking(run40):
+    ref = run40.data
+    for chunk in (1, 7, 40):
+        np.testing.assert_array_equal(mc.monte_carlo(40, 7, chunk_size=chunk, progress=False).data, ref)
+    np.testing.assert_array_equal(mc.monte_carlo(13, 7, progress=False).data, ref[:13])
+    part = mc.monte_carlo(9, 7, first_sample=25, chunk_size=4, progress=False)
+    np.testing.assert_array_equal(part.data, ref[25:34])
+    assert part.column("sample").tolist() == list(range(25, 34))
+    other = mc.monte_carlo(5, 8, progress=False)
+    assert not np.allclose(other.data[:, 1:N_IN], ref[:5, 1:N_IN])
+
+
+def test_variates_come_from_default_rng_seed_k():
+    u = mc.uniforms(11, 3, 6)
+    for i, k in enumerate(range(3, 6)):
+        np.testing.assert_array_equal(u[i], np.random.default_rng([11, k]).random(len(mc.SLOTS)))
+
+
+def test_switching_a_dispersion_off_keeps_the_other_draws():
+    full = mc.default_dispersions()
+    fewer = {k: v for k, v in full.items() if k != "conditions.spin"}
+    a = mc.sample_inputs(3, 0, 10, full, scanner(1))
+    b = mc.sample_inputs(3, 0, 10, fewer, scanner(1))
+    cols = list(mc.INPUT_COLUMNS)
+    js = cols.index("spin_rad_s")
+    assert np.all(b[:, js] == scanner(1).conditions.spin)
+    keep = [j for j in range(N_IN) if j != js]
+    np.testing.assert_array_equal(a[:, keep], b[:, keep])
+
+
+# --------------------------------------------------------------- dispersions
+def test_default_dispersions_statistics():
+    X = mc.sample_inputs(0, 0, 4000, mc.default_dispersions(), scanner(1))
+    c = {k: X[:, i] for i, k in enumerate(mc.INPUT_COLUMNS)}
+    assert np.mean(c["upper_mass_slug"]) == pytest.approx(28.53, rel=2e-3)
+    assert np.std(c["upper_mass_slug"]) == pytest.approx(0.2853, rel=0.06)
+    assert c["mu"].min() >= 0.05 and c["mu"].max() <= 0.15
+    assert c["lower_ixz_slug_ft2"].min() >= 0.0
+    assert c["dx0_ft_s"].min() >= 1.0
+    assert 0.0 <= c["lower_ixz_direction_deg"].min() and c["lower_ixz_direction_deg"].max() <= 360.0
+    # rates on and around the Eq. (63) circle
+    radius = np.hypot(c["q0_rad_s"], c["r0_rad_s"] - 0.0285)
+    assert np.median(radius) == pytest.approx(math.sqrt(24.5e-4), rel=0.01)
+    assert 0.05 < np.std(radius) / math.sqrt(24.5e-4) < 0.15
+    # model-frame rates: the body rates rotated by -psi (same magnitude)
+    np.testing.assert_allclose(np.hypot(c["q0_model_rad_s"], c["r0_model_rad_s"]),
+                               np.hypot(c["q0_rad_s"], c["r0_rad_s"]), rtol=1e-12)
+
+
+def test_dispersion_file(tmp_path):
+    f = tmp_path / "d.toml"
+    f.write_text('[conditions]\nspin = { dist = "fixed", value = 25.0 }\n'
+                 'mu = { dist = "normal", mean = 0.1, sigma = 0.01, low = 0.09, high = 0.11 }\n')
+    res = mc.monte_carlo(30, 1, dispersions=f, progress=False)
+    assert np.all(res.column("spin_rad_s") == 25.0)
+    assert res.column("mu").min() >= 0.09 and res.column("mu").max() <= 0.11
+    assert np.all(res.column("upper_mass_slug") == 28.53)            # not in the file
+    assert np.all(res.column("q0_rad_s") == 0.0)                      # case 1 rates
+    assert np.all(res.ok)
+
+
+@pytest.mark.parametrize("text, words", [
+    ('[conditions]\nspinn = { dist = "fixed" }\n', ["conditions.spinn", "unknown parameter"]),
+    ('[nonesuch]\nx = 1\n', ["nonesuch", "unknown group"]),
+    ('[conditions]\nspin = { dist = "gauss" }\n', ["conditions.spin.dist", "normal, uniform or fixed"]),
+    ('[conditions]\nmu = { dist = "uniform", low = 0.2, high = 0.1 }\n', ["conditions.mu.high", ">= low"]),
+    ('[conditions]\nmu = { dist = "normal", sigma = 1, sigma_pct = 2 }\n', ["exactly one of sigma"]),
+    ('[conditions]\nmu = { dist = "uniform", low = 0.0, high = 0.1, sigma = 1 }\n', ["conditions.mu.sigma"]),
+    ('[conditions\n', ["not valid TOML"]),
+])
+def test_bad_dispersion_files(tmp_path, text, words):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(InputError) as info:
+        mc.load_dispersions(f)
+    for w in words:
+        assert w in str(info.value), str(info.value)
+
+
+def test_bad_arguments():
+    with pytest.raises(InputError, match="--samples"):
+        mc.monte_carlo(0, 1)
+    with pytest.raises(InputError, match="--seed"):
+        mc.monte_carlo(5, -1)
+    with pytest.raises(InputError, match="--dispersions"):
+        mc.monte_carlo(5, 1, dispersions="/nonexistent.toml")
+
+
+# --------------------------------------------------------------- psi equivalence
+def _euler_rhs(inertia):
+    inv = np.linalg.inv(inertia)
+
+    def rhs(t, w):
+        return inv @ (-np.cross(w, inertia @ w))     # Eq. (2), no moment, constant I
+    return rhs
+
+
+def _inertia(ixx, iyy, ixy, ixz):
+    # Eq. (2) convention: the products enter with a minus sign
+    return np.array([[ixx, -ixy, -ixz], [-ixy, iyy, 0.0], [-ixz, 0.0, iyy]])
+
+
+@pytest.mark.parametrize("psi_deg", [0.0, 37.0, 90.0, 200.0, 315.0])
+def test_product_direction_equals_rotated_rates(psi_deg):
+    """A stage whose product of inertia lies at azimuth psi, in its own axes
+    (I_xy, I_xz) = |I|(-sin psi, cos psi), spins exactly like the pitch-plane
+    stage (I_xz = |I|) started with the rates rotated by -psi."""
+    lo = scanner(1).lower
+    mag, psi = 30.0 * lo.ixz, math.radians(psi_deg)   # a large product: a visible effect
+    body = _inertia(lo.ixx, lo.iyy, -mag * math.sin(psi), mag * math.cos(psi))
+    model = _inertia(lo.ixx, lo.iyy, 0.0, mag)
+    # the frame rotation takes one tensor into the other
+    c, s = math.cos(psi), math.sin(psi)
+    R = np.array([[1, 0, 0], [0, c, s], [0, -s, c]])          # body -> model components
+    np.testing.assert_allclose(R @ body @ R.T, model, atol=1e-12)
+    w_body = np.array([29.8, 0.03, 0.078])
+    w_model = R @ w_body
+    X = mc.sample_inputs(0, 0, 1, {"lower.ixz_direction_deg": mc.Dispersion(
+        "lower.ixz_direction_deg", "fixed", value=psi_deg)}, scanner(1).replace(q0=0.03))
+    cols = list(mc.INPUT_COLUMNS)
+    np.testing.assert_allclose([X[0, cols.index("q0_model_rad_s")], X[0, cols.index("r0_model_rad_s")]],
+                               w_model[1:], rtol=1e-12, atol=1e-15)
+    ts = np.linspace(0.0, 0.4, 9)
+    a = solve_ivp(_euler_rhs(body), (0, 0.4), w_body, t_eval=ts, rtol=1e-11, atol=1e-13).y
+    b = solve_ivp(_euler_rhs(model), (0, 0.4), w_model, t_eval=ts, rtol=1e-11, atol=1e-13).y
+    np.testing.assert_allclose(R @ a, b, rtol=1e-8, atol=1e-10)
+
+
+@pytest.mark.parametrize("model", ["corrected", "exact"])
+def test_psi_180_on_the_one_case_path(model):
+    """psi = 180 deg is I_xz2 -> -I_xz2; the one-case path gives the same
+    headline numbers with the rates rotated by -180 deg, friction included."""
+    v = scanner(1, phase1_travel=2.0, q0=0.02)
+    flipped = v.replace(lower=dataclasses.replace(v.lower, ixz=-v.lower.ixz))
+    rotated = v.replace(q0=-v.conditions.q0, r0=-v.conditions.r0)
+    a = simulate(flipped, model=model, free_flight_time=0.0).summary()
+    b = simulate(rotated, model=model, free_flight_time=0.0).summary()
+    for key in HEADLINE_KEYS:
+        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12), key
+
+
+def test_samples_agree_with_one_case_path(run40):
+    template = scanner(1)
+    for i in (0, 17, 39):
+        row = run40.data[i]
+        v = mc.sample_vehicle(row[:N_IN], template)
+        ref = simulate(v, model="corrected", free_flight_time=0.0).summary()
+        for j, key in enumerate(HEADLINE_KEYS):
+            assert row[N_IN + j] == pytest.approx(ref[key], rel=1e-3), (i, key)
+
+
+# --------------------------------------------------------------- statistics
+def test_binomial_intervals():
+    lo, hi = mc.binomial_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)
+    lo, hi = mc.binomial_interval(10, 10)
+    assert hi == 1.0 and lo == pytest.approx(0.025 ** 0.1, rel=1e-9)
+    lo, hi = mc.binomial_interval(5, 10, method="wilson")
+    assert (lo, hi) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    lo, hi = mc.binomial_interval(5, 10)
+    assert (lo, hi) == pytest.approx((0.1871, 0.8129), abs=1e-4)
+
+
+def test_percentiles_and_exceedance(run40):
+    key = "coning_angle_at_rear_release_deg"
+    x = run40.column(key)
+    limit = float(np.median(x))
+    ex = run40.exceedance(limit)
+    assert ex["n"] == 40 and ex["exceed"] == int(np.sum(x > limit))
+    assert ex["ci_low"] <= ex["p"] <= ex["ci_high"]
+    p = run40.percentiles((5, 50, 95))
+    assert p[key][50.0] == pytest.approx(np.percentile(x, 50))
+    summ = run40.summary(coning_limit_deg=limit)
+    assert summ["completed"] == 40 and summ["coning_exceedance"]["limit"] == limit
+
+
+# --------------------------------------------------------------- executors, CLI
+def test_executors_give_the_same_samples(run40):
+    with ThreadPoolExecutor(2) as ex:
+        np.testing.assert_array_equal(
+            mc.monte_carlo(40, 7, executor=ex, chunk_size=6, progress=False).data, run40.data)
+    with ProcessPoolExecutor(2) as ex:
+        np.testing.assert_array_equal(
+            mc.monte_carlo(40, 7, executor=ex, chunk_size=9, progress=False).data, run40.data)
+
+
+def test_cli_montecarlo(tmp_path, capsys):
+    out, summ = tmp_path / "mc.csv", tmp_path / "mc.json"
+    rc = main(["montecarlo", "--samples", "30", "--seed", "2", "--out", str(out),
+               "--coning-limit", "6", "--summary", str(summ), "--no-progress"])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "P(coning angle at rear release > 6 deg)" in text and "clopper-pearson" in text
+    with open(out, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 30 and rows[0]["model"] == "corrected" and rows[0]["status"] == "ok"
+    assert [int(r["sample"]) for r in rows] == list(range(30))
+    api = mc.monte_carlo(30, 2, progress=False)
+    assert float(rows[3]["coning_angle_at_rear_release_deg"]) == pytest.approx(
+        api.column("coning_angle_at_rear_release_deg")[3], rel=1e-11)
+    assert '"coning_exceedance"' in summ.read_text()
+
+
+def test_cli_montecarlo_errors(tmp_path, capsys):
+    assert main(["montecarlo", "--samples", "0", "--seed", "1", "--out", str(tmp_path / "x.csv"),
+                 "--no-progress"]) == 2
+    assert "--samples = 0" in capsys.readouterr().err
