@@ -75,3 +75,27 @@ def test_friction_is_the_only_axial_shoe_force():
     slope = np.gradient(dx, t)
     # Centrifugal terms are small; friction dominates the deceleration.
     assert np.allclose(slope[5:-5], -fr[5:-5] / m12, atol=1.5)
+
+
+def _phase1_energy(r):
+    """½ ωᵀ I_T ω + ½ m12 Δẋ² of the combined vehicle (Eqs. 5, 7), ft lb."""
+    v = r.vehicle
+    ph = r.phase == 1
+    m12 = v.reduced_mass
+    iyyt = v.upper.iyy + v.lower.iyy + m12 * (v.guide.l1 + r.l3[ph]) ** 2
+    ixxt = v.upper.ixx + v.lower.ixx
+    p, q, rr = r.p1[ph], r.q1[ph], r.r1[ph]
+    rot = 0.5 * (ixxt * p ** 2 - 2 * v.lower.ixz * p * rr + iyyt * (q ** 2 + rr ** 2))
+    return rot + 0.5 * m12 * r.dx[ph] ** 2, r.friction_work[ph]
+
+
+def test_corrected_phase1_conserves_energy_and_balances_friction():
+    """Phase 1 of the corrected model is exact: energy conserved with μ = 0 and
+    lost to friction work with μ > 0.  The printed Eq. (27) lacks the centrifugal
+    term (l1 + l3)(q² + r²) and so does not conserve it."""
+    e, _ = _phase1_energy(simulate(scanner(1, mu=0.0), model="corrected", **TIGHT))
+    assert np.ptp(e) / e[0] < 1e-9
+    e, w = _phase1_energy(simulate(scanner(1), model="corrected", **TIGHT))
+    assert np.abs(e[0] - e - w).max() / w[-1] < 1e-8
+    e, _ = _phase1_energy(simulate(scanner(1, mu=0.0), model="longren", **TIGHT))
+    assert np.ptp(e) / e[0] > 1e-6
