@@ -38,6 +38,7 @@ bench: $(STAMP)
 # make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
 # make lab      JupyterLab on the project's kernel (the venv's python3)
 # make golden   re-execute the notebooks and store their NBVAL_CHECK_OUTPUT outputs
+# make report-check  build the report twice and compare the bytes
 # make clean    remove build outputs (.build/, reports/*.html|pdf), keep the venv
 JUPYTER_DIRS := .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
 APT_PACKAGES := pandoc texlive-xetex texlive-fonts-recommended texlive-plain-generic poppler-utils
@@ -47,17 +48,30 @@ MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
 REPORT := reports/scanner-study.html reports/scanner-study.pdf
 REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py) \
 	reports/build_report.py $(wildcard reports/templates/*/*))
+# The report names its commit: rebuild when HEAD moves.
+GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
+	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))
 
-.PHONY: report lab golden clean sysdeps mathjax
+.PHONY: report report-check lab golden clean sysdeps mathjax
 
 # Needed by tests/test_report.py (it builds the report when it is out of date).
 test: $(MATHJAX) | sysdeps
 
 report: $(REPORT)
 
-$(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) | sysdeps
+$(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) $(GIT_HEAD) | sysdeps
 	@mkdir -p $(JUPYTER_DIRS)
 	$(BIN)/python reports/build_report.py
+
+# Two complete builds (execution included) must give byte-identical files.
+report-check: $(STAMP) $(MATHJAX) | sysdeps
+	@mkdir -p $(JUPYTER_DIRS)
+	rm -rf .build/repro
+	$(BIN)/python reports/build_report.py --out .build/repro/a
+	$(BIN)/python reports/build_report.py --out .build/repro/b
+	cmp .build/repro/a/scanner-study.html .build/repro/b/scanner-study.html
+	cmp .build/repro/a/scanner-study.pdf .build/repro/b/scanner-study.pdf
+	@echo "report-check: two builds are byte-identical"
 
 # System tools of the PDF build and of the report test. As root with apt, install them.
 sysdeps:

@@ -118,9 +118,12 @@ def execute_all(jobs: int) -> list:
         dst = exe_dir / name
         nb = nbformat.read(src, as_version=4)
         params = {k: v for k, v in REPORT_PARAMETERS.items() if _declares(nb, k)}
+        # The kernel runs in notebooks/ (as under nbval). Not papermill's ``cwd=``: that
+        # chdir()s the whole process, which is unsafe with notebooks run in threads.
         pm.execute_notebook(str(src), str(dst), parameters=params, kernel_name=KERNEL,
-                            cwd=str(NOTEBOOK_DIR), progress_bar=False, log_output=False,
-                            request_save_on_cell_execute=False)
+                            progress_bar=False, log_output=False,
+                            request_save_on_cell_execute=False,
+                            resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
         _log(f"executed {name} in {time.perf_counter() - t0:.1f} s")
         return nbformat.read(dst, as_version=4)
 
@@ -365,6 +368,8 @@ def main(argv=None) -> int:
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build (.build/report/executed), with its commit and date")
     args = ap.parse_args(argv)
+    args.out = args.out.resolve()
+    args.mathjax = args.mathjax.resolve()
 
     if not args.mathjax.is_file():
         print(f"error: MathJax not found at {args.mathjax}; run `make report` (it installs "

@@ -77,8 +77,9 @@ def normalise(nb, executed=None):
 def execute(path: Path):
     import papermill as pm
 
-    return pm.execute_notebook(str(path), None, kernel_name=KERNEL, cwd=str(NOTEBOOK_DIR),
-                               progress_bar=False, log_output=False)
+    return pm.execute_notebook(str(path), None, kernel_name=KERNEL, progress_bar=False,
+                               log_output=False,
+                               resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
 
 
 def main(argv=None) -> int:

@@ -7,6 +7,7 @@ a minute).  Reads the PDF back with ``pdftotext`` (poppler-utils).
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -36,6 +37,9 @@ def _tool(name: str) -> str:
 def _fresh() -> bool:
     if not (HTML.is_file() and PDF.is_file()):
         return False
+    info = build_report.BUILD_DIR / "build-info.json"
+    if not info.is_file() or json.loads(info.read_text())["commit"] != build_report.git_commit():
+        return False  # the report names its commit
     newest = max(p.stat().st_mtime for p in build_report.source_files() if p.exists())
     return min(HTML.stat().st_mtime, PDF.stat().st_mtime) >= newest
 
