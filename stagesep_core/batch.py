@@ -2,22 +2,30 @@
 
 The one-case path (:func:`stagesep_core.simulate`) integrates one vehicle with
 ``scipy.integrate.solve_ivp``; its cost is dominated by solve_ivp's per-step
-Python overhead (several ms a case).  This module integrates a whole batch of
-parameter vectors in compiled code, one case after another:
+Python overhead (tens of ms a case).  This module integrates a whole batch of
+parameter vectors in compiled code, each case with its own adaptive steps and
+its own events, one case after another (chunks of cases run in parallel on an
+executor: the compiled code releases the GIL):
 
 * **integrator** -- the explicit Runge-Kutta 8(5,3) pair of Dormand & Prince
-  (DOP853), with the very coefficients, error norm, step-size control and
+  (DOP853) with the very coefficients, error norm, step-size control and
   initial-step choice of ``solve_ivp(method="DOP853")``; compiled with numba
   (``cache=True``, so the compile is paid once per machine);
-* **events** -- a sign change of the event function over an accepted step is
-  located by the Illinois variant of regula falsi on the step fraction θ, where
-  each trial re-takes a DOP853 step of size θh from the start of the step:
-  the event state is as accurate as an integration step, and
-  ``|event(t_e, y_e)|`` is driven to round-off;
+  default ``rtol = 1e-8`` (:data:`DEFAULT_RTOL`; the one-case path uses 1e-10:
+  the headline numbers of the two differ by ~1e-5 relative at most, see
+  ``benchmarks/bench_sweeps.py``);
+* **events** (front-, rear-shoe release; a stall, Δẋ → 0) -- a sign change of
+  the event function over an accepted step is located, as solve_ivp does, on
+  the step's 7th-order dense output (Illinois regula falsi to 4 eps in the
+  step fraction); the phase ends at the interpolated state;
+* **kinks** -- the friction of Eq. (26), μ(|f1| + |f2| + |g1| + |g2|), has a
+  kink wherever a shoe force changes sign; a step rejected across one is
+  re-aimed at the kink (parabola through the force values) instead of being
+  shrunk blindly, which saves about a third of the steps;
 * **peaks** -- "peak over a phase" numbers are maxima of the continuous
-  solution, not of the step samples: the step triple with the highest
-  parabolic estimate of the peak is refined by Brent's bounded method, again
-  by re-taking a step from a stored step start.
+  solution, not of step samples: the step pair with the highest parabolic
+  estimate of the peak is re-taken from its stored start for its dense output,
+  which Brent's bounded method then maximizes.
 
 A *model* is a :class:`BatchModel`: two phases (phase 1 until the first event,
 phase 2 until the second), their right-hand sides written as numba-compilable
@@ -36,8 +44,9 @@ The engine therefore compiles, for each model, copies of the engine functions
 of this module whose qualified names carry a fingerprint of the model's source
 files (and of this file, numba's and numpy's versions): change any of them and
 a fresh compile happens; stale cache files of the same model are removed.
-First compile ≈ 10-20 s, a cached load ≈ 0.3-1 s (measured by
-``benchmarks/bench_sweeps.py``).  The engine is built lazily, on first use.
+First compile ≈ 15-25 s on the 2-core machine, a cached load ≈ 0.3 s
+(``benchmarks/bench_sweeps.py --cold``).  The engine is built lazily, on
+first use; set ``NUMBA_CACHE_DIR`` where the package directory is read-only.
 """
 
 from __future__ import annotations
@@ -699,52 +708,54 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     return t, n_steps, status
 
 
-def _e_case(P, rtol, atol, t_max, refine, out):
-    """One case: phase 1, hand-off, phase 2, headline row.  Returns (status, steps)."""
+def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
+    """All cases of a (n_params, n_cases) parameter array, one after another:
+    phase 1, hand-off, phase 2, headline row.  (One function, not a per-case
+    function inside a loop: each level of calls costs numba seconds of LLVM
+    at the first compile.)"""
+    n_cases = P2d.shape[1]
+    n_par = P2d.shape[0]
+    P = np.empty(n_par)
     y1 = np.empty(_M_N1)
-    _m_init1(P, y1)
     y1e = np.empty(_M_N1)
     pk1 = np.empty(max(_M_NOBS1, 1))
     y2 = np.empty(_M_N2)
     y2e = np.empty(_M_N2)
     pk2 = np.empty(max(_M_NOBS2, 1))
-    t1 = 0.0
-    t2 = 0.0
-    n_steps = 0
-    # A loop, not two calls: the phase number stays a run-time integer, so
-    # each engine function is compiled once (not once per literal phase).
-    for phase in range(1, 3):
-        if phase == 1:
-            t1, ns, st = _e_phase(phase, 0.0, y1, P, rtol, atol, t_max, refine, pk1, y1e)
-        else:
-            _m_to2(t1, y1e, P, y2)
-            t2, ns, st = _e_phase(phase, t1, y2, P, rtol, atol, t1 + t_max, refine, pk2, y2e)
-        n_steps += ns
-        if st != 0:
-            for k in range(out.shape[0]):
-                out[k] = np.nan
-            return st + 10 * (phase - 1), n_steps
-    _m_headline(t1, y1e, y2, t2, y2e, pk1, pk2, P, out)
-    return 0, n_steps
-
-
-def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
-    """All cases of a (n_params, n_cases) parameter array, one after another."""
-    n_cases = P2d.shape[1]
-    n_par = P2d.shape[0]
-    P = np.empty(n_par)
     for c in range(n_cases):
         for k in range(n_par):
             P[k] = P2d[k, c]
-        st, ns = _e_case(P, rtol, atol, t_max, refine, out[c])
+        row = out[c]
+        _m_init1(P, y1)
+        t1 = 0.0
+        t2 = 0.0
+        steps = 0
+        st = 0
+        # A loop, not two calls: the phase number stays a run-time integer, so
+        # each engine function is compiled once (not once per literal phase).
+        for phase in range(1, 3):
+            if phase == 1:
+                t1, ns, st = _e_phase(phase, 0.0, y1, P, rtol, atol, t_max, refine, pk1, y1e)
+            else:
+                _m_to2(t1, y1e, P, y2)
+                t2, ns, st = _e_phase(phase, t1, y2, P, rtol, atol, t1 + t_max, refine, pk2, y2e)
+            steps += ns
+            if st != 0:
+                st += 10 * (phase - 1)
+                break
+        if st == 0:
+            _m_headline(t1, y1e, y2, t2, y2e, pk1, pk2, P, row)
+        else:
+            for k in range(row.shape[0]):
+                row[k] = np.nan
         status[c] = st
-        n_steps[c] = ns
+        n_steps[c] = steps
 
 
 _ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_stall", "_e_switch", "_e_obs", "_e_rk_step", "_e_error_norm",
                  "_e_initial_step", "_e_dense", "_e_dense_eval", "_e_locate",
                  "_e_obs_at", "_e_bracket_dense", "_e_refine",
-                 "_e_parabola_peak", "_e_kink_root", "_e_phase", "_e_case", "_e_solve")
+                 "_e_parabola_peak", "_e_kink_root", "_e_phase", "_e_solve")
 
 
 # ==========================================================================
@@ -855,13 +866,16 @@ class BatchOutput:
 
 
 def _fingerprint(model: BatchModel) -> str:
-    import numba
-
+    try:
+        import numba
+        version = numba.__version__
+    except ImportError:  # pragma: no cover
+        version = "no numba"
     h = hashlib.sha256()
     for path in (__file__,) + tuple(model.sources):
         with open(path, "rb") as fh:
             h.update(fh.read())
-    h.update(numba.__version__.encode())
+    h.update(version.encode())
     h.update(np.__version__.encode())
     h.update(model.name.encode())
     return h.hexdigest()[:12]
@@ -878,34 +892,49 @@ def _jit(fn, default=_noop_obs):
 
 
 class BatchEngine:
-    """A compiled batch integrator for one :class:`BatchModel`.
+    """The batch integrator of one :class:`BatchModel`.
 
     Built lazily: the first :meth:`solve` (or :meth:`compile`) compiles or
     loads from numba's cache.  The build is thread-safe and the compiled
     function releases the GIL, so a ``ThreadPoolExecutor`` runs chunks on
     several cores.
+
+    Parameters
+    ----------
+    model : BatchModel
+    compiled : bool
+        False runs the very same engine functions as plain Python (no numba,
+        no compile; ~1000x slower): for checking the algorithm on small
+        problems, and the fallback when numba is missing.
     """
 
-    def __init__(self, model: BatchModel):
+    def __init__(self, model: BatchModel, compiled: bool | None = None):
         self.model = model
+        if compiled is None:
+            try:
+                import numba  # noqa: F401
+                compiled = True
+            except ImportError:  # pragma: no cover
+                compiled = False
+        self.compiled = bool(compiled)
         self._solve = None
         self._lock = threading.Lock()
         self.compile_seconds = None
 
     def _namespace_for(self, compiled=True):
         """Globals of the engine functions bound to this model; with
-        ``compiled=False`` the engine functions stay plain Python (debugging)."""
-        import numba
-
+        ``compiled=False`` the engine functions stay plain Python."""
         m = self.model
         fp = _fingerprint(m)
         g = dict(globals())
+        jit = _jit if compiled else (lambda fn, default=_noop_obs: default if fn is None else
+                                     getattr(fn, "py_func", fn))
         g.update(
-            _m_init1=_jit(m.init1), _m_rhs1=_jit(m.rhs1), _m_event1=_jit(m.event1),
-            _m_to2=_jit(m.to2), _m_rhs2=_jit(m.rhs2), _m_event2=_jit(m.event2),
-            _m_obs1=_jit(m.obs1), _m_obs2=_jit(m.obs2), _m_headline=_jit(m.headline),
-            _m_stall1=_jit(m.stall1, _never_stall), _m_stall2=_jit(m.stall2, _never_stall),
-            _m_switch1=_jit(m.switch1), _m_switch2=_jit(m.switch2),
+            _m_init1=jit(m.init1), _m_rhs1=jit(m.rhs1), _m_event1=jit(m.event1),
+            _m_to2=jit(m.to2), _m_rhs2=jit(m.rhs2), _m_event2=jit(m.event2),
+            _m_obs1=jit(m.obs1), _m_obs2=jit(m.obs2), _m_headline=jit(m.headline),
+            _m_stall1=jit(m.stall1, _never_stall), _m_stall2=jit(m.stall2, _never_stall),
+            _m_switch1=jit(m.switch1), _m_switch2=jit(m.switch2),
             _M_NSW1=int(m.n_switch1 if m.switch1 is not None else 0),
             _M_NSW2=int(m.n_switch2 if m.switch2 is not None else 0),
             _M_N1=int(m.n_phase1), _M_N2=int(m.n_phase2),
@@ -920,15 +949,20 @@ class BatchEngine:
             fn.__qualname__ = f"{prefix}.{name}"
             fn.__module__ = __name__
             fn.__doc__ = src.__doc__
-            g[name] = (numba.njit(cache=True, nogil=True, error_model="numpy", fastmath=_FASTMATH)(fn)
-                       if compiled else fn)
+            if compiled:
+                import numba
+
+                fn = numba.njit(cache=True, nogil=True, error_model="numpy",
+                                fastmath=_FASTMATH)(fn)
+            g[name] = fn
         return g, fp
 
     def _build(self):
-        g, fp = self._namespace_for(compiled=True)
+        g, fp = self._namespace_for(compiled=self.compiled)
         disp = g["_e_solve"]
         self._namespace = g
-        _prune_stale_cache(disp, self.model.name, fp)
+        if self.compiled:
+            _prune_stale_cache(disp, self.model.name, fp)
         return disp
 
     def compile(self) -> float:
@@ -1058,7 +1092,16 @@ def _jit_module_functions(mod) -> dict:
 
 def _kernel(name):
     if not _K:
-        _K.update(_jit_module_functions(_kn))
+        try:
+            # the one-case path's compiled kernels (numba-cached on disk):
+            # shared, they need no second compile
+            from ._jit import HAVE_NUMBA, jit_module
+        except ImportError:  # pragma: no cover - older core without it
+            HAVE_NUMBA = False
+        if HAVE_NUMBA:
+            _K.update(jit_module(_kn))
+        else:  # pragma: no cover - plain Python kernels, interpreted engine
+            _K.update(vars(_kn))
     return _K[name]
 
 

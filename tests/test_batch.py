@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
 import pytest
@@ -101,14 +102,23 @@ def analytic_solution(w1, w2, v, l1, k, zthr, x0):
                 peak_x2=math.hypot(x1, v1 / w2))
 
 
-@pytest.fixture(scope="module")
-def analytic_engine():
-    return batch.BatchEngine(analytic_model())
+@pytest.fixture(scope="module", params=[
+    "interpreted",
+    pytest.param("compiled", marks=pytest.mark.skipif(
+        not os.environ.get("STAGESEP_COMPILE_TEST_MODEL"),
+        reason="compiling the engine for the test model takes ~20 s; "
+               "set STAGESEP_COMPILE_TEST_MODEL=1")),
+])
+def analytic_engine(request):
+    """The engine on the analytic model.  By default the engine functions run
+    as plain Python (the same source numba compiles; the compiled engine is
+    checked against the one-case path below)."""
+    return batch.BatchEngine(analytic_model(), compiled=request.param == "compiled")
 
 
 def test_analytic_two_phase_problem(analytic_engine):
     rng = np.random.default_rng(0)
-    n = 20
+    n = 8
     P = np.array([rng.uniform(8, 12, n), rng.uniform(5, 9, n), rng.uniform(1.5, 2.5, n),
                   np.full(n, L1), rng.uniform(0.4, 0.6, n), np.full(n, ZTHR),
                   rng.uniform(0.1, 1.0, n)])

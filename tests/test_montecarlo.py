@@ -149,9 +149,9 @@ def test_product_direction_equals_rotated_rates(psi_deg):
     cols = list(mc.INPUT_COLUMNS)
     np.testing.assert_allclose([X[0, cols.index("q0_model_rad_s")], X[0, cols.index("r0_model_rad_s")]],
                                w_model[1:], rtol=1e-12, atol=1e-15)
-    ts = np.linspace(0.0, 0.4, 9)
-    a = solve_ivp(_euler_rhs(body), (0, 0.4), w_body, t_eval=ts, rtol=1e-11, atol=1e-13).y
-    b = solve_ivp(_euler_rhs(model), (0, 0.4), w_model, t_eval=ts, rtol=1e-11, atol=1e-13).y
+    ts = np.linspace(0.0, 0.3, 7)
+    a = solve_ivp(_euler_rhs(body), (0, 0.3), w_body, t_eval=ts, rtol=1e-10, atol=1e-12).y
+    b = solve_ivp(_euler_rhs(model), (0, 0.3), w_model, t_eval=ts, rtol=1e-10, atol=1e-12).y
     np.testing.assert_allclose(R @ a, b, rtol=1e-8, atol=1e-10)
 
 

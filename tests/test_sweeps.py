@@ -164,8 +164,10 @@ def test_chunk_size_does_not_matter(serial_grid):
 
 def test_dask_local_cluster(serial_grid):
     distributed = pytest.importorskip("distributed")
-    # Two worker processes: chunks and results cross process boundaries (~5 s).
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+    # Two workers as threads of this process (processes=False): the
+    # scheduler/submit/gather path of any cluster; worker processes cost ~5 s
+    # of start-up more (benchmarks/bench_sweeps.py runs those).
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None, silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
         res = _grid(executor=client.get_executor(), chunk_size=6)
