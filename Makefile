@@ -67,8 +67,8 @@ $(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) $(GIT_HEAD) | sysdeps
 report-check: $(STAMP) $(MATHJAX) | sysdeps
 	@mkdir -p $(JUPYTER_DIRS)
 	rm -rf .build/repro
-	$(BIN)/python reports/build_report.py --out .build/repro/a
-	$(BIN)/python reports/build_report.py --out .build/repro/b
+	$(BIN)/python reports/build_report.py --no-cache --out .build/repro/a
+	$(BIN)/python reports/build_report.py --no-cache --out .build/repro/b
 	cmp .build/repro/a/scanner-study.html .build/repro/b/scanner-study.html
 	cmp .build/repro/a/scanner-study.pdf .build/repro/b/scanner-study.pdf
 	@echo "report-check: two builds are byte-identical"

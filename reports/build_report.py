@@ -4,7 +4,10 @@
 Steps (one Python process):
 
 1. execute the workbook notebooks with ``papermill.execute_notebook`` (kernel
-   ``python3``, working directory ``notebooks/``) into ``.build/report/executed``;
+   ``python3``, working directory ``notebooks/``) into ``.build/report/executed``,
+   two at a time; a notebook whose source, ``stagesep_core`` and
+   ``requirements.lock`` are unchanged since its last execution is reused from
+   ``.build/report/cache`` (outputs are deterministic; ``--no-cache`` forces);
 2. merge them into one notebook behind a generated front matter (title, table
    of contents, Table 1 vehicle data): code cells without outputs dropped,
    papermill metadata stripped, cell ids renumbered (papermill gives the
@@ -26,10 +29,12 @@ from __future__ import annotations
 
 import argparse
 import copy
+import hashlib
 import json
 import datetime as _dt
 import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -105,12 +110,25 @@ def _log(msg: str) -> None:
 # ---------------------------------------------------------------------------
 # 1. execute
 # ---------------------------------------------------------------------------
-def execute_all(jobs: int) -> list:
+def _cache_key(name: str, params: dict) -> str:
+    """Hash of everything an executed notebook depends on (its outputs are deterministic)."""
+    h = hashlib.sha256()
+    files = [NOTEBOOK_DIR / name, ROOT / "requirements.lock"]
+    files += sorted((ROOT / "stagesep_core").glob("*.py"))
+    for f in files:
+        h.update(f.name.encode() + b"\0" + (f.read_bytes() if f.exists() else b"") + b"\0")
+    h.update(json.dumps([KERNEL, params, sys.version], sort_keys=True).encode())
+    return h.hexdigest()[:20]
+
+
+def execute_all(jobs: int, use_cache: bool = True) -> list:
     import papermill as pm
     import nbformat
 
     exe_dir = BUILD_DIR / "executed"
+    cache_dir = BUILD_DIR / "cache"
     exe_dir.mkdir(parents=True, exist_ok=True)
+    cache_dir.mkdir(parents=True, exist_ok=True)
 
     def run(name: str):
         t0 = time.perf_counter()
@@ -118,6 +136,13 @@ def execute_all(jobs: int) -> list:
         dst = exe_dir / name
         nb = nbformat.read(src, as_version=4)
         params = {k: v for k, v in REPORT_PARAMETERS.items() if _declares(nb, k)}
+        cached = cache_dir / f"{Path(name).stem}-{_cache_key(name, params)}.ipynb"
+        if use_cache and cached.is_file():
+            shutil.copyfile(cached, dst)
+            _log(f"reused {name} (notebook, core and environment unchanged)")
+            return nbformat.read(dst, as_version=4)
+        for old in cache_dir.glob(f"{Path(name).stem}-*.ipynb"):
+            old.unlink()
         # The kernel runs in notebooks/ (as under nbval). Not papermill's ``cwd=``: that
         # chdir()s the whole process, which is unsafe with notebooks run in threads.
         pm.execute_notebook(str(src), str(dst), parameters=params, kernel_name=KERNEL,
@@ -125,6 +150,7 @@ def execute_all(jobs: int) -> list:
                             request_save_on_cell_execute=False,
                             resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
         _log(f"executed {name} in {time.perf_counter() - t0:.1f} s")
+        shutil.copyfile(dst, cached)
         return nbformat.read(dst, as_version=4)
 
     if jobs > 1:
@@ -269,11 +295,11 @@ def merge(executed: list, *, epoch: int, commit: str):
         f'<p class="report-subtitle">{SUBTITLE}</p>\n'
         f'<p class="report-meta">{AUTHOR} &middot; commit <code>{commit}</code> &middot; {date}</p></div>',
         [HTML_ONLY])
-    toc_lines = ["<nav class=\"report-toc\">\n\n**Contents**\n"]
+    toc_lines = ["**Contents**\n"]
     for num, text, level in toc:
         indent = "    " if level == 2 else ""
         toc_lines.append(f"{indent}- [{num} {text}](#{_anchor(f'{num} {text}')})")
-    toc_cell = _md("\n".join(toc_lines) + "\n\n</nav>", [HTML_ONLY])
+    toc_cell = _md("\n".join(toc_lines) + "\n", [HTML_ONLY])
 
     cells = [title_html, toc_cell, front_vehicle] + body + [appendix]
 
@@ -364,6 +390,8 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=int(os.environ.get("REPORT_JOBS", "2")),
                     help="notebooks executed at the same time (default 2)")
     ap.add_argument("--no-pdf", action="store_true", help="HTML only")
+    ap.add_argument("--no-cache", action="store_true",
+                    help="execute every notebook even if its cached execution is current")
     ap.add_argument("--reuse-executed", action="store_true",
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build (.build/report/executed), with its commit and date")
@@ -376,8 +404,6 @@ def main(argv=None) -> int:
               "npm package mathjax@3.2.2 into .build/npm) or pass --mathjax", file=sys.stderr)
         return 2
     if not args.no_pdf:
-        import shutil
-
         missing = [t for t in ("xelatex", "pandoc") if shutil.which(t) is None]
         if missing:
             print(f"error: {', '.join(missing)} not on PATH. Install (Debian/Ubuntu, as root): "
@@ -396,7 +422,7 @@ def main(argv=None) -> int:
         executed = [nbformat.read(BUILD_DIR / "executed" / n, as_version=4) for n in NOTEBOOKS]
     else:
         epoch, commit = source_date_epoch(), git_commit()
-        executed = execute_all(args.jobs)
+        executed = execute_all(args.jobs, use_cache=not args.no_cache)
         info_path.write_text(json.dumps({"epoch": epoch, "commit": commit}) + "\n")
     os.environ["SOURCE_DATE_EPOCH"] = str(epoch)
     os.environ["FORCE_SOURCE_DATE"] = "1"
