@@ -132,6 +132,7 @@ _SQRT_EPS = math.sqrt(2.220446049250313e-16)
 _m_init1 = _m_rhs1 = _m_event1 = _m_to2 = _m_rhs2 = _m_event2 = None
 _m_obs1 = _m_obs2 = _m_headline = _m_stall1 = _m_stall2 = _m_switch1 = _m_switch2 = None
 _M_NSW1 = _M_NSW2 = 0
+_M_FIRST_STEP = 0.0
 _M_NOBS1 = _M_NOBS2 = _M_N1 = _M_N2 = _M_NOUT = 0
 
 
@@ -543,7 +544,10 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         for i in range(n):
             y_end[i] = y[i]
         return t, 0, 0
-    h_abs = _e_initial_step(phase, t, y, f, P, t_max - t, rtol, atol, y_new, f_new)
+    if _M_FIRST_STEP > 0.0:
+        h_abs = min(_M_FIRST_STEP, t_max - t)
+    else:
+        h_abs = _e_initial_step(phase, t, y, f, P, t_max - t, rtol, atol, y_new, f_new)
     _e_switch(phase, t, y, P, sw)
     ta = t
     have_a = False
@@ -792,6 +796,10 @@ class BatchModel:
         ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
         changes are kinks of the right-hand side (the shoe forces inside
         Eq. 26's |f|); used to aim a rejected step at the kink.
+    first_step : float or None
+        First step of each phase, s; None: solve_ivp's heuristic (Hairer's),
+        which starts far too small when states begin at zero with a tiny
+        ``atol`` (s, roll, work here) and then needs ~5 steps to grow.
     obs1, obs2 : callable or None
         ``obs(t, y, P, out)`` fills the ``n_obs`` observables whose maximum over
         the phase is wanted (friction, tip-off moment, ...).
@@ -827,6 +835,7 @@ class BatchModel:
     switch2: Callable | None = None
     n_switch1: int = 0
     n_switch2: int = 0
+    first_step: float | None = None
     sources: tuple = ()
     param_names: tuple = ()
 
@@ -878,6 +887,10 @@ def _fingerprint(model: BatchModel) -> str:
     h.update(version.encode())
     h.update(np.__version__.encode())
     h.update(model.name.encode())
+    # settings frozen into the machine code as constants
+    h.update(repr((model.n_phase1, model.n_phase2, model.n_obs1, model.n_obs2,
+                   model.n_switch1, model.n_switch2, model.first_step,
+                   tuple(model.columns))).encode())
     return h.hexdigest()[:12]
 
 
@@ -941,6 +954,7 @@ class BatchEngine:
             _M_NOBS1=int(m.n_obs1 if m.obs1 is not None else 0),
             _M_NOBS2=int(m.n_obs2 if m.obs2 is not None else 0),
             _M_NOUT=len(m.columns),
+            _M_FIRST_STEP=float(m.first_step or 0.0),
         )
         prefix = f"engine_{m.name}_{fp}"
         for name in _ENGINE_FUNCS:
@@ -1186,6 +1200,9 @@ def _c_obs2(t, y, P, out):
 
 
 _DEG = 180.0 / math.pi
+#: First step of each phase of the corrected model, s (the steps settle near
+#: 0.01-0.02 s at rtol 1e-8; a too large first step is merely rejected).
+_C_FIRST_STEP = 2e-3
 
 
 def _c_headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
@@ -1234,6 +1251,7 @@ def corrected_model() -> BatchModel:
         obs1=_c_obs1, n_obs1=1, obs2=_c_obs2, n_obs2=3,
         stall1=_c_stall1, stall2=_c_stall2,
         switch1=_c_switch1, n_switch1=4, switch2=_c_switch2, n_switch2=2,
+        first_step=_C_FIRST_STEP,
         headline=_c_headline,
         sources=(inspect.getfile(_kn),),
         param_names=tuple(_kn.PARAM_NAMES),
