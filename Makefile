@@ -95,7 +95,7 @@ $(MATHJAX): package.json package-lock.json
 	@command -v npm >/dev/null 2>&1 || { echo "error: npm not found; install Node.js and npm (Debian: apt-get install -y nodejs npm)" >&2; exit 1; }
 	@mkdir -p $(NPM_DIR)
 	cp package.json package-lock.json $(NPM_DIR)/
-	cd $(NPM_DIR) && npm ci --no-audit --no-fund --ignore-scripts --loglevel=error
+	cd $(NPM_DIR) && npm_config_cache=$(CURDIR)/.build/npm-cache npm ci --no-audit --no-fund --ignore-scripts --update-notifier=false --loglevel=error
 	@test -f $@ || { echo "error: npm did not install $@" >&2; exit 1; }
 	@touch $@
 
