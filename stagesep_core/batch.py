@@ -174,41 +174,55 @@ def _e_obs(phase, t, y, P, out):
 
 
 def _e_rk_step(phase, t, y, f, h, P, K, ytmp, y_new, f_new):
-    # scipy.integrate._ivp.rk.rk_step with DOP853's tableau.
+    # scipy.integrate._ivp.rk.rk_step with DOP853's tableau; the stage sums
+    # run over contiguous rows of K and skip the tableau's zeros.
     n = y.shape[0]
     for i in range(n):
         K[0, i] = f[i]
     for s in range(1, _NS):
         for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += K[j, i] * _A[s, j]
-            ytmp[i] = y[i] + acc * h
+            ytmp[i] = 0.0
+        for j in range(s):
+            a = _A[s, j]
+            if a != 0.0:
+                for i in range(n):
+                    ytmp[i] += K[j, i] * a
+        for i in range(n):
+            ytmp[i] = y[i] + ytmp[i] * h
         _e_rhs(phase, t + _C[s] * h, ytmp, P, K[s])
     for i in range(n):
-        acc = 0.0
-        for j in range(_NS):
-            acc += K[j, i] * _B[j]
-        y_new[i] = y[i] + h * acc
+        y_new[i] = 0.0
+    for j in range(_NS):
+        b = _B[j]
+        if b != 0.0:
+            for i in range(n):
+                y_new[i] += K[j, i] * b
+    for i in range(n):
+        y_new[i] = y[i] + h * y_new[i]
     _e_rhs(phase, t + h, y_new, P, f_new)
     for i in range(n):
         K[_NS, i] = f_new[i]
 
 
-def _e_error_norm(K, h, y, y_new, rtol, atol):
-    # scipy DOP853._estimate_error_norm.
+def _e_error_norm(K, h, y, y_new, rtol, atol, w5, w3):
+    # scipy DOP853._estimate_error_norm (w5, w3: work arrays of n).
     n = y.shape[0]
+    for i in range(n):
+        w5[i] = 0.0
+        w3[i] = 0.0
+    for j in range(_NS + 1):
+        c5 = _E5[j]
+        c3 = _E3[j]
+        if c5 != 0.0 or c3 != 0.0:
+            for i in range(n):
+                w5[i] += K[j, i] * c5
+                w3[i] += K[j, i] * c3
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-        a5 = 0.0
-        a3 = 0.0
-        for j in range(_NS + 1):
-            a5 += K[j, i] * _E5[j]
-            a3 += K[j, i] * _E3[j]
-        a5 /= sc
-        a3 /= sc
+        a5 = w5[i] / sc
+        a3 = w3[i] / sc
         e5 += a5 * a5
         e3 += a3 * a3
     if e5 == 0.0 and e3 == 0.0:
@@ -573,7 +587,7 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
                 h = t_new - t
                 h_abs = abs(h)
             _e_rk_step(phase, t, y, f, h, P, K, ytmp, y_new, f_new)
-            en = _e_error_norm(K, h, y, y_new, rtol, atol)
+            en = _e_error_norm(K, h, y, y_new, rtol, atol, yv, fv)
             if en < 1.0:
                 if en == 0.0:
                     factor = _MAX_FACTOR
