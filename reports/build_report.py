@@ -334,6 +334,7 @@ def merge(executed: list, *, epoch: int, commit: str):
         "title": TITLE,
         "authors": [{"name": AUTHOR}],
         "date": date,
+        "stagesep": {"commit": commit},
     }
     return merged, counters
 

@@ -165,7 +165,8 @@ def table_markdown(headers: Sequence[str], rows: Iterable[Sequence], caption: st
     width = [max([_visible_len(head[j])] + [_visible_len(r[j]) for r in body]) for j in range(ncol)]
     rule = []
     for a, w in zip(align, width):
-        d = "-" * max(3, min(w, 40))
+        # text columns wrap (capped share); numbers get a little room so they never wrap
+        d = "-" * (max(3, min(w, 32)) if a == "l" else max(3, w + 2))
         rule.append(d + ":" if a == "r" else (":" + d + ":" if a == "c" else ":" + d))
     lines_ = [f"**Table {number}.** {caption}" if number is not None else caption, "",
               "| " + " | ".join(head) + " |",
