@@ -230,16 +230,7 @@ def vehicle_table(v, caption: str = "Scanner vehicle data (Table 1 of the paper,
 # --------------------------------------------------------------------------
 def phase_slice(res, *phases: int):
     """A copy of ``res`` with only the samples of the given phase numbers."""
-    import dataclasses
-
-    mask = np.isin(res.phase, phases)
-    n = len(res.t)
-    changes = {}
-    for f in dataclasses.fields(res):
-        val = getattr(res, f.name)
-        if isinstance(val, np.ndarray) and val.ndim >= 1 and val.shape[0] == n:
-            changes[f.name] = val[mask]
-    return dataclasses.replace(res, **changes)
+    return res.select(*phases)
 
 
 #: Display format of each headline number (explicit, so tables are stable).

@@ -151,6 +151,43 @@ class SeparationResult:
         """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
         return self.vehicle.guide.l1 * np.hypot(self.f1, self.g1)  # Eq. (61)
 
+    @property
+    def shoe_force_rss(self) -> np.ndarray:
+        """(f1² + f2² + g1² + g2²)^½, lb: constant while (q² + r²)^½ is (text before Eq. 28)."""
+        return np.sqrt(self.f1 ** 2 + self.f2 ** 2 + self.g1 ** 2 + self.g2 ** 2)
+
+    @property
+    def friction_bound(self) -> np.ndarray:
+        """Largest friction the shoe forces allow, lb: Eq. (28) with all shoes on,
+        τ_max = 2 μ (f1² + f2² + g1² + g2²)^½, and Eq. (62) with the rear shoes only,
+        τ_max = 1.414 μ (f1² + g1²)^½ (Cauchy-Schwarz: Σ|x_k| ≤ √n |x|); 0 in free flight."""
+        shoes = np.select([self.phase == 1, self.phase == 2], [4.0, 2.0], 0.0)
+        return np.sqrt(shoes) * self.vehicle.conditions.mu * self.shoe_force_rss  # Eqs. (28), (62)
+
+    @property
+    def pitch_inertia_total(self) -> np.ndarray:
+        """Eq. (5): I_yyT = I_yy1 + I_yy2 + m12 (l1 + l3)², slug ft² (the combined
+        vehicle's pitch inertia; meaningful while all shoes are on)."""
+        v = self.vehicle
+        return v.upper.iyy + v.lower.iyy + v.reduced_mass * (v.guide.l1 + self.l3) ** 2  # Eq. (5)
+
+    @property
+    def pitch_inertia_rate(self) -> np.ndarray:
+        """Eq. (6): İ_yyT = 2 m12 (l1 + l3) Δẋ, slug ft²/s."""
+        v = self.vehicle
+        return 2.0 * v.reduced_mass * (v.guide.l1 + self.l3) * self.dx  # Eq. (6)
+
+    def select(self, *phases: int) -> "SeparationResult":
+        """A copy holding only the samples of the given phase numbers."""
+        import dataclasses
+
+        mask = np.isin(self.phase, phases)
+        n = len(self.t)
+        changes = {f.name: getattr(self, f.name)[mask] for f in dataclasses.fields(self)
+                   if isinstance(getattr(self, f.name), np.ndarray)
+                   and getattr(self, f.name).ndim >= 1 and getattr(self, f.name).shape[0] == n}
+        return dataclasses.replace(self, **changes)
+
     def in_phase(self, k: int) -> np.ndarray:
         """Boolean mask of the samples of phase ``k``."""
         return self.phase == k

@@ -82,3 +82,18 @@ def test_summary_peaks_do_not_depend_on_sampling():
     coarse = simulate(scanner(1), model="corrected", max_output_step=1e-3).summary()
     for key in ("upper_lateral_rate_peak_deg_s", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb"):
         assert abs(fine[key] - coarse[key]) <= 1e-4 * abs(fine[key]), key
+
+
+@pytest.mark.parametrize("model", ["exact", "longren"])
+def test_friction_never_exceeds_the_eq28_eq62_bound(model, sim):
+    r = sim(model, 2)
+    contact = r.phase < 3
+    assert np.all(r.friction[contact] <= r.friction_bound[contact] * (1 + 1e-12))
+    # Eq. (28)'s bound is attained only when |f1| = |f2| = |g1| = |g2| (Eq. 29).
+    assert (r.friction / np.where(r.friction_bound > 0, r.friction_bound, 1))[r.phase == 1].max() < 1.0
+
+
+def test_pitch_inertia_rate_is_its_derivative(sim):
+    r = sim("corrected", 1).select(1)
+    assert np.allclose(np.gradient(r.pitch_inertia_total, r.t)[2:-2], r.pitch_inertia_rate[2:-2], rtol=1e-4)
+    assert r.select(1).phase.max() == 1
