@@ -119,10 +119,11 @@ _AX = np.ascontiguousarray(_dop.A[_NS + 1:, :], dtype=np.float64)   # dense-outp
 _CX = np.ascontiguousarray(_dop.C[_NS + 1:], dtype=np.float64)
 _D = np.ascontiguousarray(_dop.D, dtype=np.float64)
 _EVENT_XTOL = 4 * 2.220446049250313e-16   # event root tolerance, step fraction (brentq's 4 eps)
-_KINK_MIN = 0.02               # kink aiming: smallest step fraction worth it
+_KINK_MIN = 1e-6               # kink aiming: smallest step fraction
 _KINK_AIMS = 3                 # kink aims per step, at most
 _KINK_OVERSHOOT = 1e-3         # aim this fraction past the estimated kink
-_PEAK_XTOL = 1e-6              # Brent tolerance, as a fraction of the bracket width
+_PEAK_XTOL = 1e-4              # Brent tolerance, as a fraction of the bracket width
+_PEAK_BOTH = 0.15              # vertex this close to the middle sample: refine both steps
 _PEAK_EDGE = 1e-3              # probe offset (fraction of the bracket) of a boundary maximum
 _FASTMATH = {"contract", "arcp", "nsz"}  # FMA contraction etc.; no "nnan"/"ninf" (NaN must propagate)
 _GOLD = 0.5 * (3.0 - math.sqrt(5.0))
@@ -337,46 +338,32 @@ def _e_locate(phase, t, y, h, g0, g1, P, F, y_out):
     return t + th * h
 
 
-def _e_obs_at(phase, j, tau, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov):
-    if tau <= t_mid and t_mid > t_lo:
-        _e_dense_eval(F1, y_lo, (tau - t_lo) / (t_mid - t_lo), yv)
-    elif t_hi > t_mid:
-        _e_dense_eval(F2, y_mid, (tau - t_mid) / (t_hi - t_mid), yv)
-    else:
-        for i in range(y_mid.shape[0]):
-            yv[i] = y_mid[i]
+def _e_obs_at(phase, j, tau, t0, y0, F, t1, P, yv, ov):
+    """Observable j at tau in [t0, t1], on the dense output F of that step."""
+    _e_dense_eval(F, y0, (tau - t0) / (t1 - t0), yv)
     _e_obs(phase, tau, yv, P, ov)
     return ov[j]
 
 
-def _e_bracket_dense(phase, t_lo, y_lo, f_lo, t_mid, y_mid, f_mid, t_hi, P, K, ytmp, yv, fv,
-                     F1, F2):
-    """Dense output of the (one or two) steps of a peak bracket: the steps are
-    re-taken from their stored starts (same inputs, same result)."""
-    if t_mid > t_lo:
-        _e_rk_step(phase, t_lo, y_lo, f_lo, t_mid - t_lo, P, K, ytmp, yv, fv)
-        _e_dense(phase, t_lo, y_lo, f_lo, yv, fv, t_mid - t_lo, P, K, ytmp, F1)
-    if t_hi > t_mid:
-        _e_rk_step(phase, t_mid, y_mid, f_mid, t_hi - t_mid, P, K, ytmp, yv, fv)
-        _e_dense(phase, t_mid, y_mid, f_mid, yv, fv, t_hi - t_mid, P, K, ytmp, F2)
+def _e_step_dense(phase, t0, y0, f0, t1, P, K, ytmp, yv, fv, F):
+    """Dense output F of the step t0 -> t1, re-taken from its stored start
+    (same inputs, same result as during the integration)."""
+    _e_rk_step(phase, t0, y0, f0, t1 - t0, P, K, ytmp, yv, fv)
+    _e_dense(phase, t0, y0, f0, yv, fv, t1 - t0, P, K, ytmp, F)
 
 
-def _e_refine(phase, j, t_lo, y_lo, t_mid, y_mid, t_hi, P, yv, ov, F1, F2):
-    """Maximum of observable j over [t_lo, t_hi] (one or two steps) whose
-    dense outputs are F1, F2: Brent's bounded method (the algorithm of
-    scipy.optimize.fminbound) on the observable of the interpolated state,
-    u = t - t_lo."""
-    width = t_hi - t_lo
+def _e_refine(phase, j, t0, y0, F, t1, t_end, edge, g_edge, P, yv, ov):
+    """Maximum of observable j over [t0, t_end], part of the step [t0, t1]
+    with dense output F: Brent's bounded method (the algorithm of
+    scipy.optimize.fminbound) on u = t - t0.  ``edge`` = 1 (2): the candidate
+    is the sample at t0 (t_end), of value g_edge; if the observable falls
+    away from it, that is the maximum."""
+    width = t_end - t0
     if width <= 0.0:
         return -np.inf
-    if t_lo == t_mid or t_mid == t_hi:
-        # Boundary candidate (phase start or event point): if the observable
-        # falls away from the boundary, the boundary sample is the maximum.
-        edge = t_lo if t_lo == t_mid else t_hi
-        inner = t_lo + 0.5 * width * _PEAK_EDGE if edge == t_lo else t_hi - 0.5 * width * _PEAK_EDGE
-        g_edge = _e_obs_at(phase, j, edge, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
-        g_in = _e_obs_at(phase, j, inner, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
-        if g_in <= g_edge:
+    if edge != 0:
+        inner = t0 + _PEAK_EDGE * width if edge == 1 else t_end - _PEAK_EDGE * width
+        if _e_obs_at(phase, j, inner, t0, y0, F, t1, P, yv, ov) <= g_edge:
             return g_edge
     xatol = _PEAK_XTOL * width
     a = 0.0
@@ -387,7 +374,7 @@ def _e_refine(phase, j, t_lo, y_lo, t_mid, y_mid, t_hi, P, yv, ov, F1, F2):
     rat = 0.0
     e = 0.0
     x = xf
-    fx = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
+    fx = -_e_obs_at(phase, j, t0 + x, t0, y0, F, t1, P, yv, ov)
     ffulc = fx
     fnfc = fx
     xm = 0.5 * (a + b)
@@ -423,7 +410,7 @@ def _e_refine(phase, j, t_lo, y_lo, t_mid, y_mid, t_hi, P, yv, ov, F1, F2):
             rat = _GOLD * e
         si = 1.0 if rat >= 0.0 else -1.0
         x = xf + si * max(abs(rat), tol1)
-        fu = -_e_obs_at(phase, j, t_lo + x, t_lo, y_lo, F1, t_mid, y_mid, F2, t_hi, P, yv, ov)
+        fu = -_e_obs_at(phase, j, t0 + x, t0, y0, F, t1, P, yv, ov)
         num += 1
         if fu <= fx:
             if x >= xf:
@@ -493,18 +480,19 @@ def _e_kink_root(ta, sa, tb, sb, tc, sc, have_a):
 
 
 def _e_parabola_peak(ta, ga, tb, gb, tc, gc):
-    """Peak value of the parabola through three samples (gb if b is not a max)."""
+    """(peak value, its time) of the parabola through three samples; (gb, tb)
+    if b is not a local maximum."""
     if not (gb >= ga and gb >= gc):
-        return gb
+        return gb, tb
     d1 = (gb - ga) / (tb - ta)
     d2 = (gc - gb) / (tc - tb)
     a2 = (d2 - d1) / (tc - ta)
     if not a2 < 0.0:
-        return gb
+        return gb, tb
     ts = 0.5 * (ta + tb) - d1 / (2.0 * a2)
     if ts < ta or ts > tc:
-        return gb
-    return ga + d1 * (ts - ta) + a2 * (ts - ta) * (ts - tb)
+        return gb, tb
+    return ga + d1 * (ts - ta) + a2 * (ts - ta) * (ts - tb), ts
 
 
 def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
@@ -520,6 +508,9 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     K = np.empty((_NS + 4, n))         # 13 stages + 3 of the dense output
     F = np.empty((7, n))
     F2 = np.empty((7, n))
+    F_ev = np.empty((7, n))            # dense output of the step holding the event
+    ev_t0 = np.nan
+    ev_t1 = np.nan
     ytmp = np.empty(n)
     y = y0.copy()
     f = np.empty(n)
@@ -539,6 +530,8 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     br_tlo = np.zeros(max(nobs, 1))
     br_tmid = np.zeros(max(nobs, 1))
     br_thi = np.zeros(max(nobs, 1))
+    br_ts = np.zeros(max(nobs, 1))
+    br_g = np.zeros(max(nobs, 1))
     br_ylo = np.zeros((max(nobs, 1), n))
     br_flo = np.zeros((max(nobs, 1), n))
     br_ymid = np.zeros((max(nobs, 1), n))
@@ -618,7 +611,7 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
                         th = _e_kink_root(ta, swa[k], t, sw[k], t_new, swn[k], have_a)
                         if th < th_k:
                             th_k = th
-                if _KINK_MIN < th_k < 1.0 and th_k * h > h_abs:
+                if _KINK_MIN < th_k < 1.0:
                     if h_resume == 0.0:
                         h_resume = h
                     h_abs = th_k * h * (1.0 + _KINK_OVERSHOOT)
@@ -632,8 +625,10 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
         crossed = g < 0.0 and g_new >= 0.0        # rising, as solve_ivp's direction=+1
         if crossed:
             h_step = t_new - t
-            _e_dense(phase, t, y, f, y_new, f_new, h_step, P, K, ytmp, F)
-            t_new = _e_locate(phase, t, y, h_step, g, g_new, P, F, yv)
+            _e_dense(phase, t, y, f, y_new, f_new, h_step, P, K, ytmp, F_ev)
+            ev_t0 = t
+            ev_t1 = t + h_step
+            t_new = _e_locate(phase, t, y, h_step, g, g_new, P, F_ev, yv)
             for i in range(n):
                 y_new[i] = yv[i]
             _e_rhs(phase, t_new, y_new, P, f_new)
@@ -648,11 +643,14 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
             if oc[j] > smax[j]:
                 smax[j] = oc[j]
             if have_a:
-                score = _e_parabola_peak(ta, oa[j], t, ob[j], t_new, oc[j])
+                score, ts = _e_parabola_peak(ta, oa[j], t, ob[j], t_new, oc[j])
             else:
                 score = ob[j]
+                ts = t
             if score > best[j]:
                 best[j] = score
+                br_ts[j] = ts
+                br_g[j] = ob[j]
                 br_tmid[j] = t
                 br_thi[j] = t_new
                 for i in range(n):
@@ -695,6 +693,8 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     for j in range(nobs):
         if have_a and ob[j] > best[j]:
             best[j] = ob[j]
+            br_ts[j] = t
+            br_g[j] = ob[j]
             br_tlo[j] = ta
             br_tmid[j] = t
             br_thi[j] = t
@@ -703,23 +703,65 @@ def _e_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
                 br_flo[j, i] = fa[i]
                 br_ymid[j, i] = y[i]
                 br_fmid[j, i] = f[i]
-    last_lo = np.nan
-    last_mid = np.nan
-    last_hi = np.nan
+    # Refine each maximum on the step(s) of its bracket [lo, mid, hi] that
+    # hold the parabola's vertex (both when it is near mid); dense outputs
+    # are shared between observables that peak in the same step.
+    ca0 = np.nan                       # two cached dense outputs: F on [ca0, ca1],
+    ca1 = np.nan                       # F2 on [cb0, cb1]; `use_a` picks the next slot
+    cb0 = np.nan
+    cb1 = np.nan
+    use_a = True
     for j in range(nobs):
         pk = smax[j]
         if refine and status == 0:
-            if not (br_tlo[j] == last_lo and br_tmid[j] == last_mid and br_thi[j] == last_hi):
-                # observables often peak in the same bracket: dense output once
-                _e_bracket_dense(phase, br_tlo[j], br_ylo[j], br_flo[j], br_tmid[j], br_ymid[j],
-                                 br_fmid[j], br_thi[j], P, K, ytmp, yv, fv, F, F2)
-                last_lo = br_tlo[j]
-                last_mid = br_tmid[j]
-                last_hi = br_thi[j]
-            v = _e_refine(phase, j, br_tlo[j], br_ylo[j], br_tmid[j], br_ymid[j], br_thi[j],
-                          P, yv, ov, F, F2)
-            if v > pk:
-                pk = v
+            lo = br_tlo[j]
+            mid = br_tmid[j]
+            hi = br_thi[j]
+            ts = br_ts[j]
+            near = _PEAK_BOTH * max(mid - lo, hi - mid)
+            for half in range(2):
+                if half == 0:
+                    if not (mid > lo and ts < mid + near):
+                        continue
+                    s0 = lo
+                    s1 = mid
+                    edge = 2 if hi == mid else 0
+                else:
+                    if not (hi > mid and ts > mid - near):
+                        continue
+                    s0 = mid
+                    s1 = hi
+                    edge = 1 if lo == mid else 0
+                if s0 == ev_t0 and s1 == t:        # the event step: its dense output exists
+                    v = _e_refine(phase, j, s0, ya, F_ev, ev_t1, s1, edge, br_g[j],
+                                  P, yv, ov)
+                else:
+                    if s0 == ca0 and s1 == ca1:
+                        Fs = F
+                    elif s0 == cb0 and s1 == cb1:
+                        Fs = F2
+                    else:
+                        Fs = F if use_a else F2
+                        if half == 0:
+                            _e_step_dense(phase, s0, br_ylo[j], br_flo[j], s1, P, K, ytmp, yv,
+                                          fv, Fs)
+                        else:
+                            _e_step_dense(phase, s0, br_ymid[j], br_fmid[j], s1, P, K, ytmp, yv,
+                                          fv, Fs)
+                        if use_a:
+                            ca0 = s0
+                            ca1 = s1
+                        else:
+                            cb0 = s0
+                            cb1 = s1
+                        use_a = not use_a
+                    if half == 0:
+                        v = _e_refine(phase, j, s0, br_ylo[j], Fs, s1, s1, edge, br_g[j], P, yv, ov)
+                    else:
+                        v = _e_refine(phase, j, s0, br_ymid[j], Fs, s1, s1, edge, br_g[j], P, yv,
+                                      ov)
+                if v > pk:
+                    pk = v
         peaks[j] = pk
     for i in range(n):
         y_end[i] = y[i]
@@ -772,7 +814,7 @@ def _e_solve(P2d, rtol, atol, t_max, refine, out, status, n_steps):
 
 _ENGINE_FUNCS = ("_e_rhs", "_e_event", "_e_stall", "_e_switch", "_e_obs", "_e_rk_step", "_e_error_norm",
                  "_e_initial_step", "_e_dense", "_e_dense_eval", "_e_locate",
-                 "_e_obs_at", "_e_bracket_dense", "_e_refine",
+                 "_e_obs_at", "_e_step_dense", "_e_refine",
                  "_e_parabola_peak", "_e_kink_root", "_e_phase", "_e_solve")
 
 
