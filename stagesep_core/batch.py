@@ -11,9 +11,10 @@ executor: the compiled code releases the GIL):
   (DOP853) with the very coefficients, error norm, step-size control and
   initial-step choice of ``solve_ivp(method="DOP853")``; compiled with numba
   (``cache=True``, so the compile is paid once per machine);
-  default ``rtol = 1e-8`` (:data:`DEFAULT_RTOL`; the one-case path uses 1e-10:
-  the headline numbers of the two differ by ~1e-5 relative at most, see
-  ``benchmarks/bench_sweeps.py``);
+  default ``rtol = 1e-7`` (:data:`DEFAULT_RTOL`; the one-case path uses 1e-10:
+  the headline numbers of the two differ by < 1e-4 relative, 10x below the
+  1e-3 required, see ``benchmarks/bench_sweeps.py``; pass ``rtol=1e-10`` for
+  the one-case path's accuracy at ~2x the cost);
 * **events** (front-, rear-shoe release; a stall, Δẋ → 0) -- a sign change of
   the event function over an accepted step is located, as solve_ivp does, on
   the step's 7th-order dense output (Illinois regula falsi to 4 eps in the
@@ -80,7 +81,7 @@ __all__ = [
 ]
 
 #: Default relative tolerance of the batch integrator (DOP853 error norm).
-DEFAULT_RTOL = 1e-8
+DEFAULT_RTOL = 1e-7
 #: Default absolute tolerance of the batch integrator.
 DEFAULT_ATOL = 1e-12
 #: Default bound on the time of each phase, s: a case whose event does not

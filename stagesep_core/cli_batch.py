@@ -77,6 +77,9 @@ def _add_run_options(p):
                    help="cases per chunk handed to a worker")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress bar (by default one appears on stderr after 1.5 s)")
+    p.add_argument("--rtol", type=float, default=None, metavar="X",
+                   help="integrator relative tolerance (default: the batch engine's 1e-7; "
+                        "the one-case path uses 1e-10)")
 
 
 def _cmd_sweep(args) -> int:
@@ -87,7 +90,7 @@ def _cmd_sweep(args) -> int:
     ex = _executor(args.executor, _workers(args.workers))
     try:
         res = sweep(args.vehicle, model=args.model, executor=ex, chunk_size=args.chunk_size,
-                    progress=not args.no_progress, **multi, **fixed)
+                    progress=not args.no_progress, rtol=args.rtol, **multi, **fixed)
     finally:
         if ex is not None:
             ex.shutdown()
@@ -115,7 +118,8 @@ def _cmd_montecarlo(args) -> int:
     try:
         res = monte_carlo(args.samples, args.seed, dispersions=args.dispersions,
                           vehicle=vehicle, model=args.model, executor=ex,
-                          chunk_size=args.chunk_size, progress=not args.no_progress)
+                          chunk_size=args.chunk_size, progress=not args.no_progress,
+                          rtol=args.rtol)
     finally:
         if ex is not None:
             ex.shutdown()

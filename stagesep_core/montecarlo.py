@@ -516,7 +516,7 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
             chunk_size = 2048
         else:
             workers = getattr(executor, "_max_workers", None) or 2
-            chunk_size = int(min(8192, max(128, math.ceil(samples / (4 * workers)))))
+            chunk_size = int(min(8192, max(16, math.ceil(samples / (4 * workers)))))
     elif int(chunk_size) != chunk_size or chunk_size < 1:
         raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
     slices = [(first_sample + a, first_sample + b) for a, b in _chunk_slices(samples, chunk_size)]

@@ -394,7 +394,7 @@ def _default_chunk(n, executor, per_case_slow):
     if executor is None:
         return 2048
     workers = getattr(executor, "_max_workers", None) or 2
-    return int(min(8192, max(128, math.ceil(n / (4 * workers)))))
+    return int(min(8192, max(16, math.ceil(n / (4 * workers)))))
 
 
 def _chunk_slices(n, size):

@@ -136,10 +136,10 @@ def test_analytic_two_phase_problem(analytic_engine):
 
 def test_analytic_default_tolerance(analytic_engine):
     P = np.array([[W1], [W2], [V], [L1], [KDEC], [ZTHR], [X0]])
-    out = analytic_engine.solve(P)           # default rtol (1e-8)
+    out = analytic_engine.solve(P)           # default rtol (1e-7), ~5 periods of phase 2
     ref = analytic_solution(W1, W2, V, L1, KDEC, ZTHR, X0)
     for key, val in ref.items():
-        assert out.column(key)[0] == pytest.approx(val, rel=1e-6, abs=1e-7), key
+        assert out.column(key)[0] == pytest.approx(val, rel=1e-5, abs=1e-5 * X0), key
 
 
 def test_peaks_are_of_the_continuous_solution(analytic_engine):
@@ -151,7 +151,7 @@ def test_peaks_are_of_the_continuous_solution(analytic_engine):
     fine = analytic_engine.solve(P, refine_peaks=True)
     for key in ("peak_v1", "peak_x2"):
         assert rough.column(key)[0] <= ref[key] + 1e-9
-        assert fine.column(key)[0] == pytest.approx(ref[key], rel=1e-7)   # rtol 1e-8
+        assert fine.column(key)[0] == pytest.approx(ref[key], rel=1e-6)   # rtol 1e-7
         assert abs(fine.column(key)[0] - ref[key]) < abs(rough.column(key)[0] - ref[key])
 
 
