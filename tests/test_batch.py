@@ -105,9 +105,8 @@ def analytic_solution(w1, w2, v, l1, k, zthr, x0):
 @pytest.fixture(scope="module", params=[
     "interpreted",
     pytest.param("compiled", marks=pytest.mark.skipif(
-        not os.environ.get("STAGESEP_COMPILE_TEST_MODEL"),
-        reason="compiling the engine for the test model takes ~20 s; "
-               "set STAGESEP_COMPILE_TEST_MODEL=1")),
+        not os.environ.get("STAGESEP_SLOW_TESTS"),
+        reason="compiling the engine for the test model takes 10-20 s; set STAGESEP_SLOW_TESTS=1")),
 ])
 def analytic_engine(request):
     """The engine on the analytic model.  By default the engine functions run
