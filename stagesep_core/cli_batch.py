@@ -68,6 +68,15 @@ def _executor(kind, workers):
     return ex
 
 
+def _model_default_corrected(p):
+    """The sweep commands default to the batch engine's model; say so in --help."""
+    p.set_defaults(model="corrected")
+    for action in p._actions:
+        if action.dest == "model":
+            action.help = ("exact | longren | corrected (default corrected, on the compiled "
+                           "batch engine; exact and longren run case by case)")
+
+
 def _add_run_options(p):
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="parallel workers (default: the number of CPUs; 1 = serial)")
@@ -178,7 +187,7 @@ def register(subparsers, add_vehicle_arguments) -> None:
         "sweep", help="run a grid of separations (lists/ranges of parameters) -> CSV",
         epilog=_SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_vehicle_arguments(sw, multi=True)
-    sw.set_defaults(model="corrected")
+    _model_default_corrected(sw)
     sw.add_argument("--out", metavar="FILE.csv", help="write the table here (default: stdout)")
     _add_run_options(sw)
     sw.set_defaults(func=_cmd_sweep)
@@ -189,7 +198,7 @@ def register(subparsers, add_vehicle_arguments) -> None:
                + DEFAULT_DISPERSIONS_TOML,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     add_vehicle_arguments(mc)
-    mc.set_defaults(model="corrected")
+    _model_default_corrected(mc)
     mc.add_argument("--samples", type=int, required=True, metavar="N", help="number of samples")
     mc.add_argument("--seed", type=int, required=True, metavar="S",
                     help="seed; sample k draws from numpy.random.default_rng([S, k])")
