@@ -454,55 +454,43 @@ def _phase_mask(res, phases: Iterable[int]) -> np.ndarray:
     return np.isin(res.phase, list(phases))
 
 
-def phase2_rates(results: Sequence, *, phases: Sequence[int] = (2,), style_by: str = "case") -> Figure:
-    """Lateral rates of the upper and lower stage (deg/s) over the given phases."""
+def _two_panel_histories(results: Sequence, top, bottom, ylabels, phases, style_by) -> Figure:
+    """Two stacked time histories, ``top(res)`` and ``bottom(res)``, over ``phases``."""
     fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     for i, res in enumerate(results):
         m = _phase_mask(res, phases)
         st = _style(res, style_by, i)
         lab = _label(res, style_by)
-        axs[0].plot(res.t[m], res.upper_lateral_rate[m] * DEG, label=lab, **st)
-        axs[1].plot(res.t[m], res.lower_lateral_rate[m] * DEG, label=lab, **st)
-    axs[0].set_ylabel("upper stage\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)")
-    axs[1].set_ylabel("lower stage\n$(q_2^2+r_2^2)^{1/2}$ (deg/s)")
+        axs[0].plot(res.t[m], top(res)[m], label=lab, **st)
+        axs[1].plot(res.t[m], bottom(res)[m], label=lab, **st)
+    axs[0].set_ylabel(ylabels[0])
+    axs[1].set_ylabel(ylabels[1])
     axs[1].set_xlabel("time t (s)")
     axs[0].legend(loc="best")
     return fig
+
+
+def phase2_rates(results: Sequence, *, phases: Sequence[int] = (2,), style_by: str = "case") -> Figure:
+    """Lateral rates of the upper and lower stage (deg/s) over the given phases."""
+    return _two_panel_histories(
+        results, lambda r: r.upper_lateral_rate * DEG, lambda r: r.lower_lateral_rate * DEG,
+        ("upper stage\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)", "lower stage\n$(q_2^2+r_2^2)^{1/2}$ (deg/s)"),
+        phases, style_by)
 
 
 def phase2_angles(results: Sequence, *, phases: Sequence[int] = (2,), style_by: str = "case") -> Figure:
     """Relative angle between the centerlines and Eq. (60) coning angle, deg."""
-    fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
-    axs = fig.subplots(2, 1, sharex=True)
-    for i, res in enumerate(results):
-        m = _phase_mask(res, phases)
-        st = _style(res, style_by, i)
-        lab = _label(res, style_by)
-        axs[0].plot(res.t[m], res.relative_angle[m] * DEG, label=lab, **st)
-        axs[1].plot(res.t[m], res.coning_angle[m] * DEG, label=lab, **st)
-    axs[0].set_ylabel("relative angle (deg)")
-    axs[1].set_ylabel("coning angle, Eq. (60) (deg)")
-    axs[1].set_xlabel("time t (s)")
-    axs[0].legend(loc="best")
-    return fig
+    return _two_panel_histories(
+        results, lambda r: r.relative_angle * DEG, lambda r: r.coning_angle * DEG,
+        ("relative angle (deg)", "coning angle, Eq. (60) (deg)"), phases, style_by)
 
 
 def rear_shoe_force(results: Sequence, *, phases: Sequence[int] = (2,), style_by: str = "case") -> Figure:
     """Rear-shoe force (f1, g1 and magnitude, lb) and tip-off moment (ft lb)."""
-    fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
-    axs = fig.subplots(2, 1, sharex=True)
-    for i, res in enumerate(results):
-        m = _phase_mask(res, phases)
-        st = _style(res, style_by, i)
-        lab = _label(res, style_by)
-        axs[0].plot(res.t[m], np.hypot(res.f1[m], res.g1[m]), label=lab, **st)
-        axs[1].plot(res.t[m], res.tipoff_moment[m], label=lab, **st)
-    axs[0].set_ylabel("rear-shoe force\n$(f_1^2+g_1^2)^{1/2}$ (lb)")
-    axs[1].set_ylabel("tip-off moment (ft lb)")
-    axs[1].set_xlabel("time t (s)")
-    axs[0].legend(loc="best")
-    return fig
+    return _two_panel_histories(
+        results, lambda r: np.hypot(r.f1, r.g1), lambda r: r.tipoff_moment,
+        ("rear-shoe force\n$(f_1^2+g_1^2)^{1/2}$ (lb)", "tip-off moment (ft lb)"), phases, style_by)
 
 
 def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
