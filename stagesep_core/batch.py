@@ -1140,40 +1140,11 @@ def get_engine(model: BatchModel | str = "corrected") -> BatchEngine:
 # ==========================================================================
 from . import kernels as _kn  # noqa: E402
 
-_K: dict = {}
-
-
-def _jit_module_functions(mod) -> dict:
-    """numba-compile every plain function of a module, calls between them included.
-
-    The kernels call each other as plain Python functions; numba needs the
-    callees to be dispatchers too, so each function is copied with a globals
-    dict in which the module's functions are replaced by their compiled copies.
-    """
-    import numba
-
-    g = dict(vars(mod))
-    for name, obj in vars(mod).items():
-        if isinstance(obj, types.FunctionType) and obj.__module__ == mod.__name__:
-            fn = types.FunctionType(obj.__code__, g, name, obj.__defaults__, obj.__closure__)
-            fn.__qualname__ = obj.__qualname__
-            g[name] = numba.njit(error_model="numpy")(fn)
-    return g
 
 
 def _kernel(name):
-    if not _K:
-        try:
-            # the one-case path's compiled kernels (numba-cached on disk):
-            # shared, they need no second compile
-            from ._jit import HAVE_NUMBA, jit_module
-        except ImportError:  # pragma: no cover - older core without it
-            HAVE_NUMBA = False
-        if HAVE_NUMBA:
-            _K.update(jit_module(_kn))
-        else:  # pragma: no cover - plain Python kernels, interpreted engine
-            _K.update(vars(_kn))
-    return _K[name]
+    """Kernel ``name`` as the one-case path compiles it (shared, numba-cached)."""
+    return _kn.compiled(name)
 
 
 _I_P, _I_Q, _I_R, _I_S, _I_DX, _I_ROLL, _I_WORK = range(7)
@@ -1245,15 +1216,15 @@ def _c_obs1(t, y, P, out):
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
     pdot, qdot, rdot, _ = _k_combined_body_rates(p, q, r, s, dx, P)
     f1, f2, g1, g2 = _k_corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
-    out[0] = P[_kn.MU] * (abs(f1) + abs(f2) + abs(g1) + abs(g2))
+    out[0] = _k_friction_force(P[_kn.MU], f1, f2, g1, g2)      # Eq. (26)
 
 
 def _c_obs2(t, y, P, out):
     # upper lateral rate, friction, tip-off moment of phase 2
     f1, g1 = _k_corrected_phase2_forces(y, P)
-    out[0] = math.hypot(y[1], y[2])
-    out[1] = P[_kn.MU] * (abs(f1) + abs(g1))
-    out[2] = P[_kn.L1] * math.hypot(f1, g1)
+    out[0] = _k_lateral_rate(y[1], y[2])
+    out[1] = _k_friction_force(P[_kn.MU], f1, 0.0, g1, 0.0)    # Eq. (26), f2 = g2 = 0
+    out[2] = _k_tipoff_moment(f1, g1, P)                      # Eq. (61)
 
 
 _DEG = 180.0 / math.pi
@@ -1267,18 +1238,18 @@ def _c_headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
     out[0] = t1
     out[1] = t2
     out[2] = (y2e[7] - y2s[7]) * _DEG
-    out[3] = math.hypot(y2s[1], y2s[2]) * _DEG
+    out[3] = _k_lateral_rate(y2s[1], y2s[2]) * _DEG
     out[4] = pk2[0] * _DEG
-    lat = math.hypot(y2e[1], y2e[2])
+    lat = _k_lateral_rate(y2e[1], y2e[2])
     out[5] = lat * _DEG
-    out[6] = math.hypot(y2e[3], y2e[4]) * _DEG
-    out[7] = math.hypot(y2e[8], y2e[9]) * _DEG
+    out[6] = _k_lateral_rate(y2e[3], y2e[4]) * _DEG
+    out[7] = _k_relative_angle(y2e[8], y2e[9]) * _DEG
     dx0 = P[_kn.DX0]
     out[8] = 100.0 * (dx0 - y2e[6]) / dx0
     out[9] = pk1[0]
     out[10] = pk2[1]
     out[11] = pk2[2]
-    out[12] = math.atan(P[_kn.IYY1] / P[_kn.IXX1] * lat / y2e[0]) * _DEG   # Eq. (60)
+    out[12] = _k_coning_angle(y2e[0], y2e[1], y2e[2], P) * _DEG   # Eq. (60)
 
 
 def corrected_model() -> BatchModel:
@@ -1297,6 +1268,8 @@ def corrected_model() -> BatchModel:
     g["_k_combined_body_rates"] = _kernel("combined_body_rates")
     g["_k_corrected_phase1_forces"] = _kernel("corrected_phase1_forces")
     g["_k_corrected_phase2_forces"] = _kernel("corrected_phase2_forces")
+    for name in ("friction_force", "lateral_rate", "tipoff_moment", "relative_angle", "coning_angle"):
+        g["_k_" + name] = _kernel(name)
     if len(_kn.PHASE1_STATES) != 7 or len(_kn.PHASE2_STATES) != 13:
         raise RuntimeError("stagesep_core.kernels state layout changed; update batch.py")
     return BatchModel(

@@ -128,6 +128,37 @@ def _friction(mu, f1, f2, g1, g2):
     return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
 
 
+# --- headline formulas (shared by SeparationResult and the batch engine) ----
+def friction_force(mu, f1, f2, g1, g2):
+    """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
+    return _friction(mu, f1, f2, g1, g2)
+
+
+def lateral_rate(q, r):
+    """(q² + r²)^½, rad/s."""
+    return np.sqrt(q * q + r * r)
+
+
+def coning_angle(p, q1, r1, P):
+    """Eq. (60): atan[(I_yy1/I_xx1)(q1² + r1²)^½ / p], rad."""
+    return np.arctan(P[IYY1] / P[IXX1] * lateral_rate(q1, r1) / p)  # Eq. (60)
+
+
+def tipoff_moment(f1, g1, P):
+    """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
+    return P[L1] * np.sqrt(f1 * f1 + g1 * g1)  # Eq. (61)
+
+
+def relative_angle(thy, thz):
+    """Angle between the centerlines from the small relative rotation (θy, θz), rad."""
+    return np.sqrt(thy * thy + thz * thz)
+
+
+def printed_relative_angle(int_dq, int_dr):
+    """Eqs. (58)-(59): asin(R/l6), R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, rad."""
+    return np.arcsin(np.minimum(1.0, np.sqrt(int_dq * int_dq + int_dr * int_dr)))
+
+
 def longren_phase1_rhs(t, y, P):
     """Phase-1 derivatives of the printed model (layout :data:`PHASE1_STATES`)."""
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
@@ -322,3 +353,15 @@ def front_release(t, y, P):
 def rear_release(t, y, P):
     """Phase-2 event: rear shoes pass the rail end, s − (phase1_travel + spacing) (rising)."""
     return y[5] - (P[TRAVEL] + P[SPACING])
+
+
+_COMPILED: dict = {}
+
+
+def compiled(name: str):
+    """Kernel ``name`` compiled with numba (cached on disk), or the plain one."""
+    if not _COMPILED:
+        from ._jit import jit_module
+        import sys
+        _COMPILED.update(jit_module(sys.modules[__name__]))
+    return _COMPILED[name]

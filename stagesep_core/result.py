@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import kernels
 from .vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
@@ -131,6 +132,10 @@ class SeparationResult:
 
     # --- derived histories -------------------------------------------------
     @property
+    def _params(self) -> np.ndarray:
+        return kernels.params_from_vehicle(self.vehicle)
+
+    @property
     def upper_lateral_rate(self) -> np.ndarray:
         """(q1² + r1²)^½ in upper-stage axes, rad/s."""
         return np.hypot(self.q1, self.r1)
@@ -143,13 +148,12 @@ class SeparationResult:
     @property
     def coning_angle(self) -> np.ndarray:
         """Eq. (60): atan[(I_yy1 / I_xx1) (q1² + r1²)^½ / p1], rad."""
-        up = self.vehicle.upper
-        return np.arctan(up.iyy / up.ixx * self.upper_lateral_rate / self.p1)  # Eq. (60)
+        return kernels.coning_angle(self.p1, self.q1, self.r1, self._params)  # Eq. (60)
 
     @property
     def tipoff_moment(self) -> np.ndarray:
         """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
-        return self.vehicle.guide.l1 * np.hypot(self.f1, self.g1)  # Eq. (61)
+        return kernels.tipoff_moment(self.f1, self.g1, self._params)  # Eq. (61)
 
     @property
     def shoe_force_rss(self) -> np.ndarray:

@@ -63,17 +63,6 @@ class Phase:
 
 
 # ------------------------------------------------------------- reduced models
-_COMPILED: dict = {}
-
-
-def _compiled(name: str):
-    """The numba-compiled kernel ``name`` (plain Python without numba)."""
-    if not _COMPILED:
-        from ._jit import jit_module
-        _COMPILED.update(jit_module(K))
-    return _COMPILED[name]
-
-
 class _Reduced:
     """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`kernels`."""
 
@@ -82,9 +71,9 @@ class _Reduced:
         self.printed = printed
         self.P = K.params_from_vehicle(vehicle)
         kind = "longren" if printed else "corrected"
-        self.rhs1 = _compiled(f"{kind}_phase1_rhs")
-        self.rhs2 = _compiled(f"{kind}_phase2_rhs")
-        self.rhs3 = _compiled("free_flight_rhs")
+        self.rhs1 = K.compiled(f"{kind}_phase1_rhs")
+        self.rhs2 = K.compiled(f"{kind}_phase2_rhs")
+        self.rhs3 = K.compiled("free_flight_rhs")
 
     def initial_state(self):
         return np.array(K.phase1_initial(self.P), dtype=float)
@@ -104,7 +93,7 @@ class _Reduced:
                 f1, f2, g1, g2 = K.corrected_phase1_forces(p, q, r, s, dx, pd, qd, rd, P)
             zero = np.zeros_like(t)
             return dict(p1=p, q1=q, r1=r, p2=p, q2=q, r2=r, f1=f1, f2=f2, g1=g1, g2=g2,
-                        friction=K._friction(P[K.MU], f1, f2, g1, g2), dx=dx,
+                        friction=K.friction_force(P[K.MU], f1, f2, g1, g2), dx=dx,
                         l3=P[K.L30] + s, relative_angle=zero, roll=roll, friction_work=work)
 
         return Phase(1, "all shoes on the rails", rhs, outputs,
@@ -113,9 +102,8 @@ class _Reduced:
 
     def _relative_angle(self, Y):
         if self.printed:
-            # Eqs. (58)-(59): R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, angle = asin(R/l6).
-            return np.arcsin(np.minimum(1.0, np.hypot(Y[10], Y[11])))
-        return np.hypot(Y[8], Y[9])
+            return K.printed_relative_angle(Y[10], Y[11])   # Eqs. (58)-(59)
+        return K.relative_angle(Y[8], Y[9])
 
     def phase2(self) -> Phase:
         P = self.P
@@ -128,7 +116,7 @@ class _Reduced:
             f1, g1 = forces(Y, P)
             zero = np.zeros_like(t)
             return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[0], q2=Y[3], r2=Y[4], f1=f1, f2=zero,
-                        g1=g1, g2=zero, friction=P[K.MU] * (np.abs(f1) + np.abs(g1)),
+                        g1=g1, g2=zero, friction=K.friction_force(P[K.MU], f1, zero, g1, zero),
                         dx=Y[6], l3=P[K.L30] + Y[5], relative_angle=self._relative_angle(Y),
                         roll=Y[7], friction_work=Y[12])
 
@@ -145,9 +133,9 @@ class _Reduced:
         def outputs(t, Y):
             zero = np.zeros_like(t)
             if self.printed:
-                rel = np.arcsin(np.minimum(1.0, np.hypot(Y[12], Y[13])))
+                rel = K.printed_relative_angle(Y[12], Y[13])
             else:
-                rel = np.hypot(Y[10], Y[11])
+                rel = K.relative_angle(Y[10], Y[11])
             return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[3], q2=Y[4], r2=Y[5], f1=zero, f2=zero,
                         g1=zero, g2=zero, friction=zero, dx=Y[7], l3=P[K.L30] + Y[6],
                         relative_angle=rel, roll=Y[8], friction_work=Y[14])
