@@ -280,20 +280,13 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
 
 
 def _assemble(vehicle, model, pieces, t_front, t_rear):
-    cols = {}
-    keys = list(HISTORY_FIELDS) + [k for k in ("energy", "friction_work", "angular_momentum",
-                                               "constraint_residual") if k in pieces[0][2]]
-    for key in keys:
-        parts = [np.broadcast_to(np.asarray(out[key], dtype=float),
-                                 (len(ts),) + np.shape(out[key])[1:]) for _, ts, out in pieces]
-        cols[key] = np.concatenate(parts)
+    """Join the phases' outputs into one :class:`SeparationResult`."""
+    optional = ("energy", "friction_work", "angular_momentum", "constraint_residual")
+    keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
+    cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
+                                                 (len(ts),) + np.shape(out[key])[1:])
+                                 for _, ts, out in pieces]) for key in keys}
     t = np.concatenate([ts for _, ts, _ in pieces])
     phase = np.concatenate([np.full(len(ts), k) for k, ts, _ in pieces])
-    extra = {k: cols.pop(k) for k in ("energy", "friction_work", "angular_momentum",
-                                      "constraint_residual") if k in cols}
-    if model != "exact":
-        extra.pop("energy", None)
-        extra["angular_momentum"] = None
     return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
-                            t_front_release=float(t_front), t_rear_release=float(t_rear),
-                            **cols, **extra)
+                            t_front_release=float(t_front), t_rear_release=float(t_rear), **cols)
