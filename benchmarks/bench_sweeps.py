@@ -72,7 +72,7 @@ def one_case_loop(vehicles):
 
 def bare_loop(vehicles, rtol=1e-8, atol=1e-12):
     """Seconds per case of a bare two-phase solve_ivp loop (events only)."""
-    from stagesep_core.simulate import _compiled
+    from stagesep_core.kernels import compiled as _compiled
 
     r1, r2 = _compiled("corrected_phase1_rhs"), _compiled("corrected_phase2_rhs")
     t0 = time.perf_counter()
