@@ -53,14 +53,11 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser, multi: bool = False) 
                         help="exact | longren | corrected (default exact)")
 
 
-def vehicle_from_args(args, **override):
+def vehicle_from_args(args):
     """Build the vehicle that the parsed flags describe."""
-    values = {dest: getattr(args, flag[2:].replace("-", "_")) for flag, (dest, _) in VEHICLE_FLAGS.items()}
-    values.update(override)
-    case = override.pop("case", None) if "case" in override else args.case
-    values.pop("case", None)
-    phase = values.pop("phase_deg", None) if "phase_deg" in values else args.phase_deg
-    changes = {k: v for k, v in values.items() if v is not None}
+    changes = {dest: getattr(args, flag[2:].replace("-", "_")) for flag, (dest, _) in VEHICLE_FLAGS.items()}
+    changes = {k: v for k, v in changes.items() if v is not None}
+    case, phase = args.case, args.phase_deg
     if args.vehicle:
         if case is not None or phase is not None:
             raise InputError("--case", case if case is not None else phase,

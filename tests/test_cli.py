@@ -59,3 +59,11 @@ def test_bad_input_one_line_no_traceback(argv, fragment):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and fragment in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr and proc.stdout == ""
+
+
+def test_phase_deg_and_vehicle_conflict(capsys):
+    assert main(["run", "--phase-deg", "0", "--model", "corrected", "--json"]) == 0
+    at0 = json.loads(capsys.readouterr().out)
+    assert at0["vehicle"].startswith("Scanner, Eq. 63 phase 0")
+    rc = main(["run", "--vehicle", str(DATA / "scanner_us.toml"), "--case", "2"])
+    assert rc == 2 and "cannot be combined with --vehicle" in capsys.readouterr().err
