@@ -222,14 +222,21 @@ def _solve(y, phase, prm):
 
 
 @njit
-def phase1_rhs(y, prm):
-    """All shoes on the rails: derivatives of the phase-1 state."""
-    udot, shoe, tau, c, rho, v1, w1, i1 = _solve(y, 1, prm)
-    dy = np.empty(PHASE1_SIZE)
+def _shared_derivatives(y, udot, size):
+    """Derivatives common to phases 1 and 2: attitude, [v2, ω2], s and ṡ."""
+    dy = np.empty(size)
     dy[0:4] = quat_rate(y[0:4], y[7:10])
     dy[4:10] = udot[0:6]
     dy[10] = y[11]
     dy[11] = udot[6]
+    return dy
+
+
+@njit
+def phase1_rhs(y, prm):
+    """All shoes on the rails: derivatives of the phase-1 state."""
+    udot, shoe, tau, c, rho, v1, w1, i1 = _solve(y, 1, prm)
+    dy = _shared_derivatives(y, udot, PHASE1_SIZE)
     dy[12] = y[7]                       # roll: ∫p dt
     dy[13] = tau * abs(y[11])           # friction work
     return dy
@@ -239,11 +246,7 @@ def phase1_rhs(y, prm):
 def phase2_rhs(y, prm):
     """Rear shoes only: derivatives of the phase-2 state."""
     udot, shoe, tau, c, rho, v1, w1, i1 = _solve(y, 2, prm)
-    dy = np.empty(PHASE2_SIZE)
-    dy[0:4] = quat_rate(y[0:4], y[7:10])
-    dy[4:10] = udot[0:6]
-    dy[10] = y[11]
-    dy[11] = udot[6]
+    dy = _shared_derivatives(y, udot, PHASE2_SIZE)
     dy[12], dy[13] = y[14], y[15]
     dy[14], dy[15] = udot[7], udot[8]
     dy[16] = c[0, 0] * w1[0] + c[1, 0] * w1[1] + c[2, 0] * w1[2]   # p1 = x1 · ω1

@@ -124,14 +124,10 @@ def longren_phase1_forces(p, q, r, s, dx, P):
     return f1, f2, g1, g2
 
 
-def _friction(mu, f1, f2, g1, g2):
-    return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
-
-
 # --- headline formulas (shared by SeparationResult and the batch engine) ----
 def friction_force(mu, f1, f2, g1, g2):
     """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
-    return _friction(mu, f1, f2, g1, g2)
+    return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
 
 
 def lateral_rate(q, r):
@@ -164,7 +160,7 @@ def longren_phase1_rhs(t, y, P):
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
     pdot, qdot, rdot, _ = combined_body_rates(p, q, r, s, dx, P)
     f1, f2, g1, g2 = longren_phase1_forces(p, q, r, s, dx, P)
-    tau = _friction(P[MU], f1, f2, g1, g2)
+    tau = friction_force(P[MU], f1, f2, g1, g2)
     # Eq. (27) printed Δẋ = Δẋ0 − ∫τ dt / m12 with τ < 0 (Eq. 26) would speed the
     # separation up; sign repaired so that friction slows it.
     dxdot = -np.sign(dx) * tau / _reduced_mass(P)
@@ -201,7 +197,7 @@ def corrected_phase1_rhs(t, y, P):
     p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
     pdot, qdot, rdot, _ = combined_body_rates(p, q, r, s, dx, P)
     f1, f2, g1, g2 = corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
-    tau = _friction(P[MU], f1, f2, g1, g2)
+    tau = friction_force(P[MU], f1, f2, g1, g2)
     lever = P[L1] + P[L30] + s
     # Eq. (27) with the sign repaired; CORRECTED: plus the centrifugal
     # acceleration (q² + r²)(l1 + l3) of the upper c.g. along the rails.

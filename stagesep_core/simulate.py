@@ -211,7 +211,7 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     ts = np.linspace(t0, t1, n)
     Y = sol.sol(ts)
     Y[:, 0], Y[:, -1] = y0, y1
-    return ts, Y, t1, y1, sol
+    return ts, Y, t1, y1
 
 
 def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float = 0.2,
@@ -259,7 +259,7 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     # Phase 1 (skipped when the front shoes start at the rail end).
     p1 = m.phase1()
     if vehicle.guide.phase1_travel > 0.0:
-        ts, Y, t, y, _ = _integrate(p1, t, y, t_max, rtol, atol, max_output_step)
+        ts, Y, t, y = _integrate(p1, t, y, t_max, rtol, atol, max_output_step)
     else:
         ts, Y = np.array([0.0]), y[:, None]
     pieces.append((1, ts, p1.outputs(ts, Y)))
@@ -267,14 +267,14 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     # Hand-off: front shoes free.
     y = m.phase1_to_phase2(y)
     p2 = m.phase2()
-    ts, Y, t, y, _ = _integrate(p2, t, y, t + t_max, rtol, atol, max_output_step)
+    ts, Y, t, y = _integrate(p2, t, y, t + t_max, rtol, atol, max_output_step)
     pieces.append((2, ts, p2.outputs(ts, Y)))
     t_rear = t
     # Hand-off: rear shoes free.
     y = m.phase2_to_free(y)
     p3 = m.free()
     if free_flight_time > 0.0:
-        ts, Y, t, y, _ = _integrate(p3, t, y, t + free_flight_time, rtol, atol, max_output_step)
+        ts, Y, t, y = _integrate(p3, t, y, t + free_flight_time, rtol, atol, max_output_step)
         pieces.append((3, ts, p3.outputs(ts, Y)))
     return _assemble(vehicle, model, pieces, t_front, t_rear)
 
