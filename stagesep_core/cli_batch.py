@@ -69,12 +69,12 @@ def _executor(kind, workers):
 
 
 def _model_default_corrected(p):
-    """The sweep commands default to the batch engine's model; say so in --help."""
-    p.set_defaults(model="corrected")
+    """The sweep commands run exact and corrected on the batch engine; say so in --help."""
+    p.set_defaults(model="exact")
     for action in p._actions:
         if action.dest == "model":
-            action.help = ("exact | longren | corrected (default corrected, on the compiled "
-                           "batch engine; exact and longren run case by case)")
+            action.help = ("exact | longren | corrected (default exact; exact and corrected "
+                           "on the compiled batch engine, longren case by case)")
 
 
 def _add_run_options(p):

@@ -51,9 +51,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels as _kn
+from .models import reduced as _kn
 from .result import HEADLINE_KEYS
-from .sweeps import BATCH_MODELS, Table, _as_executor, _check_model, _chunk_slices, run_chunks
+from .sweeps import BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_model, _chunk_slices, run_chunks
 from .vehicle import EQ63_CENTER_R, InputError, Vehicle, scanner
 
 __all__ = [
@@ -361,7 +361,7 @@ def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
     good = np.flatnonzero(status == 0)
     if good.size:
         if model in BATCH_MODELS:
-            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good])), options)
+            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good])), model, options)
         else:
             d, s = _simulate_chunk([sample_vehicle(X[i], vehicle) for i in good], model, options)
         data[good] = d
@@ -462,7 +462,7 @@ class MonteCarloResult(Table):
 
 
 def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle | None = None,
-                model: str = "corrected", executor=None, chunk_size=None, progress=None,
+                model: str = DEFAULT_MODEL, executor=None, chunk_size=None, progress=None,
                 rtol=None, atol=None, first_sample: int = 0) -> MonteCarloResult:
     """Run a Monte Carlo dispersion analysis.
 
@@ -476,8 +476,8 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
         ``{slot: Dispersion}``, a TOML file, or None for :data:`DEFAULT_DISPERSIONS_TOML`.
     vehicle : Vehicle, optional
         Nominal vehicle (default Scanner case 1).
-    model : {"corrected", "exact", "longren"}
-        ``corrected`` on the batch engine, others case by case.
+    model : {"exact", "corrected", "longren"}
+        ``exact`` (default) and ``corrected`` on the batch engine, ``longren`` case by case.
     executor, chunk_size, progress
         As in :func:`stagesep_core.sweeps.sweep`.
     rtol, atol : float, optional

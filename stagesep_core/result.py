@@ -7,44 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels
+from .models import headline as _hl
+from .models.headline import HEADLINE_KEYS, HEADLINE_UNITS
+from .models.params import params_from_vehicle
 from .vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
-
-#: Keys of :meth:`SeparationResult.summary` (and of ``stagesep run --json``), in order.
-HEADLINE_KEYS = (
-    "t_front_release_s",
-    "t_rear_release_s",
-    "roll_between_releases_deg",
-    "upper_lateral_rate_at_front_release_deg_s",
-    "upper_lateral_rate_peak_deg_s",
-    "upper_lateral_rate_at_rear_release_deg_s",
-    "lower_lateral_rate_at_rear_release_deg_s",
-    "relative_angle_at_rear_release_deg",
-    "separation_velocity_decrease_pct",
-    "friction_peak_phase1_lb",
-    "friction_peak_phase2_lb",
-    "tipoff_moment_peak_ft_lb",
-    "coning_angle_at_rear_release_deg",
-)
-
-#: Human-readable label and unit of each headline key.
-HEADLINE_UNITS = {
-    "t_front_release_s": ("front-shoe release time", "s"),
-    "t_rear_release_s": ("rear-shoe release time", "s"),
-    "roll_between_releases_deg": ("roll between releases", "deg"),
-    "upper_lateral_rate_at_front_release_deg_s": ("upper lateral rate at front release", "deg/s"),
-    "upper_lateral_rate_peak_deg_s": ("upper lateral rate, phase-2 peak", "deg/s"),
-    "upper_lateral_rate_at_rear_release_deg_s": ("upper lateral rate at rear release", "deg/s"),
-    "lower_lateral_rate_at_rear_release_deg_s": ("lower lateral rate at rear release", "deg/s"),
-    "relative_angle_at_rear_release_deg": ("relative angle at rear release", "deg"),
-    "separation_velocity_decrease_pct": ("separation velocity decrease", "%"),
-    "friction_peak_phase1_lb": ("friction peak, phase 1", "lb"),
-    "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
-    "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
-    "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
-}
 
 DEG = 180.0 / math.pi
 
@@ -133,7 +101,7 @@ class SeparationResult:
     # --- derived histories -------------------------------------------------
     @property
     def _params(self) -> np.ndarray:
-        return kernels.params_from_vehicle(self.vehicle)
+        return params_from_vehicle(self.vehicle)
 
     @property
     def upper_lateral_rate(self) -> np.ndarray:
@@ -148,12 +116,12 @@ class SeparationResult:
     @property
     def coning_angle(self) -> np.ndarray:
         """Eq. (60): atan[(I_yy1 / I_xx1) (q1² + r1²)^½ / p1], rad."""
-        return kernels.coning_angle(self.p1, self.q1, self.r1, self._params)  # Eq. (60)
+        return _hl.coning_angle(self.p1, self.q1, self.r1, self._params)  # Eq. (60)
 
     @property
     def tipoff_moment(self) -> np.ndarray:
         """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
-        return kernels.tipoff_moment(self.f1, self.g1, self._params)  # Eq. (61)
+        return _hl.tipoff_moment(self.f1, self.g1, self._params)  # Eq. (61)
 
     @property
     def shoe_force_rss(self) -> np.ndarray:
@@ -211,24 +179,22 @@ class SeparationResult:
         p1m, p2m = self.in_phase(1), self.in_phase(2)
         last2 = np.flatnonzero(p2m)[-1]
         first2 = np.flatnonzero(p2m)[0]
-        lat = self.upper_lateral_rate
-        dx0 = self.vehicle.conditions.dx0
-        out = {
-            "t_front_release_s": self.t_front_release,
-            "t_rear_release_s": self.t_rear_release,
-            "roll_between_releases_deg": (self.roll[last2] - self.roll[first2]) * DEG,
-            "upper_lateral_rate_at_front_release_deg_s": lat[first2] * DEG,
-            "upper_lateral_rate_peak_deg_s": refined_peak(lat[p2m]) * DEG,
-            "upper_lateral_rate_at_rear_release_deg_s": lat[last2] * DEG,
-            "lower_lateral_rate_at_rear_release_deg_s": self.lower_lateral_rate[last2] * DEG,
-            "relative_angle_at_rear_release_deg": self.relative_angle[last2] * DEG,
-            "separation_velocity_decrease_pct": 100.0 * (dx0 - self.dx[last2]) / dx0,
-            "friction_peak_phase1_lb": refined_peak(self.friction[p1m]),
-            "friction_peak_phase2_lb": refined_peak(self.friction[p2m]),
-            "tipoff_moment_peak_ft_lb": refined_peak(self.tipoff_moment[p2m]),
-            "coning_angle_at_rear_release_deg": self.coning_angle[last2] * DEG,
-        }
-        out = {k: float(v) for k, v in out.items()}
+        ev = _hl.event_values()
+        ev[_hl.EV_T_FRONT], ev[_hl.EV_T_REAR] = self.t_front_release, self.t_rear_release
+        ev[_hl.EV_ROLL_FRONT], ev[_hl.EV_ROLL_REAR] = self.roll[first2], self.roll[last2]
+        ev[_hl.EV_Q1_FRONT], ev[_hl.EV_R1_FRONT] = self.q1[first2], self.r1[first2]
+        ev[_hl.EV_LAT_PEAK] = refined_peak(self.upper_lateral_rate[p2m])
+        ev[_hl.EV_P1_REAR], ev[_hl.EV_Q1_REAR] = self.p1[last2], self.q1[last2]
+        ev[_hl.EV_R1_REAR] = self.r1[last2]
+        ev[_hl.EV_Q2_REAR], ev[_hl.EV_R2_REAR] = self.q2[last2], self.r2[last2]
+        ev[_hl.EV_REL_REAR] = self.relative_angle[last2]
+        ev[_hl.EV_DX_REAR] = self.dx[last2]
+        ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m])
+        ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m])
+        ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m])
+        row = np.empty(len(HEADLINE_KEYS))
+        _hl.headline_row(ev, self._params, row)
+        out = {k: float(v) for k, v in zip(HEADLINE_KEYS, row)}
         out["model"] = self.model
         out["vehicle"] = self.vehicle.name
         return out

@@ -16,8 +16,8 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import kernels as K
-from .exact import ExactModel
+from .models import reduced as K
+from .models.exact import ExactModel
 from .result import SeparationResult
 from .vehicle import InputError, Vehicle
 

@@ -11,9 +11,9 @@ given holds the one value of the base vehicle.  Each axis accepts a number, a
 sequence, a comma list ``"2.541,5.082"`` or a range ``"START:STOP:N"`` (N
 points, both ends included).
 
-The ``corrected`` model goes through the compiled batch engine
-(:mod:`stagesep_core.batch`); ``exact`` and ``longren`` through the one-case
-path :func:`stagesep_core.simulate`, case by case (slow, but the same API).
+The ``exact`` (default) and ``corrected`` models go through the compiled batch
+engine (:mod:`stagesep_core.engine`); ``longren`` through the one-case path
+:func:`stagesep_core.simulate`, case by case (slow, but the same API).
 
 Parallelism: pass any :class:`concurrent.futures.Executor` (``ThreadPoolExecutor``
 -- the compiled engine releases the GIL --, ``ProcessPoolExecutor``, or a
@@ -34,7 +34,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import kernels as _kn
+from .engine.registry import BATCH_MODELS, DEFAULT_MODEL  # longren goes case by case
+from .models import reduced as _kn
 from .result import HEADLINE_KEYS
 from .vehicle import SCANNER_CASES, InputError, Vehicle, scanner
 
@@ -65,9 +66,6 @@ INPUT_COLUMNS = tuple(a[2] for a in SWEEP_AXES)
 
 _RANGE_HELP = ("a number, a comma list A,B,... or a range START:STOP:N "
                "(N >= 2 whole points, both ends included)")
-
-#: Models the compiled batch engine integrates; others go case by case.
-BATCH_MODELS = ("corrected",)
 
 
 # ==========================================================================
@@ -169,7 +167,7 @@ STATUS_OK = 0
 
 
 def _status_text(code: int) -> str:
-    from .batch import STATUS_TEXT
+    from .engine import STATUS_TEXT
 
     if code in STATUS_TEXT:
         return STATUS_TEXT[code]
@@ -200,7 +198,7 @@ class Table:
     columns: tuple
     data: np.ndarray
     status: np.ndarray
-    model: str = "corrected"
+    model: str = DEFAULT_MODEL
     #: columns written as whole numbers in CSV
     int_columns: tuple = field(default=("case",), repr=False)
     #: number of leading input columns (``model`` is written after them)
@@ -402,11 +400,11 @@ def _chunk_slices(n, size):
     return [(i, min(n, i + size)) for i in range(0, n, size)]
 
 
-def _batch_chunk(P, options):
+def _batch_chunk(P, model, options):
     """Worker: the batch engine on a parameter chunk -> (data, status)."""
-    from .batch import simulate_batch
+    from .engine import simulate_batch
 
-    out = simulate_batch(P, **options)
+    out = simulate_batch(P, model, **options)
     return out.data, out.status
 
 
@@ -470,7 +468,7 @@ def sweep_cases(params: np.ndarray | None, vehicles: Sequence[Vehicle] | None, m
     size = chunk_size or _default_chunk(n, executor, not batch)
     slices = _chunk_slices(n, size)
     if batch:
-        chunks = [(np.ascontiguousarray(params[:, a:b]), options) for a, b in slices]
+        chunks = [(np.ascontiguousarray(params[:, a:b]), model, options) for a, b in slices]
         fn = _batch_chunk
     else:
         chunks = [(list(vehicles[a:b]), model, options) for a, b in slices]
@@ -520,7 +518,7 @@ def _base_vehicles(vehicle, case_values, phase_deg, fixed):
 
 
 def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_travel=None,
-          mu=None, model: str = "corrected", phase_deg=None, q0=None, r0=None, dx0=None,
+          mu=None, model: str = DEFAULT_MODEL, phase_deg=None, q0=None, r0=None, dx0=None,
           u1=None, executor=None, chunk_size=None, progress=None, rtol=None, atol=None,
           refine_peaks: bool = True) -> SweepResult:
     """Headline numbers over the full grid of the swept parameters.
@@ -535,9 +533,9 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
         (N points, both ends included).  ``case`` (1, 2, 3) sets the initial
         rates of Scanner's case (Eq. 63); ``spin`` rad/s; ``shoe_spacing``,
         ``phase1_travel`` ft; ``mu`` friction coefficient.
-    model : {"corrected", "exact", "longren"}
-        ``corrected`` runs on the compiled batch engine; the others through
-        :func:`stagesep_core.simulate`, case by case.
+    model : {"exact", "corrected", "longren"}
+        ``exact`` (default) and ``corrected`` run on the compiled batch engine;
+        ``longren`` through :func:`stagesep_core.simulate`, case by case.
     phase_deg : float, optional
         Initial rates on the Eq. (63) circle at this phase angle (instead of a case).
     q0, r0, dx0, u1 : float, optional

@@ -10,7 +10,7 @@ import os
 import numpy as np
 import pytest
 
-from stagesep_core import batch, scanner, simulate
+from stagesep_core import engine as batch, scanner, simulate
 from stagesep_core.result import HEADLINE_KEYS
 from stagesep_core.simulate import SeparationStalled
 from stagesep_core.vehicle import InputError
@@ -192,7 +192,7 @@ def _rel(a, b, floor=1e-9):
 
 def test_corrected_agrees_with_one_case_path():
     vehicles = [scanner(**kw) for kw in AGREEMENT_CASES]
-    out = batch.simulate_batch(vehicles)
+    out = batch.simulate_batch(vehicles, model="corrected")
     assert out.columns == tuple(HEADLINE_KEYS)
     assert np.all(out.status == 0)
     worst = 0.0
@@ -208,7 +208,7 @@ def test_corrected_stall_matches_one_case_path():
     v = scanner(case=1, mu=2.0)
     with pytest.raises(SeparationStalled):
         simulate(v, model="corrected")
-    out = batch.simulate_batch([v])
+    out = batch.simulate_batch([v], model="corrected")
     assert out.status[0] == 3 and np.isnan(out.data[0]).all()
     assert "stalled" in batch.STATUS_TEXT[3]
 
@@ -226,9 +226,10 @@ def test_cases_are_independent_of_their_batch():
 
 
 def test_u1_and_upper_ixz_are_what_the_kernels_see():
-    """params_for follows kernels.PARAM_NAMES (u1 does not matter to `corrected`)."""
-    a = batch.simulate_batch([scanner(case=1, u1=0.0), scanner(case=1)]).data
+    """params_for follows models.params.PARAM_NAMES (u1 does not matter to `corrected`)."""
+    a = batch.simulate_batch([scanner(case=1, u1=0.0), scanner(case=1)], model="corrected").data
     np.testing.assert_allclose(a[0], a[1], rtol=0, atol=0)
     lo = scanner(case=1).lower
-    b = batch.simulate_batch([scanner(case=1).replace(lower=dataclasses.replace(lo, ixz=0.0))])
+    b = batch.simulate_batch([scanner(case=1).replace(lower=dataclasses.replace(lo, ixz=0.0))],
+                             model="corrected")
     assert not np.allclose(b.data[0], a[0])

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from stagesep_core import scanner, simulate
-from stagesep_core import kernels as K
+from stagesep_core.models import reduced as K
 from stagesep_core.simulate import SeparationStalled, build_phases
 
 

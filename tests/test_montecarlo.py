@@ -179,7 +179,7 @@ def test_samples_agree_with_one_case_path(run40):
     for i in (0, 17, 39):
         row = run40.data[i]
         v = mc.sample_vehicle(row[:N_IN], template)
-        ref = simulate(v, model="corrected", free_flight_time=0.0).summary()
+        ref = simulate(v, model="exact", free_flight_time=0.0).summary()
         for j, key in enumerate(HEADLINE_KEYS):
             assert row[N_IN + j] == pytest.approx(ref[key], rel=1e-3), (i, key)
 
@@ -228,7 +228,7 @@ def test_cli_montecarlo(tmp_path, capsys):
     assert "P(coning angle at rear release > 6 deg)" in text and "clopper-pearson" in text
     with open(out, newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == 30 and rows[0]["model"] == "corrected" and rows[0]["status"] == "ok"
+    assert len(rows) == 30 and rows[0]["model"] == "exact" and rows[0]["status"] == "ok"
     assert [int(r["sample"]) for r in rows] == list(range(30))
     api = mc.monte_carlo(30, 2, progress=False)
     assert float(rows[3]["coning_angle_at_rear_release_deg"]) == pytest.approx(

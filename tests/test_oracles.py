@@ -6,8 +6,8 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 
 from stagesep_core import scanner, simulate
-from stagesep_core import exact as X
-from stagesep_core import kernels as K
+from stagesep_core.models import exact as X
+from stagesep_core.models import reduced as K
 
 
 def test_free_upper_stage_nutation_closed_form():

@@ -9,7 +9,7 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from stagesep_core import batch, scanner, simulate, sweeps
+from stagesep_core import engine as batch, scanner, simulate, sweeps
 from stagesep_core.cli import main
 from stagesep_core.result import HEADLINE_KEYS
 from stagesep_core.sweeps import INPUT_COLUMNS, parse_values, sweep
@@ -95,7 +95,7 @@ def test_sweep_agrees_with_one_case_path(small_sweep):
     res = small_sweep
     for i in (0, 5, 11):
         c, spin, spacing = res.data[i, 0], res.data[i, 1], res.data[i, 2]
-        ref = simulate(scanner(int(c), spin=spin, shoe_spacing=spacing), model="corrected").summary()
+        ref = simulate(scanner(int(c), spin=spin, shoe_spacing=spacing), model="exact").summary()
         for j, key in enumerate(HEADLINE_KEYS):
             assert res.data[i, 5 + j] == pytest.approx(ref[key], rel=1e-3), key
 
@@ -197,7 +197,7 @@ def test_to_csv_columns_and_rows(tmp_path, small_sweep):
     assert header[:6] == ["case", "spin_rad_s", "shoe_spacing_ft", "phase1_travel_ft", "mu", "model"]
     assert header[6:-1] == list(HEADLINE_KEYS) and header[-1] == "status"
     assert len(rows) == 1 + len(small_sweep)
-    assert rows[1][0] == "1" and rows[1][5] == "corrected"
+    assert rows[1][0] == "1" and rows[1][5] == "exact"
     assert float(rows[-1][6 + HEADLINE_KEYS.index("t_rear_release_s")]) == pytest.approx(
         small_sweep.column("t_rear_release_s")[-1], rel=1e-11)
 
@@ -211,7 +211,7 @@ def test_cli_sweep(tmp_path, capsys):
         rows = list(csv.DictReader(fh))
     assert len(rows) == 6
     assert [r["spin_rad_s"] for r in rows] == ["20", "20", "20", "30", "30", "30"]
-    assert rows[0]["model"] == "corrected"          # the sweep's default model
+    assert rows[0]["model"] == "exact"              # the sweep's default model
     assert "6 cases" in capsys.readouterr().err
     # stdout when no --out; threads by default give the same numbers
     rc = main(["sweep", "--spin", "20,30", "--shoe-spacing", "2.541:5.082:3", "--no-progress"])

@@ -16,12 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 # --- layouts ---------------------------------------------------------------
-PARAM_NAMES = (
-    "m1", "m2", "ixx1", "iyy1", "ixx2", "iyy2", "ixz2",
-    "l1", "spacing", "l30", "travel", "mu", "u1", "dx0", "p0", "q0", "r0",
+from .params import (  # noqa: E402,F401  (the one parameter layout)
+    DX0, IXX1, IXX2, IXZ2, IYY1, IYY2, L1, L30, M1, M2, MU, P0, PARAM_NAMES, Q0, R0,
+    SPACING, TRAVEL, U1, params_batch, params_from_vehicle,
 )
-(M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
- L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0) = range(len(PARAM_NAMES))
 
 #: Phase 1 (all shoes on): combined-body rates, sliding travel s and rate Δẋ,
 #: roll ∫p dt, friction work ∫τ|Δẋ| dt.
@@ -34,19 +32,6 @@ PHASE2_STATES = ("p", "q1", "r1", "q2", "r2", "s", "dx", "roll", "thy", "thz",
 #: Free flight: each stage torque-free; relative rotation (thx, thy, thz).
 FREE_STATES = ("p1", "q1", "r1", "p2", "q2", "r2", "s", "dx", "roll",
                "thx", "thy", "thz", "int_dq", "int_dr", "work")
-
-
-def params_from_vehicle(vehicle) -> np.ndarray:
-    """Parameter vector (layout :data:`PARAM_NAMES`) of a :class:`~stagesep_core.Vehicle`."""
-    up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
-    return np.array([up.mass, lo.mass, up.ixx, up.iyy, lo.ixx, lo.iyy, lo.ixz,
-                     g.l1, g.shoe_spacing, g.l30, g.phase1_travel, c.mu, c.u1,
-                     c.dx0, c.spin, c.q0, c.r0], dtype=float)
-
-
-def params_batch(vehicles) -> np.ndarray:
-    """Parameters of many vehicles, shape ``(len(PARAM_NAMES), n_cases)``."""
-    return np.stack([params_from_vehicle(v) for v in vehicles], axis=1)
 
 
 def _reduced_mass(P):
@@ -124,35 +109,11 @@ def longren_phase1_forces(p, q, r, s, dx, P):
     return f1, f2, g1, g2
 
 
-# --- headline formulas (shared by SeparationResult and the batch engine) ----
-def friction_force(mu, f1, f2, g1, g2):
-    """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
-    return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
-
-
-def lateral_rate(q, r):
-    """(q² + r²)^½, rad/s."""
-    return np.sqrt(q * q + r * r)
-
-
-def coning_angle(p, q1, r1, P):
-    """Eq. (60): atan[(I_yy1/I_xx1)(q1² + r1²)^½ / p], rad."""
-    return np.arctan(P[IYY1] / P[IXX1] * lateral_rate(q1, r1) / p)  # Eq. (60)
-
-
-def tipoff_moment(f1, g1, P):
-    """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
-    return P[L1] * np.sqrt(f1 * f1 + g1 * g1)  # Eq. (61)
-
-
-def relative_angle(thy, thz):
-    """Angle between the centerlines from the small relative rotation (θy, θz), rad."""
-    return np.sqrt(thy * thy + thz * thz)
-
-
-def printed_relative_angle(int_dq, int_dr):
-    """Eqs. (58)-(59): asin(R/l6), R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, rad."""
-    return np.arcsin(np.minimum(1.0, np.sqrt(int_dq * int_dq + int_dr * int_dr)))
+# --- headline formulas: stagesep_core.models.headline (shared by summary() and the batch engine)
+from .headline import (  # noqa: E402,F401
+    coning_angle, friction_force, lateral_rate, printed_relative_angle, relative_angle,
+    tipoff_moment,
+)
 
 
 def longren_phase1_rhs(t, y, P):
@@ -351,13 +312,9 @@ def rear_release(t, y, P):
     return y[5] - (P[TRAVEL] + P[SPACING])
 
 
-_COMPILED: dict = {}
-
-
 def compiled(name: str):
-    """Kernel ``name`` compiled with numba (cached on disk), or the plain one."""
-    if not _COMPILED:
-        from ._jit import jit_module
-        import sys
-        _COMPILED.update(jit_module(sys.modules[__name__]))
-    return _COMPILED[name]
+    """Kernel ``name`` compiled with numba (cached on disk), or the plain one
+    (see :func:`stagesep_core.models.compiled.kernel`)."""
+    from .compiled import kernel
+
+    return kernel(name)

@@ -1,0 +1,96 @@
+"""A model as the batch engine takes it: plain functions with fixed signatures.
+
+A model never edits the engine: it is a :class:`BatchModel` whose functions fill
+the slots of :mod:`stagesep_core.engine.plugin` when :mod:`.build` compiles an
+engine for it (the way numbalsoda takes a compiled ``rhs(t, u, du, p)``).
+The built-in models' adaptors live in :mod:`stagesep_core.models`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+
+@dataclass(frozen=True)
+class BatchModel:
+    """A two-phase separation model as an engine plug-in (the slots of :mod:`.plugin`).
+
+    All functions must be numba-compilable (plain functions are compiled with
+    ``numba.njit``); states and parameters are 1-D float64 arrays.
+
+    Parameters
+    ----------
+    name : str
+        Identifier (used in cache file names: letters, digits, underscore).
+    n_phase1, n_phase2 : int
+        Number of states of phase 1 and phase 2.
+    columns : tuple of str
+        Names of the values ``headline`` writes, in order.
+    init1 : callable
+        ``init1(P, y)`` fills the phase-1 state at t = 0.
+    rhs1, rhs2 : callable
+        ``rhs(t, y, P, dy)`` fills the derivatives.
+    event1, event2 : callable
+        ``event(t, y, P) -> float``; a phase ends where it changes sign
+        (front-, rear-shoe release).
+    to2 : callable
+        ``to2(t, y1, P, y2)`` fills the phase-2 state from phase 1's final one.
+    stall1, stall2 : callable or None
+        ``stall(t, y, P) -> float``; if it falls through zero before the
+        phase's event, the case is flagged as stalled (status 3 or 13).
+    switch1, switch2 : callable or None
+        ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
+        changes are kinks of the right-hand side (the shoe forces inside
+        Eq. 26's |f|); used to aim a rejected step at the kink.
+    first_step : float or None
+        First step of each phase, s; None: solve_ivp's heuristic (Hairer's),
+        which starts far too small when states begin at zero with a tiny
+        ``atol`` (s, roll, work here) and then needs ~5 steps to grow.
+    obs1, obs2 : callable or None
+        ``obs(t, y, P, out)`` fills the ``n_obs`` observables whose maximum over
+        the phase is wanted (friction, tip-off moment, ...).
+    n_obs1, n_obs2 : int
+        Number of observables of each phase.
+    headline : callable
+        ``headline(t1, y1_end, y2_start, t2, y2_end, peaks1, peaks2, P, out)``
+        fills one output row (``len(columns)`` values).
+    sources : tuple of str
+        Files whose content the compiled engine depends on (fingerprinted).
+    param_names : tuple of str
+        Layout of the parameter vector (for error messages and documentation).
+    """
+
+    name: str
+    n_phase1: int
+    n_phase2: int
+    columns: tuple
+    init1: Callable
+    rhs1: Callable
+    event1: Callable
+    to2: Callable
+    rhs2: Callable
+    event2: Callable
+    headline: Callable
+    obs1: Callable | None = None
+    obs2: Callable | None = None
+    n_obs1: int = 0
+    n_obs2: int = 0
+    stall1: Callable | None = None
+    stall2: Callable | None = None
+    switch1: Callable | None = None
+    switch2: Callable | None = None
+    n_switch1: int = 0
+    n_switch2: int = 0
+    first_step: float | None = None
+    sources: tuple = ()
+    param_names: tuple = ()
+
+
+def noop_obs(t, y, P, out):
+    """Default of an unused ``obs``/``switch`` slot."""
+
+
+def never_stall(t, y, P):
+    """Default of an unused ``stall`` slot: positive, so no stall is ever found."""
+    return 1.0

@@ -1,0 +1,132 @@
+"""The ``exact`` model as a batch-engine plug-in.
+
+The right-hand sides, events and hand-off are the very kernels the one-case
+path integrates (:mod:`.exact`: ``phase1_deriv``, ``phase2_deriv``,
+``front_release``, ``rear_release``, ``stall``, ``phase1_to_phase2``); the
+adaptor adds what the engine watches (shoe forces as kink switches; friction,
+upper lateral rate and tip-off moment as peak observables) and the event
+values of :func:`~stagesep_core.models.headline.headline_row`.
+"""
+
+from __future__ import annotations
+
+import inspect
+import sys
+
+import numpy as np
+
+from . import exact as _exact_module
+from . import headline as _hl_module
+from . import params as _params_module
+from .exact import (DS, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_SHOE, W_TAU, W_W1,
+                    front_release, initial_state, kane, phase1_deriv, phase1_to_phase2,
+                    phase2_deriv, rear_release, stall)
+from .headline import (EV_DX_REAR, EV_FRICTION1, EV_FRICTION2, EV_LAT_PEAK, EV_P1_REAR,
+                       EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR, EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR,
+                       EV_REL_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_T_FRONT, EV_T_REAR, EV_TIPOFF,
+                       HEADLINE_KEYS, event_values, headline_row, lateral_rate, tipoff_moment)
+from .params import PARAM_NAMES
+
+__all__ = ["exact_model"]
+
+#: First step of each phase, s (solve_ivp's heuristic starts far too small here).
+FIRST_STEP = 2e-3
+
+
+def _upper_body_rates(wk):
+    """(p1, q1, r1) in upper-stage axes, C_relᵀ ω1, from a :func:`kane` scratch."""
+    c, w = W_C, W_W1
+    p1 = wk[c] * wk[w] + wk[c + 3] * wk[w + 1] + wk[c + 6] * wk[w + 2]
+    q1 = wk[c + 1] * wk[w] + wk[c + 4] * wk[w + 1] + wk[c + 7] * wk[w + 2]
+    r1 = wk[c + 2] * wk[w] + wk[c + 5] * wk[w + 1] + wk[c + 8] * wk[w + 2]
+    return p1, q1, r1
+
+
+def init1(P, y):
+    initial_state(P, y)
+
+
+def switch1(t, y, P, out):
+    # the four shoe forces: kinks of μ(|f1| + |f2| + |g1| + |g2|), Eq. (26)
+    wk = np.empty(KANE_WORK)
+    kane(y, 1, P, wk)
+    for k in range(4):
+        out[k] = wk[W_SHOE + k]
+
+
+def switch2(t, y, P, out):
+    wk = np.empty(KANE_WORK)
+    kane(y, 2, P, wk)
+    out[0] = wk[W_SHOE]          # f1
+    out[1] = wk[W_SHOE + 2]      # g1
+
+
+def obs1(t, y, P, out):
+    # friction force of phase 1, Eq. (26)
+    wk = np.empty(KANE_WORK)
+    kane(y, 1, P, wk)
+    out[0] = wk[W_TAU]
+
+
+def obs2(t, y, P, out):
+    # upper lateral rate (upper-stage axes), friction (Eq. 26), tip-off moment (Eq. 61)
+    wk = np.empty(KANE_WORK)
+    kane(y, 2, P, wk)
+    p1, q1, r1 = _upper_body_rates(wk)
+    out[0] = lateral_rate(q1, r1)
+    out[1] = wk[W_TAU]
+    out[2] = tipoff_moment(wk[W_SHOE], wk[W_SHOE + 2], P)
+
+
+def headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+    wk = np.empty(KANE_WORK)
+    ev = event_values()
+    kane(y2s, 2, P, wk)
+    p1, q1, r1 = _upper_body_rates(wk)
+    ev[EV_Q1_FRONT] = q1
+    ev[EV_R1_FRONT] = r1
+    kane(y2e, 2, P, wk)
+    p1, q1, r1 = _upper_body_rates(wk)
+    ev[EV_P1_REAR] = p1
+    ev[EV_Q1_REAR] = q1
+    ev[EV_R1_REAR] = r1
+    ev[EV_T_FRONT] = t1
+    ev[EV_T_REAR] = t2
+    ev[EV_ROLL_FRONT] = y2s[ROLL2]
+    ev[EV_ROLL_REAR] = y2e[ROLL2]
+    ev[EV_LAT_PEAK] = pk2[0]
+    ev[EV_Q2_REAR] = y2e[8]
+    ev[EV_R2_REAR] = y2e[9]
+    ev[EV_REL_REAR] = np.arccos(min(1.0, wk[W_C]))      # angle between the x axes
+    ev[EV_DX_REAR] = y2e[DS]
+    ev[EV_FRICTION1] = pk1[0]
+    ev[EV_FRICTION2] = pk2[1]
+    ev[EV_TIPOFF] = pk2[2]
+    headline_row(ev, P, out)
+
+
+_ADAPTORS = ("_upper_body_rates", "init1", "switch1", "switch2", "obs1", "obs2", "headline")
+
+
+def exact_model():
+    """The ``exact`` model as a :class:`~stagesep_core.engine.BatchModel`.
+
+    Output columns are :data:`~stagesep_core.models.headline.HEADLINE_KEYS`.
+    """
+    from .._jit import bind_module
+    from ..engine.model import BatchModel
+    from .compiled import kernel
+
+    kernels = {k: kernel(k) for k in ("headline_row", "event_values", "lateral_rate",
+                                      "tipoff_moment")}
+    fn = bind_module(sys.modules[__name__], kernels, _ADAPTORS)
+    fn.pop("_upper_body_rates")
+    return BatchModel(
+        name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
+        rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
+        to2=phase1_to_phase2, stall1=stall, stall2=stall,
+        n_obs1=1, n_obs2=3, n_switch1=4, n_switch2=2,
+        first_step=FIRST_STEP, param_names=tuple(PARAM_NAMES),
+        sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
+                                                   _hl_module, _params_module)),
+        **fn)

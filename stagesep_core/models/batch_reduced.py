@@ -1,0 +1,160 @@
+"""The ``corrected`` reduced model as a batch-engine plug-in.
+
+Phase 1 = all shoes on the rails (event: front-shoe release), phase 2 = rear
+shoes only (event: rear-shoe release); states :data:`.reduced.PHASE1_STATES`,
+:data:`.reduced.PHASE2_STATES`.  The adaptor functions below only move numbers
+between the engine's arrays and the kernels of :mod:`.reduced`;
+:func:`corrected_model` ties them to the compiled kernels.
+"""
+
+from __future__ import annotations
+
+import inspect
+import sys
+
+from . import headline as _hl_module
+from . import params as _params_module
+from . import reduced as _reduced_module
+from .headline import (EV_DX_REAR, EV_FRICTION1, EV_FRICTION2, EV_LAT_PEAK, EV_P1_REAR,
+                       EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR, EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR,
+                       EV_REL_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_T_FRONT, EV_T_REAR, EV_TIPOFF,
+                       HEADLINE_KEYS, event_values, friction_force, headline_row, lateral_rate,
+                       relative_angle, tipoff_moment)
+from .params import DX0, MU, P0, PARAM_NAMES, Q0, R0
+from .reduced import (PHASE1_STATES, PHASE2_STATES, combined_body_rates, corrected_phase1_forces,
+                      corrected_phase1_rhs, corrected_phase2_forces, corrected_phase2_rhs,
+                      front_release, phase1_to_phase2, rear_release)
+
+__all__ = ["corrected_model"]
+
+#: First step of each phase, s (the steps settle near 0.01-0.02 s at rtol 1e-8;
+#: a too large first step is merely rejected).
+FIRST_STEP = 2e-3
+
+
+def init1(P, y):
+    y[0] = P[P0]
+    y[1] = P[Q0]
+    y[2] = P[R0]
+    y[3] = 0.0
+    y[4] = P[DX0]
+    y[5] = 0.0
+    y[6] = 0.0
+
+
+def rhs1(t, y, P, dy):
+    d = corrected_phase1_rhs(t, y, P)
+    for i in range(7):
+        dy[i] = d[i]
+
+
+def event1(t, y, P):
+    return front_release(t, y, P)
+
+
+def to2(t, y1, P, y2):
+    z = phase1_to_phase2(y1)
+    for i in range(13):
+        y2[i] = z[i]
+
+
+def rhs2(t, y, P, dy):
+    d = corrected_phase2_rhs(t, y, P)
+    for i in range(13):
+        dy[i] = d[i]
+
+
+def event2(t, y, P):
+    return rear_release(t, y, P)
+
+
+def stall1(t, y, P):
+    return y[4]          # Δẋ: sliding stops (simulate's phase-1 stall event)
+
+
+def stall2(t, y, P):
+    return y[6]          # Δẋ in phase 2
+
+
+def switch1(t, y, P, out):
+    # the four shoe forces: kinks of μ(|f1| + |f2| + |g1| + |g2|), Eq. (26)
+    p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
+    pdot, qdot, rdot, _ = combined_body_rates(p, q, r, s, dx, P)
+    f1, f2, g1, g2 = corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
+    out[0] = f1
+    out[1] = f2
+    out[2] = g1
+    out[3] = g2
+
+
+def switch2(t, y, P, out):
+    f1, g1 = corrected_phase2_forces(y, P)
+    out[0] = f1
+    out[1] = g1
+
+
+def obs1(t, y, P, out):
+    # friction force of phase 1, Eq. (26)
+    p, q, r, s, dx = y[0], y[1], y[2], y[3], y[4]
+    pdot, qdot, rdot, _ = combined_body_rates(p, q, r, s, dx, P)
+    f1, f2, g1, g2 = corrected_phase1_forces(p, q, r, s, dx, pdot, qdot, rdot, P)
+    out[0] = friction_force(P[MU], f1, f2, g1, g2)      # Eq. (26)
+
+
+def obs2(t, y, P, out):
+    # upper lateral rate, friction, tip-off moment of phase 2
+    f1, g1 = corrected_phase2_forces(y, P)
+    out[0] = lateral_rate(y[1], y[2])
+    out[1] = friction_force(P[MU], f1, 0.0, g1, 0.0)    # Eq. (26), f2 = g2 = 0
+    out[2] = tipoff_moment(f1, g1, P)                   # Eq. (61)
+
+
+def headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+    ev = event_values()
+    ev[EV_T_FRONT] = t1
+    ev[EV_T_REAR] = t2
+    ev[EV_ROLL_FRONT] = y2s[7]
+    ev[EV_ROLL_REAR] = y2e[7]
+    ev[EV_Q1_FRONT] = y2s[1]
+    ev[EV_R1_FRONT] = y2s[2]
+    ev[EV_LAT_PEAK] = pk2[0]
+    ev[EV_P1_REAR] = y2e[0]
+    ev[EV_Q1_REAR] = y2e[1]
+    ev[EV_R1_REAR] = y2e[2]
+    ev[EV_Q2_REAR] = y2e[3]
+    ev[EV_R2_REAR] = y2e[4]
+    ev[EV_REL_REAR] = relative_angle(y2e[8], y2e[9])
+    ev[EV_DX_REAR] = y2e[6]
+    ev[EV_FRICTION1] = pk1[0]
+    ev[EV_FRICTION2] = pk2[1]
+    ev[EV_TIPOFF] = pk2[2]
+    headline_row(ev, P, out)
+
+
+_ADAPTORS = ("init1", "rhs1", "event1", "to2", "rhs2", "event2", "stall1", "stall2",
+             "switch1", "switch2", "obs1", "obs2", "headline")
+_KERNELS = ("corrected_phase1_rhs", "corrected_phase2_rhs", "front_release", "rear_release",
+            "phase1_to_phase2", "combined_body_rates", "corrected_phase1_forces",
+            "corrected_phase2_forces", "friction_force", "lateral_rate", "tipoff_moment",
+            "relative_angle", "headline_row", "event_values")
+
+
+def corrected_model():
+    """The ``corrected`` reduced model as a :class:`~stagesep_core.engine.BatchModel`.
+
+    Output columns are :data:`~stagesep_core.models.headline.HEADLINE_KEYS`.
+    """
+    from .._jit import bind_module
+    from ..engine.model import BatchModel
+    from .compiled import kernel
+
+    if len(PHASE1_STATES) != 7 or len(PHASE2_STATES) != 13:
+        raise RuntimeError("stagesep_core.models.reduced state layout changed; update batch_reduced.py")
+    fn = bind_module(sys.modules[__name__], {k: kernel(k) for k in _KERNELS}, _ADAPTORS)
+    return BatchModel(
+        name="corrected", n_phase1=len(PHASE1_STATES), n_phase2=len(PHASE2_STATES),
+        columns=tuple(HEADLINE_KEYS), n_obs1=1, n_obs2=3, n_switch1=4, n_switch2=2,
+        first_step=FIRST_STEP, param_names=tuple(PARAM_NAMES),
+        sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _reduced_module,
+                                                   _hl_module, _params_module)),
+        **fn)

@@ -1,0 +1,129 @@
+"""The headline numbers: their keys, units and the one function that computes them.
+
+Every path reports the same numbers through :func:`headline_row`: the one-case
+path (:meth:`stagesep_core.SeparationResult.summary`, from the stored histories)
+and the batch engine (each model's adaptor, from the event states and the
+refined peaks).  Both first collect the *event values* :data:`EVENT_VALUES`
+(core units: s, rad, rad/s, ft/s, lb, ft lb), then call :func:`headline_row`.
+
+The formula kernels (Eqs. 26, 58-61) are plain-number functions: they run on
+floats, on numpy arrays and inside numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import DX0, IXX1, IYY1, L1
+
+__all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EVENT_VALUES", "headline_row", "event_values",
+           "friction_force", "lateral_rate", "coning_angle", "tipoff_moment",
+           "relative_angle", "printed_relative_angle"]
+
+#: Keys of ``summary()``, of ``stagesep run --json`` and of the batch engine's columns, in order.
+HEADLINE_KEYS = (
+    "t_front_release_s",
+    "t_rear_release_s",
+    "roll_between_releases_deg",
+    "upper_lateral_rate_at_front_release_deg_s",
+    "upper_lateral_rate_peak_deg_s",
+    "upper_lateral_rate_at_rear_release_deg_s",
+    "lower_lateral_rate_at_rear_release_deg_s",
+    "relative_angle_at_rear_release_deg",
+    "separation_velocity_decrease_pct",
+    "friction_peak_phase1_lb",
+    "friction_peak_phase2_lb",
+    "tipoff_moment_peak_ft_lb",
+    "coning_angle_at_rear_release_deg",
+)
+
+#: Human-readable label and unit of each headline key.
+HEADLINE_UNITS = {
+    "t_front_release_s": ("front-shoe release time", "s"),
+    "t_rear_release_s": ("rear-shoe release time", "s"),
+    "roll_between_releases_deg": ("roll between releases", "deg"),
+    "upper_lateral_rate_at_front_release_deg_s": ("upper lateral rate at front release", "deg/s"),
+    "upper_lateral_rate_peak_deg_s": ("upper lateral rate, phase-2 peak", "deg/s"),
+    "upper_lateral_rate_at_rear_release_deg_s": ("upper lateral rate at rear release", "deg/s"),
+    "lower_lateral_rate_at_rear_release_deg_s": ("lower lateral rate at rear release", "deg/s"),
+    "relative_angle_at_rear_release_deg": ("relative angle at rear release", "deg"),
+    "separation_velocity_decrease_pct": ("separation velocity decrease", "%"),
+    "friction_peak_phase1_lb": ("friction peak, phase 1", "lb"),
+    "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
+    "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
+    "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
+}
+
+#: What :func:`headline_row` needs, in core units, in this order.
+EVENT_VALUES = (
+    "t_front", "t_rear",                 # release times, s
+    "roll_front", "roll_rear",           # ∫p1 dt at the releases, rad
+    "q1_front", "r1_front",              # upper-stage body rates at front release, rad/s
+    "lateral_rate_peak",                 # peak of (q1² + r1²)^½ over phase 2, rad/s
+    "p1_rear", "q1_rear", "r1_rear",     # upper-stage body rates at rear release, rad/s
+    "q2_rear", "r2_rear",                # lower-stage body rates at rear release, rad/s
+    "relative_angle_rear",               # angle between the centerlines, rad
+    "dx_rear",                           # separation velocity at rear release, ft/s
+    "friction_peak1", "friction_peak2",  # peaks of Eq. (26), lb
+    "tipoff_peak",                       # peak of Eq. (61) over phase 2, ft lb
+)
+(EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
+ EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
+ EV_FRICTION1, EV_FRICTION2, EV_TIPOFF) = range(len(EVENT_VALUES))
+
+DEG = 180.0 / math.pi
+
+
+def friction_force(mu, f1, f2, g1, g2):
+    """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
+    return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
+
+
+def lateral_rate(q, r):
+    """(q² + r²)^½, rad/s."""
+    return np.sqrt(q * q + r * r)
+
+
+def coning_angle(p, q1, r1, P):
+    """Eq. (60): atan[(I_yy1/I_xx1)(q1² + r1²)^½ / p], rad."""
+    return np.arctan(P[IYY1] / P[IXX1] * lateral_rate(q1, r1) / p)  # Eq. (60)
+
+
+def tipoff_moment(f1, g1, P):
+    """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
+    return P[L1] * np.sqrt(f1 * f1 + g1 * g1)  # Eq. (61)
+
+
+def relative_angle(thy, thz):
+    """Angle between the centerlines from the small relative rotation (θy, θz), rad."""
+    return np.sqrt(thy * thy + thz * thz)
+
+
+def printed_relative_angle(int_dq, int_dr):
+    """Eqs. (58)-(59): asin(R/l6), R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, rad."""
+    return np.arcsin(np.minimum(1.0, np.sqrt(int_dq * int_dq + int_dr * int_dr)))
+
+
+def headline_row(ev, P, out):
+    """Fill ``out`` (layout :data:`HEADLINE_KEYS`, report units) from the event values ``ev``."""
+    out[0] = ev[EV_T_FRONT]
+    out[1] = ev[EV_T_REAR]
+    out[2] = (ev[EV_ROLL_REAR] - ev[EV_ROLL_FRONT]) * DEG
+    out[3] = lateral_rate(ev[EV_Q1_FRONT], ev[EV_R1_FRONT]) * DEG
+    out[4] = ev[EV_LAT_PEAK] * DEG
+    out[5] = lateral_rate(ev[EV_Q1_REAR], ev[EV_R1_REAR]) * DEG
+    out[6] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
+    out[7] = ev[EV_REL_REAR] * DEG
+    dx0 = P[DX0]
+    out[8] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
+    out[9] = ev[EV_FRICTION1]
+    out[10] = ev[EV_FRICTION2]
+    out[11] = ev[EV_TIPOFF]
+    out[12] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG   # Eq. (60)
+
+
+def event_values():
+    """An empty event-value vector (layout :data:`EVENT_VALUES`)."""
+    return np.zeros(len(EVENT_VALUES))
