@@ -233,3 +233,83 @@ def test_u1_and_upper_ixz_are_what_the_kernels_see():
     b = batch.simulate_batch([scanner(case=1).replace(lower=dataclasses.replace(lo, ixz=0.0))],
                              model="corrected")
     assert not np.allclose(b.data[0], a[0])
+
+
+# --------------------------------------------------------------------------
+# The exact model on the batch engine
+# --------------------------------------------------------------------------
+def _exact_agreement_cases():
+    """Corners and random points of spacing 0.5-3x Scanner's, spin 15-45 rad/s,
+    rail travel 0.5-8 ft, mu 0-0.3, cases 1-3."""
+    import itertools
+
+    base = scanner(1).guide.shoe_spacing
+    out = [dict(case=c, shoe_spacing=base * k, spin=w, phase1_travel=tr, mu=mu)
+           for c in (1, 2, 3)
+           for k, w, tr, mu in itertools.product((0.5, 3.0), (15.0, 45.0), (0.5, 8.0), (0.0, 0.3))]
+    rng = np.random.default_rng(3)
+    for _ in range(12):
+        out.append(dict(case=int(rng.integers(1, 4)), shoe_spacing=base * rng.uniform(0.5, 3.0),
+                        spin=rng.uniform(15, 45), phase1_travel=rng.uniform(0.5, 8.0),
+                        mu=rng.uniform(0.0, 0.3)))
+    return out
+
+
+def test_exact_agrees_with_one_case_path():
+    """Batch engine (default rtol) against solve_ivp at rtol 1e-10, every headline
+    number: <= 1e-4 relative (floor 1e-6 in the key's unit, for numbers near zero)."""
+    cases = _exact_agreement_cases()
+    vehicles = [scanner(c["case"], **{k: v for k, v in c.items() if k != "case"}) for c in cases]
+    out = batch.simulate_batch(vehicles)
+    n_ok = 0
+    for i, v in enumerate(vehicles):
+        try:
+            ref = simulate(v, model="exact", free_flight_time=0.0).summary()
+        except SeparationStalled as exc:
+            assert out.status[i] == (3 if exc.args[0].find("phase 1") >= 0 else 13), cases[i]
+            continue
+        assert out.status[i] == 0, (cases[i], batch.STATUS_TEXT[int(out.status[i])])
+        n_ok += 1
+        for j, key in enumerate(HEADLINE_KEYS):
+            err = _rel(out.data[i, j], ref[key], floor=1e-6)
+            assert err <= 1e-4, (f"{key}: batch {out.data[i, j]!r} vs one-case {ref[key]!r} "
+                                 f"({err:.1e} relative) for {cases[i]}")
+    assert n_ok >= 50, "most agreement cases must separate"
+
+
+def test_exact_is_the_default_and_ignores_forward_speed():
+    # u1 sits in the state (v2), so it moves the error norm and the steps: at the
+    # default tolerance the numbers differ at the 1e-7 level, at 1e-11 at round-off.
+    a = batch.simulate_batch([scanner(1, u1=0.0), scanner(1, u1=20000.0), scanner(1)], rtol=1e-11)
+    assert np.all(a.status == 0)
+    np.testing.assert_allclose(a.data[0], a.data[2], rtol=1e-9)
+    np.testing.assert_allclose(a.data[1], a.data[2], rtol=1e-9)
+    c = batch.simulate_batch([scanner(1)], model="corrected")
+    assert not np.allclose(a.data[2], c.data[0], rtol=1e-6), "default must be exact, not corrected"
+
+
+def test_exact_stall_matches_one_case_path():
+    v = scanner(case=1, mu=2.0)
+    with pytest.raises(SeparationStalled):
+        simulate(v, model="exact")
+    out = batch.simulate_batch([v])
+    assert out.status[0] == 3 and np.isnan(out.data[0]).all()
+
+
+def test_corrected_batch_outputs_unchanged():
+    """The stored outputs of the corrected batch engine (made before the engine became a
+    package) are reproduced bit for bit."""
+    import json
+    from pathlib import Path
+
+    ref = json.loads((Path(__file__).parent / "data" / "corrected_batch_reference.json").read_text())
+    rows = ref["rows"]
+    vehicles = [scanner(r["inputs"]["case"], **{k: v for k, v in r["inputs"].items() if k != "case"})
+                for r in rows]
+    out = batch.simulate_batch(vehicles, model="corrected", rtol=ref["rtol"])
+    assert out.columns == tuple(ref["columns"])
+    for i, r in enumerate(rows):
+        assert out.status[i] == r["status"], r["inputs"]
+        for j, key in enumerate(out.columns):
+            assert out.data[i, j] == r["values"][key], (r["inputs"], key, out.data[i, j],
+                                                        r["values"][key])

@@ -17,8 +17,9 @@ an executor: the compiled code releases the GIL).  Its parts, one module each:
 * :mod:`.build` -- binding a model, numba compile and cache, :class:`BatchEngine`;
 * :mod:`.registry` -- the built-in models (``exact``, ``corrected``) and their engines.
 
-Default ``rtol = 1e-7`` (:data:`DEFAULT_RTOL`): the headline numbers agree with
-the one-case path (rtol 1e-10) to < 1e-4 relative (``benchmarks/bench_sweeps.py``).
+Default tolerances: ``rtol = 1e-8`` for ``exact``, 1e-7 (:data:`DEFAULT_RTOL`) for
+``corrected``: the headline numbers agree with the one-case path (rtol 1e-10) to
+< 1e-4 relative (``tests/test_batch.py``, ``benchmarks/bench_sweeps.py``).
 """
 
 from .build import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_T_MAX, BatchEngine, BatchOutput  # noqa: F401

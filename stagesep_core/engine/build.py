@@ -218,7 +218,7 @@ class BatchEngine:
                 self.compile_seconds = time.perf_counter() - t0
         return self.compile_seconds
 
-    def solve(self, P, *, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL, t_max=DEFAULT_T_MAX,
+    def solve(self, P, *, rtol=None, atol=DEFAULT_ATOL, t_max=DEFAULT_T_MAX,
               refine_peaks=True) -> BatchOutput:
         """Integrate every column of ``P``.
 
@@ -227,7 +227,8 @@ class BatchEngine:
         P : array_like, shape (n_params, n_cases)
             Parameter vectors, one column per case.
         rtol, atol : float
-            DOP853 tolerances (as ``solve_ivp``'s, scalar ``atol``).
+            DOP853 tolerances (as ``solve_ivp``'s, scalar ``atol``); ``rtol=None``
+            takes the model's ``default_rtol``.
         t_max : float
             Bound on each phase's duration, s.
         refine_peaks : bool
@@ -244,6 +245,8 @@ class BatchEngine:
             P = P[:, None]
         if P.ndim != 2:
             raise InputError("P", P.shape, "must be (n_params, n_cases)")
+        if rtol is None:
+            rtol = self.model.default_rtol or DEFAULT_RTOL
         npar = len(self.model.param_names)
         if npar and P.shape[0] != npar:
             raise InputError("P", P.shape, f"must have {npar} rows ({', '.join(self.model.param_names)})")

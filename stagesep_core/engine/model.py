@@ -43,6 +43,10 @@ class BatchModel:
         ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
         changes are kinks of the right-hand side (the shoe forces inside
         Eq. 26's |f|); used to aim a rejected step at the kink.
+    default_rtol : float or None
+        Relative tolerance when the caller gives none (None: the engine's
+        :data:`~stagesep_core.engine.DEFAULT_RTOL`); chosen per model so that
+        its headline numbers agree with the one-case path to < 1e-4.
     first_step : float or None
         First step of each phase, s; None: solve_ivp's heuristic (Hairer's),
         which starts far too small when states begin at zero with a tiny
@@ -83,6 +87,7 @@ class BatchModel:
     n_switch1: int = 0
     n_switch2: int = 0
     first_step: float | None = None
+    default_rtol: float | None = None
     sources: tuple = ()
     param_names: tuple = ()
 

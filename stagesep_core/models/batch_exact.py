@@ -31,6 +31,10 @@ __all__ = ["exact_model"]
 
 #: First step of each phase, s (solve_ivp's heuristic starts far too small here).
 FIRST_STEP = 2e-3
+#: Default relative tolerance: at 1e-8 every headline number agrees with the
+#: one-case path (rtol 1e-10) to < 2e-5 over spacing 0.5-3x, spin 15-45 rad/s,
+#: travel 0.5-8 ft, mu 0-0.3 (1e-7 leaves 1.3e-4 on the lower-stage rate).
+DEFAULT_RTOL = 1e-8
 
 
 def _upper_body_rates(wk):
@@ -126,7 +130,7 @@ def exact_model():
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
         n_obs1=1, n_obs2=3, n_switch1=4, n_switch2=2,
-        first_step=FIRST_STEP, param_names=tuple(PARAM_NAMES),
+        first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
                                                    _hl_module, _params_module)),
         **fn)
