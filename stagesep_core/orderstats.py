@@ -1,0 +1,187 @@
+"""Distribution-free one-sided tolerance bounds from order statistics.
+
+The question a verdict asks of N Monte Carlo samples of an output X is: "with
+confidence c, does the fraction p of all separations stay below (or above) the
+limit?"  For any continuous distribution the answer needs no model of the
+distribution, only the binomial law of how many samples fall below its
+p-quantile x_p (NASA/TP-2010-216447, Hanson and Beard, "Applying Monte Carlo
+Simulation to Launch Vehicle Design and Requirements Analysis", sec. on
+order statistics; Wilks 1941).
+
+Upper bound
+    Sort the samples, X_(1) <= ... <= X_(N).  X_(r) >= x_p exactly when at most
+    r - 1 samples lie below x_p, and the number below x_p is Binomial(N, p):
+
+        P(X_(r) >= x_p) = P(Binom(N, p) <= r - 1) = binom.cdf(r - 1, N, p).
+
+    X_(r) is an upper c-confidence bound on x_p for the smallest r with
+    ``binom.cdf(r - 1, N, p) >= c`` (:func:`upper_bound_rank`).  No r <= N
+    qualifies when ``binom.cdf(N - 1, N, p) = 1 - p**N < c``: N is too small.
+    The smallest N that supports the bound uses r = N (the sample maximum):
+    ``1 - p**N >= c``, i.e. ``N >= ln(1 - c) / ln p`` (:func:`min_samples`;
+    1705 for p = 0.99865, c = 0.90).
+
+Lower bound (the mirror image)
+    X_(s) is a lower c-confidence bound on the (1 - p)-quantile, i.e. at least
+    the fraction p of the population lies above it with confidence c, for
+    ``s = N + 1 - r`` with r the upper-bound rank (:func:`lower_bound_rank`).
+
+In both cases ``p`` is the *coverage* (the fraction of the population on the
+safe side of the bound), so one pair (p, c) serves max- and min-limits alike.
+
+For a distribution with ties (atoms) the bounds are conservative: fewer than
+the binomial number of samples fall strictly below x_p.
+
+Duality with the exceedance probability: with k samples strictly above a
+limit L, ``X_(r) <= L`` holds exactly when the one-sided Clopper-Pearson upper
+c-bound on P(X > L) is <= 1 - p (:func:`exceedance_upper_bound`; tested).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .vehicle import InputError
+
+__all__ = [
+    "DEFAULT_PROBABILITY",
+    "DEFAULT_CONFIDENCE",
+    "upper_bound_rank",
+    "lower_bound_rank",
+    "min_samples",
+    "bound",
+    "exceedance_upper_bound",
+]
+
+#: Default coverage: the 3-sigma one-sided normal probability, 99.865 %.
+DEFAULT_PROBABILITY = 0.99865
+#: Default confidence level of the bound.
+DEFAULT_CONFIDENCE = 0.90
+
+
+def _level(name: str, value) -> float:
+    """A probability or confidence strictly inside (0, 1)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InputError(name, value, "must be a number in (0, 1)")
+    x = float(value)
+    if not (math.isfinite(x) and 0.0 < x < 1.0):
+        raise InputError(name, value, "must lie strictly between 0 and 1")
+    return x
+
+
+def _count(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise InputError(name, value, "must be a whole number >= 0")
+    return int(value)
+
+
+def upper_bound_rank(n: int, p: float, c: float) -> int | None:
+    """Rank r (ascending, 1-based) of the order statistic that bounds the
+    p-quantile from above at confidence c.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples (>= 0).
+    p : float
+        Coverage probability in (0, 1) (e.g. 0.99865).
+    c : float
+        Confidence in (0, 1) (e.g. 0.90).
+
+    Returns
+    -------
+    int or None
+        The smallest r in 1..n with ``P(Binom(n, p) <= r - 1) >= c``; None when
+        no r qualifies (n < :func:`min_samples`).
+    """
+    from scipy.stats import binom
+
+    n, p, c = _count("n", n), _level("probability", p), _level("confidence", c)
+    if n == 0:
+        return None
+    alpha = 1.0 - c
+    # cdf(k) >= c  <=>  sf(k) <= 1 - c; sf keeps its precision where cdf is ~1.
+    k = int(binom.ppf(c, n, p))
+    k = min(max(k, 0), n)
+    while k > 0 and binom.sf(k - 1, n, p) <= alpha:
+        k -= 1
+    while k < n and binom.sf(k, n, p) > alpha:
+        k += 1
+    r = k + 1
+    return r if r <= n else None
+
+
+def lower_bound_rank(n: int, p: float, c: float) -> int | None:
+    """Rank s (ascending, 1-based) of the order statistic above which lies at
+    least the fraction p of the population, at confidence c.
+
+    ``s = n + 1 - upper_bound_rank(n, p, c)`` (the mirror image); None when n
+    is too small.
+    """
+    r = upper_bound_rank(n, p, c)
+    return None if r is None else n + 1 - r
+
+
+def min_samples(p: float, c: float) -> int:
+    """Smallest N for which a one-sided bound at (p, c) exists.
+
+    With r = N (the sample extreme) the bound holds when ``1 - p**N >= c``:
+    ``N = ceil(ln(1 - c) / ln p)``.
+    """
+    p, c = _level("probability", p), _level("confidence", c)
+    n = max(1, math.ceil(math.log1p(-c) / math.log(p)))
+    # guard the rounding of the closed form at an exact integer
+    while n > 1 and 1.0 - p ** (n - 1) >= c:
+        n -= 1
+    while 1.0 - p ** n < c:
+        n += 1
+    return n
+
+
+def bound(values, p: float, c: float, side: str = "upper") -> float | None:
+    """One-sided distribution-free tolerance bound of ``values``.
+
+    Parameters
+    ----------
+    values : array_like
+        Samples, all finite (failed samples must be handled by the caller,
+        e.g. ranked as the worst values: see :mod:`stagesep_core.verdict`).
+    p, c : float
+        Coverage and confidence in (0, 1).
+    side : {"upper", "lower"}
+        ``upper``: with confidence c at least the fraction p of the population
+        lies at or below the bound; ``lower``: at or above it.
+
+    Returns
+    -------
+    float or None
+        The order statistic, or None when there are too few samples.
+    """
+    x = np.asarray(values, dtype=float).ravel()
+    if not np.all(np.isfinite(x)):
+        raise InputError("values", f"{int(np.sum(~np.isfinite(x)))} non-finite of {x.size}",
+                         "must all be finite (count failed samples explicitly)")
+    if side == "upper":
+        r = upper_bound_rank(x.size, p, c)
+    elif side == "lower":
+        r = lower_bound_rank(x.size, p, c)
+    else:
+        raise InputError("side", side, "must be 'upper' or 'lower'")
+    if r is None:
+        return None
+    return float(np.partition(x, r - 1)[r - 1])
+
+
+def exceedance_upper_bound(k: int, n: int, c: float) -> float:
+    """One-sided Clopper-Pearson upper c-confidence bound on a probability
+    observed as k successes in n trials (1 when k = n; NaN when n = 0)."""
+    from scipy.special import betaincinv
+
+    k, n, c = _count("k", k), _count("n", n), _level("confidence", c)
+    if k > n:
+        raise InputError("k", k, f"must be <= n = {n}")
+    if n == 0:
+        return float("nan")
+    return 1.0 if k == n else float(betaincinv(k + 1, n - k, c))
