@@ -29,18 +29,21 @@ Outcome and exit code (for ``stagesep check``)
     (exit 4) -- an undetermined row is not a pass; bad input raises
     :class:`~stagesep_core.vehicle.InputError` (exit 2).
 
-Example of :meth:`Verdict.format_table` (``stagesep check --vehicle V
---requirements examples/scanner-requirements.toml --samples 2000 --seed 1``,
-model corrected)::
+Example of :meth:`Verdict.format_table`: ``check(scanner(1),
+"examples/scanner-requirements.toml", samples=2000, seed=1, model="corrected")``,
+the output the future ``stagesep check --requirements examples/scanner-requirements.toml
+--samples 2000 --seed 1 --model corrected`` prints (exit code 4)::
 
     Separation verdict: Scanner case 1, model corrected, requirements examples/scanner-requirements.toml
     Bound: 99.865 % coverage at 90 % confidence (order statistics); 2000 samples, seed 1, 0 failed
-    requirement                             unit   limit  nominal  margin        bound  rank       margin        P(exceed)  90 % CI          verdict
-    upper lateral rate at rear release      deg/s  <= 15    7.578  7.422 (49%)   16.87  2000/2000  -1.872 (-12%)  0.003     [0.0014, 0.0058]  FAIL
-    coning angle at rear release, Eq. (60)  deg    <= 10    5.330  4.670 (47%)   11.76  2000/2000  -1.762 (-18%)  0.0095    [0.0064, 0.014]   FAIL
-    verdict: FAIL (2 of 2 requirements fail)
-
-(illustrative layout; the numbers depend on the run).
+    requirement                             unit    limit  nominal       margin  bound       rank          margin        P(exceed)            90 % CI  verdict
+    upper lateral rate at rear release      deg/s   <= 15    7.578  7.422 (49%)  16.87  2000/2000   -1.872 (-12%)  12/2000 = 0.006   [0.0035, 0.0097]  FAIL
+    coning angle at rear release, Eq. (60)  deg     <= 10     5.33   4.67 (47%)  11.76  2000/2000   -1.762 (-18%)  22/2000 = 0.011    [0.0075, 0.016]  FAIL
+    relative angle at rear release          deg      <= 2   0.8706  1.129 (56%)  2.084  2000/2000  -0.08444 (-4%)  1/2000 = 0.0005  [2.6e-05, 0.0024]  FAIL
+    tip-off moment peak (phase 2)           ft lb  <= 800    349.9  450.1 (56%)  856.9  2000/2000    -56.86 (-7%)  1/2000 = 0.0005  [2.6e-05, 0.0024]  FAIL
+    friction peak, phase 1                  lb     <= 100    31.99  68.01 (68%)  84.24  2000/2000     15.76 (16%)       0/2000 = 0        [0, 0.0015]  pass
+    separation velocity decrease            %       <= 10    3.251  6.749 (67%)  9.159  2000/2000      0.841 (8%)       0/2000 = 0        [0, 0.0015]  pass
+    verdict: FAIL (4 failed of 6 requirements)
 """
 
 from __future__ import annotations
@@ -491,7 +494,7 @@ def _cells(r: VerdictRow, with_stats: bool) -> list:
         else:
             cells += [_num(st.value), f"{st.rank}/{st.n}", _margin_text(st.margin,
                                                                         st.relative_margin)]
-        cells += [f"{st.p_exceed:.4g}", f"[{st.ci_low:.2g}, {st.ci_high:.2g}]"]
+        cells += [f"{st.exceed}/{st.n} = {st.p_exceed:.3g}", f"[{st.ci_low:.2g}, {st.ci_high:.2g}]"]
     cells.append({"pass": "pass", "fail": "FAIL", "undetermined": "undetermined"}[r.outcome])
     return cells
 
