@@ -441,7 +441,9 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
     """
     from .montecarlo import monte_carlo
     from .simulate import SeparationStalled, simulate
+    from .sweeps import _check_model
 
+    _check_model(model)
     if not isinstance(vehicle, Vehicle):
         from .vehicle_io import load_vehicle
 
