@@ -1,0 +1,148 @@
+"""Robust tuning: the shoe spacing that minimises a statistical bound, not a nominal value.
+
+The paper tunes the shoe spacing to the nominal spin (its Fig. 2 and the text
+after Eq. 63): a spacing that makes the rate at rear release small for one spin
+can be poor for the next.  Here each candidate spacing gets a Monte Carlo of the
+scatter the designer cannot control (by default spin and Δẋ0, as issue "design"
+asks), and its figure of merit is the order-statistic upper bound
+(:func:`stagesep_core.orderstats.bound`) of the rate at rear release at the
+study's probability and confidence.  The relative angle at rear release, which
+the same spacing changes, is reported beside it as the price paid.
+
+>>> from stagesep_core import scanner
+>>> from stagesep_core.design import robust_spacing
+>>> t = robust_spacing(scanner(1), [1.5, 2.541, 4.0], samples=2000)   # doctest: +SKIP
+>>> t.best_spacing, t.at_boundary                                     # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import orderstats
+from .montecarlo import default_dispersions, monte_carlo
+from .vehicle import InputError, Vehicle
+
+__all__ = ["RobustTuning", "robust_spacing", "DEFAULT_SCATTER"]
+
+#: Dispersions used by default: what the designer cannot tune (slots of montecarlo.SLOTS).
+DEFAULT_SCATTER = ("conditions.spin", "conditions.dx0")
+
+RATE_KEY = "upper_lateral_rate_at_rear_release_deg_s"
+ANGLE_KEY = "relative_angle_at_rear_release_deg"
+
+
+@dataclass
+class RobustTuning:
+    """Statistical bounds over candidate shoe spacings.
+
+    Attributes
+    ----------
+    spacing : ndarray
+        Candidate shoe spacings, ft.
+    rate_bound, rate_median : ndarray
+        Upper order-statistic bound (probability, confidence) and median of the
+        upper-stage lateral rate at rear release, deg/s (NaN where N is too small
+        or samples failed).
+    angle_bound, angle_median : ndarray
+        The same for the relative angle at rear release, deg.
+    failed : ndarray of int
+        Samples per spacing without numbers (stalled, failed): counted as the
+        worst values, so a spacing with failures has an infinite bound.
+    samples, probability, confidence : int, float, float
+    scatter : tuple of str
+        The dispersed slots.
+    """
+
+    spacing: np.ndarray
+    rate_bound: np.ndarray
+    rate_median: np.ndarray
+    angle_bound: np.ndarray
+    angle_median: np.ndarray
+    failed: np.ndarray
+    samples: int
+    probability: float
+    confidence: float
+    scatter: tuple
+
+    @property
+    def best(self) -> int:
+        """Index of the spacing with the smallest rate bound."""
+        return int(np.nanargmin(self.rate_bound))
+
+    @property
+    def best_spacing(self) -> float:
+        """Spacing of the smallest rate bound, ft."""
+        return float(self.spacing[self.best])
+
+    @property
+    def at_boundary(self) -> bool:
+        """True when the smallest bound lies at an end of the scanned range: then it is
+        a boundary result, not an optimum (scan further)."""
+        return self.best in (0, len(self.spacing) - 1)
+
+
+def _upper_bound(values, failed, p, c):
+    if failed:
+        return np.inf
+    b = orderstats.bound(values, p, c, "upper")
+    return np.nan if b is None else b
+
+
+def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int = 1,
+                   scatter=DEFAULT_SCATTER, dispersions=None,
+                   probability: float = orderstats.DEFAULT_PROBABILITY,
+                   confidence: float = orderstats.DEFAULT_CONFIDENCE,
+                   model: str = "exact", executor=None, progress=None) -> RobustTuning:
+    """Order-statistic bounds of the rate at rear release over candidate shoe spacings.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Nominal vehicle; each candidate is ``vehicle.replace(shoe_spacing=s)``.
+    spacings : sequence of float
+        Candidate shoe spacings, ft (> 0).
+    samples, seed : int
+        Monte Carlo size and seed (the same samples k for every spacing: common
+        random numbers, so differences between spacings are not sampling noise).
+    scatter : sequence of str
+        Slots of :data:`stagesep_core.montecarlo.SLOTS` to disperse (their default
+        dispersions, or those of ``dispersions``).
+    dispersions : dict, optional
+        ``{slot: Dispersion}`` to take the scatter from (default: the defaults).
+    probability, confidence : float
+        Coverage and confidence of the bound.
+    model, executor, progress
+        As in :func:`stagesep_core.montecarlo.monte_carlo`.
+
+    Returns
+    -------
+    RobustTuning
+    """
+    spacing = np.asarray([float(s) for s in spacings], dtype=float)
+    if spacing.size < 2:
+        raise InputError("spacings", list(spacing), "must hold at least 2 candidate spacings")
+    source = default_dispersions() if dispersions is None else dispersions
+    unknown = [s for s in scatter if s not in source]
+    if unknown:
+        raise InputError("scatter", unknown, f"must be slots with a dispersion: {sorted(source)}")
+    chosen = {s: source[s] for s in scatter}
+    n = len(spacing)
+    out = {k: np.full(n, np.nan) for k in ("rb", "rm", "ab", "am")}
+    failed = np.zeros(n, dtype=int)
+    for i, s in enumerate(spacing):
+        res = monte_carlo(samples, seed, dispersions=chosen, vehicle=vehicle.replace(shoe_spacing=s),
+                          model=model, executor=executor, progress=progress)
+        ok = res.status == 0
+        failed[i] = int(np.sum(~ok))
+        rate, angle = res.column(RATE_KEY)[ok], res.column(ANGLE_KEY)[ok]
+        out["rb"][i] = _upper_bound(rate, failed[i], probability, confidence)
+        out["ab"][i] = _upper_bound(angle, failed[i], probability, confidence)
+        if ok.any():
+            out["rm"][i], out["am"][i] = np.median(rate), np.median(angle)
+    return RobustTuning(spacing=spacing, rate_bound=out["rb"], rate_median=out["rm"],
+                        angle_bound=out["ab"], angle_median=out["am"], failed=failed,
+                        samples=int(samples), probability=float(probability),
+                        confidence=float(confidence), scatter=tuple(scatter))
