@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernels as _kn
+from .models import reduced as _kn
 from . import montecarlo as _mc
 from .result import HEADLINE_KEYS
 from .sweeps import sweep_cases

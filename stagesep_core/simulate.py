@@ -64,7 +64,7 @@ class Phase:
 
 # ------------------------------------------------------------- reduced models
 class _Reduced:
-    """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`kernels`."""
+    """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`stagesep_core.models.reduced`."""
 
     def __init__(self, vehicle: Vehicle, printed: bool):
         self.vehicle = vehicle

@@ -1,0 +1,143 @@
+"""Figures and tables of the dispersion and margin study (notebook 05); physics-free.
+
+Inputs are Monte Carlo tables (:class:`~stagesep_core.montecarlo.MonteCarloResult`),
+verdicts (:class:`~stagesep_core.verdict.Verdict`), contribution analyses
+(:mod:`stagesep_core.contributions`) and robust-tuning tables
+(:class:`~stagesep_core.design.RobustTuning`); this module only draws and formats.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .models.headline import HEADLINE_UNITS
+from .plots import WIDTH, fmt
+
+__all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
+           "short_label"]
+
+#: Short labels of the outputs and inputs the study shows.
+SHORT = {
+    "upper_lateral_rate_at_rear_release_deg_s": "upper lateral rate at rear release",
+    "coning_angle_at_rear_release_deg": "coning angle, Eq. (60)",
+    "relative_angle_at_rear_release_deg": "relative angle at rear release",
+    "tipoff_moment_peak_ft_lb": "tip-off moment peak",
+    "friction_peak_phase1_lb": "friction peak, phase 1",
+    "separation_velocity_decrease_pct": "separation velocity decrease",
+    "upper_momentum_pointing_deg": "angular-momentum pointing error",
+    "upper_coning_half_angle_deg": "coning half-angle",
+    "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
+    "clearance_min_ft": "minimum clearance",
+}
+
+
+def short_label(key: str) -> str:
+    """A short label with its unit, for axes."""
+    label = SHORT.get(key) or HEADLINE_UNITS.get(key, (key, ""))[0]
+    unit = HEADLINE_UNITS.get(key, ("", key.rsplit("_", 1)[-1]))[1]
+    return f"{label} ({unit})"
+
+
+def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="exact",
+                  probability=None) -> Figure:
+    """Histogram and exceedance fraction (log scale, the tail a bound lives in) of each
+    output of ``keys`` (completed samples).
+
+    ``nominal``, ``limits`` and ``bounds`` map a key to a value drawn as a vertical
+    line (nominal: solid black; limit: red dashed; statistical bound: blue dotted);
+    ``probability`` draws the exceedance level 1 − p.
+    """
+    keys = list(keys)
+    ok = np.asarray(mc.status) == 0
+    fig = Figure(figsize=(WIDTH, 1.85 * len(keys)))
+    axes = fig.subplots(len(keys), 2, squeeze=False)
+    for i, key in enumerate(keys):
+        x = np.sort(mc.column(key)[ok])
+        ah, ac = axes[i]
+        ah.hist(x, bins=40, color="#9ecae1", edgecolor="#4a7fb0", linewidth=0.4)
+        ac.step(x, 1.0 - np.arange(x.size) / x.size, where="post", color="#1f77b4", lw=1.2,
+                label=f"{model}, {x.size} samples")
+        if probability is not None:
+            ac.axhline(1.0 - probability, color="#7f7f7f", lw=0.9, ls="-.",
+                       label=f"1 − p = {1.0 - probability:.3g}")
+        for ax in (ah, ac):
+            for src, style, name in ((nominal, dict(color="k", ls="-"), "nominal"),
+                                     (limits, dict(color="#d62728", ls="--"), "limit"),
+                                     (bounds, dict(color="#1f77b4", ls=":"), "bound")):
+                if src and key in src and src[key] is not None and np.isfinite(src[key]):
+                    ax.axvline(src[key], lw=1.1, label=name, **style)
+        ah.set_ylabel("samples")
+        ac.set_ylabel("fraction > x")
+        ac.set_yscale("log")
+        ac.set_ylim(0.5 / max(x.size, 1), 1.5)
+        ah.set_xlabel(short_label(key))
+        ac.set_xlabel(short_label(key))
+        if i == 0:
+            ac.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    fig.tight_layout(h_pad=0.6)
+    return fig
+
+
+def contributions_chart(regressions: dict, keys, top: int = 6) -> Figure:
+    """Ranked bars of each input's share of explained variance, one panel per output."""
+    keys = list(keys)
+    fig = Figure(figsize=(WIDTH, 1.9 * len(keys)))
+    axes = fig.subplots(len(keys), 1, squeeze=False)[:, 0]
+    for ax, key in zip(axes, keys):
+        reg = regressions[key]
+        rows = reg.rows[:top]
+        names = [r.input for r in rows][::-1]
+        shares = [100.0 * r.share for r in rows][::-1]
+        colours = ["#1f77b4" if r.coefficient >= 0 else "#d62728" for r in rows][::-1]
+        ax.barh(names, shares, color=colours)
+        ax.set_xlim(0, 100)
+        ax.set_xlabel("share of the explained variance (%)")
+        ax.set_title(f"{short_label(key)}: R² = {reg.r2:.2f} (linear fit on {reg.n} samples; "
+                     "blue raises it, red lowers it)", fontsize=8.5)
+        ax.grid(axis="y", visible=False)
+    fig.tight_layout(h_pad=0.8)
+    return fig
+
+
+def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figure:
+    """Bound and median of the rate at rear release, and the relative angle, over spacing."""
+    fig = Figure(figsize=(WIDTH, 4.2))
+    a1, a2 = fig.subplots(2, 1, sharex=True)
+    pct = f"{100 * t.probability:g} % / {100 * t.confidence:g} % bound"
+    a1.plot(t.spacing, t.rate_bound, "o-", color="#1f77b4", label=f"{pct} ({model})")
+    a1.plot(t.spacing, t.rate_median, "s--", color="#7f7f7f", ms=3.5, label=f"median ({model})")
+    a2.plot(t.spacing, t.angle_bound, "o-", color="#2ca02c", label=pct)
+    a2.plot(t.spacing, t.angle_median, "s--", color="#7f7f7f", ms=3.5, label="median")
+    for ax in (a1, a2):
+        ax.axvline(nominal_spacing, color="k", lw=0.9, ls=":")
+        ax.axvline(t.best_spacing, color="#d62728", lw=0.9, ls="-.")
+    a1.set_ylabel("upper lateral rate at\nrear release (deg/s)")
+    a2.set_ylabel("relative angle at\nrear release (deg)")
+    a2.set_xlabel("shoe spacing $l_1 - l_2$ (ft); dotted: nominal, dash-dot: smallest bound")
+    a1.legend(loc="upper right", fontsize=7)
+    a2.legend(loc="upper left", fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def verdict_rows(verdict) -> list:
+    """Rows (formatted strings) of the verdict table: requirement, limit, nominal, margin,
+    bound, bound margin, result."""
+    rows = []
+    for r in verdict.rows:
+        st = r.statistics
+        unit = HEADLINE_UNITS.get(r.key, ("", ""))[1]
+        sign = "≤" if r.side == "max" else "≥"
+        bound = "--"
+        bmargin = "--"
+        if st is not None:
+            if st.value is None:
+                bound = f"N too small (need ≥ {st.min_samples})"
+            else:
+                bound = fmt(st.value, ".3g")
+                bmargin = fmt(st.margin, "+.3g")
+        rows.append([SHORT.get(r.key, r.key), f"{sign} {fmt(r.limit, 'g')} {unit}",
+                     fmt(r.nominal, ".3g"), fmt(r.margin, "+.3g"), bound, bmargin,
+                     r.outcome.upper()])
+    return rows
