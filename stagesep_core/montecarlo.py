@@ -53,7 +53,9 @@ import numpy as np
 
 from . import kernels as _kn
 from .result import HEADLINE_KEYS
-from .sweeps import BATCH_MODELS, Table, _as_executor, _check_model, _chunk_slices, run_chunks
+from . import parameters as _reg
+from .sweeps import (BATCH_MODELS, Table, _as_executor, _check_chunk_size, _check_model,
+                     _chunk_slices, integrator_options, plan_work, run_chunks)
 from .vehicle import EQ63_CENTER_R, InputError, Vehicle, scanner
 
 __all__ = [
@@ -214,7 +216,41 @@ def _parse_one(name, spec) -> Dispersion:
                              "must be >= 0")
         if "low" in vals and "high" in vals and not vals["low"] < vals["high"]:
             raise InputError(f"{name}.high", vals["high"], f"must be > low = {vals['low']:g}")
+    _check_support(name, dist, vals)
     return Dispersion(name=name, dist=dist, **vals)
+
+
+def _check_support(name, dist, vals):
+    """A dispersion of a registry parameter must be able to give values it allows.
+
+    ``mean``, ``value`` and a uniform's ``low``/``high`` must lie in the
+    parameter's range (:mod:`stagesep_core.parameters`); a normal's truncation
+    interval must overlap it.  Samples that still fall outside are rejected
+    one by one (status 90, with the reason).
+    """
+    if name not in _reg.names():
+        return
+    p = _reg.get(name)
+    inside = ("mean", "value") + (("low", "high") if dist == "uniform" else ())
+    for k in inside:
+        if k in vals and not bool(p.contains(vals[k])):
+            raise InputError(f"{name}.{k}", vals[k], p.violation(vals[k]))
+    lo, hi = vals.get("low", -math.inf), vals.get("high", math.inf)
+    if dist == "normal" and (lo > p.high or hi < p.low):
+        raise InputError(f"{name}.{'low' if lo > p.high else 'high'}", lo if lo > p.high else hi,
+                         f"truncates every value out of the allowed range {p.range_text()}")
+
+
+def _as_dispersion(name, d) -> Dispersion:
+    """Check one entry of a dispersions dict given to the API (same rules as a file)."""
+    if name not in SLOTS:
+        raise InputError("dispersions", name, f"unknown slot; allowed: {', '.join(SLOTS)}")
+    if not isinstance(d, Dispersion):
+        raise InputError(f"dispersions[{name!r}]", d, "must be a Dispersion")
+    if d.name != name:
+        raise InputError(f"dispersions[{name!r}]", d.name, f"is the Dispersion of another slot")
+    spec = {k: v for k, v in vars(d).items() if v is not None and k not in ("name",)}
+    return _parse_one(name, spec)
 
 
 def _parse_dispersions(doc: dict, source: str) -> dict:
@@ -241,14 +277,9 @@ def default_dispersions() -> dict:
 
 def load_dispersions(path) -> dict:
     """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError("--dispersions", str(path), f"cannot be read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("--dispersions", str(path), f"is not valid TOML: {exc}") from None
-    return _parse_dispersions(doc, str(path))
+    from .vehicle_io import read_toml
+
+    return _parse_dispersions(read_toml(path, "--dispersions"), str(path))
 
 
 # ==========================================================================
@@ -301,22 +332,28 @@ def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehic
     return np.stack(cols, axis=1)
 
 
-def _validity(X: np.ndarray) -> np.ndarray:
-    """Status 0 or 90 (invalid input) per sample row of :func:`sample_inputs`."""
-    c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
-    ok = np.ones(X.shape[0], bool)
-    for k in ("upper_mass_slug", "upper_ixx_slug_ft2", "upper_iyy_slug_ft2", "lower_mass_slug",
-              "lower_ixx_slug_ft2", "lower_iyy_slug_ft2", "l1_ft", "shoe_spacing_ft", "l30_ft",
-              "spin_rad_s", "dx0_ft_s"):
-        ok &= c[k] > 0
-    ok &= c["phase1_travel_ft"] >= 0
-    ok &= (c["mu"] >= 0) & (c["mu"] <= 2.0)
-    ok &= c["u1_ft_s"] >= 0
-    ok &= c["upper_ixx_slug_ft2"] <= 2 * c["upper_iyy_slug_ft2"]
-    ok &= c["lower_ixx_slug_ft2"] <= 2 * c["lower_iyy_slug_ft2"]
-    ok &= c["lower_ixz_slug_ft2"] ** 2 < c["lower_ixx_slug_ft2"] * c["lower_iyy_slug_ft2"]
-    ok &= np.all(np.isfinite(X), axis=1)
-    return np.where(ok, 0, 90).astype(np.int64)
+#: Sample columns checked by the registry, as its dotted names (q0/r0: the
+#: rates the model integrates).
+_COLUMN_PARAM = {
+    "upper_mass_slug": "upper.mass", "upper_ixx_slug_ft2": "upper.ixx",
+    "upper_iyy_slug_ft2": "upper.iyy", "lower_mass_slug": "lower.mass",
+    "lower_ixx_slug_ft2": "lower.ixx", "lower_iyy_slug_ft2": "lower.iyy",
+    "lower_ixz_slug_ft2": "lower.ixz", "l1_ft": "guide.l1", "shoe_spacing_ft": "guide.shoe_spacing",
+    "l30_ft": "guide.l30", "phase1_travel_ft": "guide.phase1_travel", "spin_rad_s": "conditions.spin",
+    "dx0_ft_s": "conditions.dx0", "mu": "conditions.mu", "u1_ft_s": "conditions.u1",
+    "q0_model_rad_s": "conditions.q0", "r0_model_rad_s": "conditions.r0",
+}
+
+
+def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
+    """(status 0 or 90, {row: reason}) per sample row of :func:`sample_inputs`:
+    a sample is rejected exactly when :class:`Vehicle` would reject it (the
+    registry's ranges and cross rules, :func:`stagesep_core.parameters.check_arrays`)."""
+    cols = {name: X[:, INPUT_COLUMNS.index(col)] for col, name in _COLUMN_PARAM.items()}
+    cols["upper.ixz"] = np.full(X.shape[0], vehicle.upper.ixz)
+    ok, why = _reg.check_arrays(cols)
+    reasons = {int(i): f"invalid input: {why[i]}" for i in np.flatnonzero(~ok)}
+    return np.where(ok, 0, 90).astype(np.int64), reasons
 
 
 def _params(X: np.ndarray) -> np.ndarray:
@@ -356,22 +393,43 @@ def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
     from .sweeps import _batch_chunk, _simulate_chunk
 
     X = sample_inputs(seed, k0, k1, dispersions, vehicle)
-    status = _validity(X)
+    status, reasons = _validity(X, vehicle)
     data = np.full((k1 - k0, len(HEADLINE_KEYS)), np.nan)
     good = np.flatnonzero(status == 0)
     if good.size:
         if model in BATCH_MODELS:
-            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good])), options)
+            d, s, why = _batch_chunk(np.ascontiguousarray(_params(X[good])), options)
         else:
-            d, s = _simulate_chunk([sample_vehicle(X[i], vehicle) for i in good], model, options)
+            d, s, why = _simulate_chunk([sample_vehicle(X[i], vehicle) for i in good], model,
+                                        options)
         data[good] = d
         status[good] = s
-    return X, data, status
+        reasons.update({int(good[j]): text for j, text in why.items()})
+    return X, data, status, reasons
 
 
 # ==========================================================================
 # Statistics
 # ==========================================================================
+def _check_confidence(confidence) -> float:
+    x = _reg.as_number("confidence", confidence)
+    if not 0.0 < x < 1.0:
+        raise InputError("confidence", confidence, "must be in (0, 1), e.g. 0.95")
+    return x
+
+
+def check_limit(limit_deg, key: str = "coning_angle_at_rear_release_deg",
+                label: str = "--coning-limit") -> float:
+    """A limit for :meth:`MonteCarloResult.exceedance`: finite; a coning angle
+    (Eq. 60, an arctangent) only in (0, 90) deg, where "above it" can happen and fail."""
+    x = _reg.as_number(label, limit_deg)
+    if not math.isfinite(x):
+        raise InputError(label, limit_deg, "must be a finite number")
+    if key == "coning_angle_at_rear_release_deg" and not 0.0 < x < 90.0:
+        raise InputError(label, limit_deg, "must be in (0, 90) deg (a coning angle of Eq. (60))")
+    return x
+
+
 def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "clopper-pearson"):
     """Confidence interval of a binomial proportion k/n.
 
@@ -388,6 +446,9 @@ def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "c
     -------
     (low, high) : tuple of float
     """
+    confidence = _check_confidence(confidence)
+    if method not in ("clopper-pearson", "wilson"):
+        raise InputError("method", method, "must be clopper-pearson or wilson")
     if n <= 0:
         return (float("nan"), float("nan"))
     alpha = 1.0 - confidence
@@ -400,8 +461,6 @@ def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "c
         mid = (p + z * z / (2 * n)) / den
         half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
         return (max(0.0, mid - half), min(1.0, mid + half))
-    if method != "clopper-pearson":
-        raise InputError("method", method, "must be clopper-pearson or wilson")
     from scipy.special import betaincinv
 
     lo = 0.0 if k == 0 else float(betaincinv(k, n - k + 1, alpha / 2))
@@ -441,6 +500,7 @@ class MonteCarloResult(Table):
         Over the completed samples; stalled or invalid samples are counted
         separately (``n_failed``).
         """
+        limit_deg = check_limit(limit_deg, key, label="limit_deg")
         x = self.column(key)[self.ok]
         n = int(x.size)
         k = int(np.sum(x > limit_deg))
@@ -491,24 +551,23 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     MonteCarloResult
     """
     _check_model(model)
-    for name, val, lo in (("--samples", samples, 1), ("--seed", seed, 0),
-                          ("first_sample", first_sample, 0)):
-        if isinstance(val, bool) or int(val) != val or val < lo:
-            raise InputError(name, val, f"must be a whole number >= {lo}")
-    samples, seed, first_sample = int(samples), int(seed), int(first_sample)
+    samples, seed, first_sample = (_whole(name, val, lo) for name, val, lo in (
+        ("--samples", samples, 1), ("--seed", seed, 0), ("first_sample", first_sample, 0)))
     if dispersions is None:
         dispersions = default_dispersions()
-    elif not isinstance(dispersions, dict):
+    elif isinstance(dispersions, dict):
+        dispersions = {k: _as_dispersion(k, d) for k, d in dispersions.items()}
+    else:
         dispersions = load_dispersions(dispersions)
     vehicle = scanner(1) if vehicle is None else vehicle
     if not isinstance(vehicle, Vehicle):
         raise InputError("vehicle", type(vehicle).__name__, "must be a Vehicle")
     executor = _as_executor(executor)
-    options = {}
-    if rtol is not None:
-        options["rtol"] = rtol
-    if atol is not None:
-        options["atol"] = atol
+    options = integrator_options(rtol, atol)
+    chunk_size = _check_chunk_size(chunk_size)
+    n_cols = len(INPUT_COLUMNS) + len(HEADLINE_KEYS)
+    plan_work(samples, n_cols, model, executor, what="stagesep montecarlo", label="--samples",
+              progress=progress, unit="sample")
     if chunk_size is None:
         if model not in BATCH_MODELS:
             chunk_size = 4
@@ -517,16 +576,32 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
         else:
             workers = getattr(executor, "_max_workers", None) or 2
             chunk_size = int(min(8192, max(16, math.ceil(samples / (4 * workers)))))
-    elif int(chunk_size) != chunk_size or chunk_size < 1:
-        raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
-    slices = [(first_sample + a, first_sample + b) for a, b in _chunk_slices(samples, chunk_size)]
-    chunks = [(seed, a, b, dispersions, vehicle, model, options) for a, b in slices]
-    res = run_chunks(_mc_chunk, chunks, [b - a for a, b in slices], executor=executor,
-                     progress=progress, unit="sample")
-    X = np.concatenate([r[0] for r in res], axis=0)
-    data = np.concatenate([r[1] for r in res], axis=0)
-    status = np.concatenate([r[2] for r in res]).astype(np.int64)
-    return MonteCarloResult(columns=INPUT_COLUMNS + tuple(HEADLINE_KEYS),
-                            data=np.concatenate([X, data], axis=1), status=status, model=model,
-                            int_columns=("sample",), n_inputs=len(INPUT_COLUMNS), seed=seed,
+    slices = _chunk_slices(samples, chunk_size)
+    table = np.empty((samples, n_cols))
+    status = np.zeros(samples, np.int64)
+    reasons = {}
+
+    def chunk(i):
+        a, b = slices[i]
+        return seed, first_sample + a, first_sample + b, dispersions, vehicle, model, options
+
+    def store(i, result):
+        a, b = slices[i]
+        table[a:b, :len(INPUT_COLUMNS)], table[a:b, len(INPUT_COLUMNS):] = result[0], result[1]
+        status[a:b] = result[2]
+        reasons.update({a + k: v for k, v in result[3].items()})
+
+    run_chunks(_mc_chunk, chunk, [b - a for a, b in slices], executor=executor,
+               progress=progress, unit="sample", on_result=store)
+    return MonteCarloResult(columns=INPUT_COLUMNS + tuple(HEADLINE_KEYS), data=table,
+                            status=status, model=model, int_columns=("sample",),
+                            n_inputs=len(INPUT_COLUMNS), reasons=reasons, seed=seed,
                             dispersions=dispersions)
+
+
+def _whole(name, value, lo) -> int:
+    """A whole number >= lo (booleans and strings refused)."""
+    x = _reg.as_number(name, value)
+    if not (math.isfinite(x) and x == int(x) and x >= lo):
+        raise InputError(name, value, f"must be a whole number >= {lo}")
+    return int(value) if isinstance(value, (int, np.integer)) else int(x)

@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 from . import kernels as K
 from .exact import ExactModel
+from .parameters import as_number, check_tolerances
 from .result import SeparationResult
 from .vehicle import InputError, Vehicle
 
@@ -30,7 +31,17 @@ HISTORY_FIELDS = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2",
 
 
 class SeparationStalled(RuntimeError):
-    """The stages stopped sliding before the rear shoes came free (binding)."""
+    """The stages stopped sliding before the rear shoes came free (binding).
+
+    Attributes
+    ----------
+    phase : int
+        The phase that stalled: 1 (all shoes on) or 2 (rear shoes only).
+    """
+
+    def __init__(self, message: str, phase: int | None = None):
+        super().__init__(message)
+        self.phase = phase
 
 
 def event(fun: Callable, terminal: bool = True, direction: float = 0.0) -> Callable:
@@ -204,7 +215,7 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     if phase.stall is not None and len(sol.t_events[len(events) - 1]) > 0 and not released:
         raise SeparationStalled(
             f"separation stalled (binding) in phase {phase.number} at t = {t1:.4f} s: "
-            "friction stopped the sliding before the shoes came free")
+            "friction stopped the sliding before the shoes came free", phase=phase.number)
     if phase.release is not None and not released:
         raise RuntimeError(f"phase {phase.number} did not end by t = {t_end:g} s")
     n = max(2, int(np.ceil((t1 - t0) / max_output_step)) + 1)
@@ -247,11 +258,20 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     """
     if not isinstance(vehicle, Vehicle):
         raise InputError("vehicle", type(vehicle).__name__, "must be a stagesep_core.Vehicle")
-    for name, value, lo in (("free_flight_time", free_flight_time, 0.0),
-                            ("max_output_step", max_output_step, 1e-6),
-                            ("rtol", rtol, 1e-14), ("t_max", t_max, 1e-3)):
-        if not (np.isfinite(value) and value >= lo):
-            raise InputError(name, value, f"must be a finite number >= {lo:g}")
+    if not isinstance(model, str) or model not in MODELS:
+        raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
+    rtol, atol = check_tolerances(rtol, atol)
+    # Bounds keep the work finite: at most 1e7 stored samples a phase.
+    for name, value, lo, hi in (("free_flight_time", free_flight_time, 0.0, 1e3),
+                                ("max_output_step", max_output_step, 1e-6, 1.0),
+                                ("t_max", t_max, 1e-3, 1e4)):
+        x = as_number(name, value)
+        if not (np.isfinite(x) and lo <= x <= hi):
+            raise InputError(name, value, f"must be a finite number in [{lo:g}, {hi:g}] s")
+    if max(t_max, free_flight_time) > 1e7 * max_output_step:
+        raise InputError("max_output_step", max_output_step,
+                         f"must be >= max(t_max, free_flight_time) / 1e7 = "
+                         f"{max(t_max, free_flight_time) / 1e7:g} s (stored samples)")
     m = build_phases(vehicle, model)
     pieces = []
     y = m.initial_state()

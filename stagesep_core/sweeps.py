@@ -25,8 +25,11 @@ chunk size.
 from __future__ import annotations
 
 import csv
+import functools
 import math
+import os
 import sys
+import threading
 import time
 from concurrent import futures as _cf
 from dataclasses import dataclass, field
@@ -36,6 +39,8 @@ import numpy as np
 
 from . import kernels as _kn
 from .result import HEADLINE_KEYS
+from .parameters import as_number, check_tolerances
+from .parameters import get as _param
 from .vehicle import SCANNER_CASES, InputError, Vehicle, scanner
 
 __all__ = [
@@ -68,6 +73,11 @@ _RANGE_HELP = ("a number, a comma list A,B,... or a range START:STOP:N "
 
 #: Models the compiled batch engine integrates; others go case by case.
 BATCH_MODELS = ("corrected",)
+
+#: Most points one range START:STOP:N may have.
+MAX_AXIS_POINTS = 10_000_000
+#: Most cases per chunk (a chunk is the unit of progress and of lost work on Ctrl-C).
+MAX_CHUNK = 1_000_000
 
 
 # ==========================================================================
@@ -146,6 +156,8 @@ def parse_values(flag: str, spec, *, whole: bool = False) -> np.ndarray:
             raise InputError(flag, spec, f"N = {parts[2]!r} in START:STOP:N must be a whole "
                              "number >= 2 (points, both ends included)")
         n = int(n_f)
+        if n > MAX_AXIS_POINTS:
+            raise InputError(flag, spec, f"N = {n} points: at most {MAX_AXIS_POINTS:,} per axis")
         if start == stop:
             raise InputError(flag, spec, "START and STOP of a range must differ "
                              "(give one number for a single value)")
@@ -166,18 +178,50 @@ def parse_values(flag: str, spec, *, whole: bool = False) -> np.ndarray:
 # Labelled table
 # ==========================================================================
 STATUS_OK = 0
+#: Codes given outside the batch engine (which has :data:`stagesep_core.batch.STATUS_TEXT`).
+STATUS_SPIN_REVERSED = 20
+STATUS_NONFINITE = 21
+STATUS_INVALID = 90
+STATUS_INTEGRATION = 98
+STATUS_FAILED = 99
+_OWN_STATUS_TEXT = {
+    STATUS_SPIN_REVERSED: "no result: spin at rear release not positive (the coning angle "
+                          "of Eq. (60) is undefined; outside the spin-stabilized models)",
+    STATUS_NONFINITE: "no result: an output is not finite",
+    STATUS_INVALID: "invalid input",
+    STATUS_INTEGRATION: "no result: the integration failed",
+    STATUS_FAILED: "failed",
+}
 
 
+@functools.lru_cache(maxsize=None)
 def _status_text(code: int) -> str:
     from .batch import STATUS_TEXT
 
     if code in STATUS_TEXT:
         return STATUS_TEXT[code]
-    if code == 90:
-        return "invalid input"
-    if code == 99:
-        return "failed"
-    return f"status {code}"
+    return _OWN_STATUS_TEXT.get(code, f"status {code}")
+
+
+_CONING = HEADLINE_KEYS.index("coning_angle_at_rear_release_deg")
+
+
+def distrust(data: np.ndarray, status: np.ndarray) -> None:
+    """Flag completed rows whose numbers cannot be trusted; blank their outputs (in place).
+
+    A row of headline numbers (columns :data:`HEADLINE_KEYS`) with status 0
+    gets :data:`STATUS_NONFINITE` if any number is not finite, and
+    :data:`STATUS_SPIN_REVERSED` if its coning angle is negative: Eq. (60),
+    atan[(I_yy1/I_xx1)(q1^2 + r1^2)^(1/2) / p1], is negative exactly when the
+    spin p1 at rear release is.
+    """
+    done = status == STATUS_OK
+    with np.errstate(invalid="ignore"):
+        nonfinite = done & ~np.all(np.isfinite(data), axis=1)
+        reversed_ = done & ~nonfinite & (data[:, _CONING] < 0.0)
+    status[nonfinite] = STATUS_NONFINITE
+    status[reversed_] = STATUS_SPIN_REVERSED
+    data[nonfinite | reversed_] = np.nan
 
 
 @dataclass
@@ -205,6 +249,15 @@ class Table:
     int_columns: tuple = field(default=("case",), repr=False)
     #: number of leading input columns (``model`` is written after them)
     n_inputs: int = field(default=0, repr=False)
+    #: ``{row: why it has no numbers}`` where a status code alone does not say it
+    reasons: dict = field(default_factory=dict, repr=False)
+
+    def status_text(self, row: int) -> str:
+        """``"ok"`` or why row ``row`` has no numbers."""
+        st = int(self.status[row])
+        if st == STATUS_OK:
+            return "ok"
+        return self.reasons.get(row) or _status_text(st)
 
     def __len__(self) -> int:
         return self.data.shape[0]
@@ -228,6 +281,7 @@ class Table:
         out = {k: self.data[:, i] for i, k in enumerate(self.columns)}
         out["model"] = np.full(len(self), self.model, dtype=object)
         out["status"] = self.status
+        out["status_text"] = np.array([self.status_text(i) for i in range(len(self))], dtype=object)
         return out
 
     def csv_header(self) -> list:
@@ -240,17 +294,26 @@ class Table:
 
         Columns: the input columns, ``model``, the output columns, then
         ``status`` (``ok`` or why the case has no numbers).  Floats are
-        written with 12 significant digits; missing values are empty.
+        written with 12 significant digits; missing values are empty.  A path
+        is written atomically (:func:`stagesep_core.atomicio.atomic_open`):
+        complete, or not at all, an existing file untouched on failure.
         """
-        own = isinstance(path_or_file, (str, bytes)) or hasattr(path_or_file, "__fspath__")
-        fh = open(path_or_file, "w", newline="") if own else path_or_file
-        try:
-            w = csv.writer(fh, lineterminator="\n")
-            w.writerow(self.csv_header())
-            int_idx = {self.columns.index(c) for c in self.int_columns if c in self.columns}
-            texts = {}
-            n_in = self.n_inputs
-            for row, st in zip(self.data.tolist(), self.status.tolist()):
+        if isinstance(path_or_file, (str, bytes)) or hasattr(path_or_file, "__fspath__"):
+            from .atomicio import atomic_open, check_output_path
+
+            path = check_output_path(path_or_file, "path")
+            with atomic_open(path, "w", newline="") as fh:
+                self._write_csv(fh)
+        else:
+            self._write_csv(path_or_file)
+
+    def _write_csv(self, fh, block: int = 65536) -> None:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(self.csv_header())
+        int_idx = {self.columns.index(c) for c in self.int_columns if c in self.columns}
+        n_in = self.n_inputs
+        for a in range(0, len(self), block):     # in blocks: memory does not grow with rows
+            for i, row in enumerate(self.data[a:a + block].tolist(), start=a):
                 cells = []
                 for j, x in enumerate(row):
                     if x != x:  # NaN
@@ -259,12 +322,7 @@ class Table:
                         cells.append(str(int(x)))
                     else:
                         cells.append(format(x, ".12g"))
-                if st not in texts:
-                    texts[st] = "ok" if st == STATUS_OK else _status_text(st)
-                w.writerow(cells[:n_in] + [self.model] + cells[n_in:] + [texts[st]])
-        finally:
-            if own:
-                fh.close()
+                w.writerow(cells[:n_in] + [self.model] + cells[n_in:] + [self.status_text(i)])
 
 
 @dataclass
@@ -324,68 +382,124 @@ def _as_executor(executor):
 
 #: A progress bar appears only once a run has lasted this long, s.
 PROGRESS_DELAY_S = 1.5
+#: The bar is redrawn at least this often, s, even while no chunk completes.
+PROGRESS_TICK_S = 0.5
+
+
+class _Progress:
+    """A tqdm bar on stderr that shows up after :data:`PROGRESS_DELAY_S` even if
+    no chunk has finished by then (a ticker thread redraws it: elapsed time)."""
+
+    def __init__(self, total, unit):
+        from tqdm import tqdm
+
+        # `delay`: nothing is drawn unless the run lasts more than 1.5 s.
+        self.bar = tqdm(total=total, unit=unit, file=sys.stderr, delay=PROGRESS_DELAY_S,
+                        leave=False, dynamic_ncols=True, mininterval=0.25)
+        self.lock = threading.Lock()
+        self.done = threading.Event()
+        self.ticker = threading.Thread(target=self._tick, daemon=True)
+        self.ticker.start()
+
+    def _tick(self):
+        while not self.done.wait(PROGRESS_TICK_S):
+            with self.lock:
+                self.bar.update(0)
+
+    def update(self, n):
+        with self.lock:
+            self.bar.update(n)
+
+    def close(self):
+        self.done.set()
+        self.ticker.join()
+        self.bar.close()
 
 
 def _progress_bar(total, progress, unit):
     if progress is False or total <= 0:
         return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover - tqdm is pinned
-        return None
-    # `delay`: nothing is drawn unless the run lasts more than 1.5 s.
-    return tqdm(total=total, unit=unit, file=sys.stderr, delay=PROGRESS_DELAY_S, leave=False,
-                dynamic_ncols=True, mininterval=0.25)
+    return _Progress(total, unit)
 
 
-def run_chunks(fn: Callable, chunks: Sequence[tuple], sizes: Sequence[int], *,
-               executor=None, progress=None, unit="case") -> list:
+def _chunk_getter(chunks):
+    """``get(i) -> args`` of a sequence of argument tuples or a callable building them."""
+    return chunks if callable(chunks) else chunks.__getitem__
+
+
+def run_chunks(fn: Callable, chunks, sizes: Sequence[int], *,
+               executor=None, progress=None, unit="case", on_result=None) -> list:
     """Run ``fn(*args)`` for each chunk, in order, serially or on an executor.
 
     Parameters
     ----------
     fn : callable
         A module-level (picklable) function.
-    chunks : sequence of tuple
-        Arguments of each call.
+    chunks : sequence of tuple, or callable
+        Arguments of each call, or ``chunks(i) -> args`` building them when
+        needed (memory then does not grow with the number of chunks).
     sizes : sequence of int
         Cases in each chunk (for the progress bar).
     executor : concurrent.futures.Executor, optional
-        Where to run the chunks (None: here, one after another).
+        Where to run the chunks (None: here, one after another).  At most a
+        few chunks per worker are submitted at a time.
     progress : bool or None
         False: no bar; None/True: a tqdm bar on stderr if the run lasts > 1.5 s.
+    on_result : callable, optional
+        ``on_result(i, result)`` is handed each result (which is then not kept).
 
     Returns
     -------
     list
-        Results in chunk order.
+        Results in chunk order (None entries if ``on_result`` is given).
     """
     executor = _as_executor(executor)
+    get = _chunk_getter(chunks)
+    n_chunks = len(sizes)
     bar = _progress_bar(int(sum(sizes)), progress, unit)
-    results = [None] * len(chunks)
+    results = [None] * n_chunks
+
+    def done(i, result):
+        if on_result is not None:
+            on_result(i, result)
+        else:
+            results[i] = result
+        if bar is not None:
+            bar.update(sizes[i])
+
     try:
         if executor is None:
-            for i, args in enumerate(chunks):
-                results[i] = fn(*args)
-                if bar is not None:
-                    bar.update(sizes[i])
+            for i in range(n_chunks):
+                done(i, fn(*get(i)))
         else:
-            futs = {executor.submit(fn, *args): i for i, args in enumerate(chunks)}
-            if all(isinstance(f, _cf.Future) for f in futs):
-                for fut in _cf.as_completed(futs):
-                    i = futs[fut]
-                    results[i] = fut.result()
-                    if bar is not None:
-                        bar.update(sizes[i])
-            else:  # pragma: no cover - executors with foreign futures
-                for fut, i in futs.items():
-                    results[i] = fut.result()
-                    if bar is not None:
-                        bar.update(sizes[i])
+            _run_on(executor, fn, get, n_chunks, done)
     finally:
         if bar is not None:
             bar.close()
     return results
+
+
+def _run_on(executor, fn, get, n_chunks, done):
+    """Submit chunks with a bounded number in flight; hand results to ``done``."""
+    workers = getattr(executor, "_max_workers", None) or 2
+    limit = 2 * workers + 2
+    pending = {}
+    nxt = 0
+    try:
+        while nxt < n_chunks or pending:
+            while nxt < n_chunks and len(pending) < limit:
+                pending[executor.submit(fn, *get(nxt))] = nxt
+                nxt += 1
+            if all(isinstance(f, _cf.Future) for f in pending):
+                finished, _ = _cf.wait(pending, return_when=_cf.FIRST_COMPLETED)
+            else:  # pragma: no cover - executors with foreign futures
+                finished = [next(iter(pending))]
+            for fut in finished:
+                done(pending.pop(fut), fut.result())
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        raise
 
 
 def _default_chunk(n, executor, per_case_slow):
@@ -403,44 +517,176 @@ def _chunk_slices(n, size):
 
 
 def _batch_chunk(P, options):
-    """Worker: the batch engine on a parameter chunk -> (data, status)."""
+    """Worker: the batch engine on a parameter chunk -> (data, status, reasons)."""
     from .batch import simulate_batch
 
     out = simulate_batch(P, **options)
-    return out.data, out.status
+    data, status = out.data, out.status.astype(np.int64)
+    distrust(data, status)
+    return data, status, {}
+
+
+def _one_case(v, model, options):
+    """Headline row of one vehicle on the one-case path -> (row, status, reason)."""
+    from .simulate import SeparationStalled, simulate
+
+    try:
+        r = simulate(v, model=model, free_flight_time=0.0, **options)
+        s = r.summary()
+    except SeparationStalled as exc:
+        return None, 3 if exc.phase == 1 else 13, ""
+    except InputError as exc:
+        return None, STATUS_INVALID, f"invalid input: {exc}"
+    except RuntimeError as exc:        # solve_ivp failed, or no release by t_max
+        return None, STATUS_INTEGRATION, f"no result: {exc}"
+    except Exception as exc:  # noqa: BLE001 - one bad case must not sink a sweep
+        return None, STATUS_FAILED, f"failed: {type(exc).__name__}: {exc}"
+    code, why = untrusted(r, s)
+    if code:
+        return None, code, why
+    return [s[k] for k in HEADLINE_KEYS], STATUS_OK, ""
+
+
+def untrusted(result, summary: dict) -> tuple:
+    """``(0, "")``, or (status, reason) if a one-case result's numbers cannot be trusted:
+    the spin p1 at rear release is not positive, or a headline number is not finite."""
+    p1 = float(result.p1[np.flatnonzero(result.phase == 2)[-1]])
+    if not p1 > 0.0:
+        return STATUS_SPIN_REVERSED, (f"no result: spin at rear release p1 = {p1:.4g} rad/s is not "
+                                      "positive (the coning angle of Eq. (60) is undefined)")
+    bad = [k for k in HEADLINE_KEYS if not math.isfinite(summary[k])]
+    if bad:
+        return STATUS_NONFINITE, f"no result: {', '.join(bad)} not finite"
+    return STATUS_OK, ""
 
 
 def _simulate_chunk(vehicles, model, options):
-    """Worker: the one-case path, case by case -> (data, status)."""
-    from .simulate import SeparationStalled, simulate
-
+    """Worker: the one-case path, case by case -> (data, status, reasons)."""
     data = np.full((len(vehicles), len(HEADLINE_KEYS)), np.nan)
     status = np.zeros(len(vehicles), np.int64)
+    reasons = {}
     for i, v in enumerate(vehicles):
-        try:
-            s = simulate(v, model=model, free_flight_time=0.0, **options).summary()
-        except SeparationStalled as exc:
-            status[i] = 3 if "phase 1" in str(exc) else 13
-            continue
-        except InputError:
-            status[i] = 90
-            continue
-        except Exception:  # noqa: BLE001 - one bad case must not sink a sweep
-            status[i] = 99
-            continue
-        data[i] = [s[k] for k in HEADLINE_KEYS]
-    return data, status
+        row, status[i], why = _one_case(v, model, options)
+        if row is not None:
+            data[i] = row
+        if why:
+            reasons[i] = why
+    distrust(data, status)
+    return data, status, reasons
 
 
 def _check_model(model):
     from .simulate import MODELS
 
-    if model not in MODELS:
+    if not isinstance(model, str) or model not in MODELS:
         raise InputError("--model", model, f"must be one of {', '.join(MODELS)}")
 
 
+def _check_chunk_size(chunk_size):
+    if chunk_size is None:
+        return None
+    x = as_number("chunk_size", chunk_size)
+    if not (x == int(x) and 1 <= x <= MAX_CHUNK):
+        raise InputError("chunk_size", chunk_size, f"must be a whole number in [1, {MAX_CHUNK:,}]")
+    return int(x)
+
+
+def integrator_options(rtol=None, atol=None) -> dict:
+    """``{"rtol": .., "atol": ..}`` of the given tolerances, checked by the registry's rule."""
+    rtol, atol = check_tolerances(rtol, atol)
+    return {k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None}
+
+
+# ==========================================================================
+# Bounded work: a size estimate before the run
+# ==========================================================================
+#: Rough wall time of one case on one core, s (docs/sweeps.md: ~120 us on the
+#: batch engine; 12-35 ms case by case), with a margin.
+COST_PER_CASE_S = {"batch": 2e-4, "one-case": 0.04}
+#: A run is refused if its table needs more than this fraction of the free memory.
+MEMORY_FRACTION = 0.7
+#: Runs expected to last longer than this say so on stderr before they start, s.
+ANNOUNCE_S = 10.0
+
+
+def available_memory() -> int | None:
+    """Memory available to this process, bytes (``MemAvailable``), or None if unknown."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _human(nbytes: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
+        if nbytes < 1000 or unit == "PB":
+            return f"{nbytes:.3g} {unit}"
+        nbytes /= 1000.0
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.3g} days"
+
+
+def plan_work(n: int, n_columns: int, model: str, executor, *, what: str, label: str,
+              progress=None, unit: str = "case") -> dict:
+    """Estimate a run's memory and time; refuse one whose table cannot fit in memory.
+
+    Parameters
+    ----------
+    n : int
+        Number of cases (a Python int: no overflow).
+    n_columns : int
+        Float columns of the result table.
+    what : str
+        The command, for messages (``"stagesep sweep"``).
+    label : str
+        The parameter named when the run is refused (``"grid"``, ``"--samples"``).
+    progress : bool or None
+        Unless False, a run expected to last > :data:`ANNOUNCE_S` says so on stderr.
+
+    Returns
+    -------
+    dict
+        ``bytes``, ``seconds``, ``workers``.
+
+    Raises
+    ------
+    InputError
+        If the table would need more than :data:`MEMORY_FRACTION` of the free memory.
+    """
+    per_row = 8 * (n_columns + 1)             # float table + int status
+    need = n * per_row + (n // 100) * 64      # + ~1 % failure reasons
+    free = available_memory()
+    if free is not None and need > MEMORY_FRACTION * free:
+        raise InputError(label, f"{n:,} {unit}s",
+                         f"the result table would need about {_human(need)} of memory, "
+                         f"{_human(free)} is available; use fewer {unit}s or split the run")
+    workers = 1 if executor is None else (getattr(executor, "_max_workers", None) or 1)
+    cost = COST_PER_CASE_S["batch" if model in BATCH_MODELS else "one-case"]
+    seconds = n * cost / workers
+    if progress is not False and seconds > ANNOUNCE_S:
+        print(f"{what}: {n:,} {unit}s, model {model}: about {_duration(seconds)} on "
+              f"{workers} worker{'s' if workers > 1 else ''}, {_human(need)} of memory",
+              file=sys.stderr, flush=True)
+    return {"bytes": need, "seconds": seconds, "workers": workers}
+
+
 def sweep_cases(params: np.ndarray | None, vehicles: Sequence[Vehicle] | None, model: str, *,
-                executor=None, chunk_size=None, progress=None, options=None):
+                executor=None, chunk_size=None, progress=None, options=None, out=None):
     """Headline numbers of a list of cases, in chunks, on an executor.
 
     Parameters
@@ -455,33 +701,45 @@ def sweep_cases(params: np.ndarray | None, vehicles: Sequence[Vehicle] | None, m
         See :func:`sweep`.
     options : dict, optional
         Integrator options (``rtol``, ``atol``; batch: ``refine_peaks``, ``t_max``).
+    out : ndarray (n_cases, len(HEADLINE_KEYS)), optional
+        Fill this array (e.g. a view of the result table) instead of a new one.
 
     Returns
     -------
-    (data, status) : (ndarray (n_cases, len(HEADLINE_KEYS)), ndarray of int)
+    (data, status, reasons) : (ndarray (n_cases, len(HEADLINE_KEYS)), ndarray of int, dict)
+        ``reasons``: ``{case: why it has no numbers}`` where the status code alone
+        does not say it.
     """
     _check_model(model)
     options = dict(options or {})
+    options.update(integrator_options(options.pop("rtol", None), options.pop("atol", None)))
     executor = _as_executor(executor)
     batch = model in BATCH_MODELS
     n = params.shape[1] if batch else len(vehicles)
-    if chunk_size is not None and (int(chunk_size) != chunk_size or chunk_size < 1):
-        raise InputError("chunk_size", chunk_size, "must be a whole number >= 1")
-    size = chunk_size or _default_chunk(n, executor, not batch)
+    size = _check_chunk_size(chunk_size) or _default_chunk(n, executor, not batch)
     slices = _chunk_slices(n, size)
     if batch:
-        chunks = [(np.ascontiguousarray(params[:, a:b]), options) for a, b in slices]
+        def chunk(i):
+            a, b = slices[i]
+            return np.ascontiguousarray(params[:, a:b]), options
         fn = _batch_chunk
     else:
-        chunks = [(list(vehicles[a:b]), model, options) for a, b in slices]
+        def chunk(i):
+            a, b = slices[i]
+            return list(vehicles[a:b]), model, options
         fn = _simulate_chunk
-    results = run_chunks(fn, chunks, [b - a for a, b in slices], executor=executor,
-                         progress=progress)
-    if not results:
-        return np.zeros((0, len(HEADLINE_KEYS))), np.zeros(0, np.int64)
-    data = np.concatenate([r[0] for r in results], axis=0)
-    status = np.concatenate([r[1] for r in results]).astype(np.int64)
-    return data, status
+    data = np.full((n, len(HEADLINE_KEYS)), np.nan) if out is None else out
+    status = np.zeros(n, np.int64)
+    reasons = {}
+
+    def store(i, result):
+        a, b = slices[i]
+        data[a:b], status[a:b] = result[0], result[1]
+        reasons.update({a + k: v for k, v in result[2].items()})
+
+    run_chunks(fn, chunk, [b - a for a, b in slices], executor=executor, progress=progress,
+               on_result=store)
+    return data, status, reasons
 
 
 # ==========================================================================
@@ -496,8 +754,9 @@ def _base_vehicles(vehicle, case_values, phase_deg, fixed):
     fixed = {k: v for k, v in fixed.items() if v is not None}
     if vehicle is not None:
         if case_values is not None or phase_deg is not None:
-            raise InputError("--case", case_values if case_values is not None else phase_deg,
-                             "cannot be combined with --vehicle (set --q0/--r0 instead)")
+            flag, value = (("--case", case_values) if case_values is not None
+                           else ("--phase-deg", phase_deg))
+            raise InputError(flag, value, "cannot be combined with --vehicle (set --q0/--r0 instead)")
         if isinstance(vehicle, (str, bytes)) or hasattr(vehicle, "__fspath__"):
             from .vehicle_io import load_vehicle
 
@@ -519,6 +778,27 @@ def _base_vehicles(vehicle, case_values, phase_deg, fixed):
     return [float(c) for c in cases], out
 
 
+def _axis_values(name, spec):
+    """Values of grid axis ``name``, each checked by the registry's rule (vectorised)."""
+    flag = _AXIS_FLAG[name]
+    vals = parse_values(flag, spec, whole=(name == "case"))
+    if name == "case":
+        return vals
+    p = _param(name)
+    bad = np.flatnonzero(~p.contains(vals))
+    if bad.size:
+        x = float(vals[bad[0]])
+        raise InputError(flag, x, p.violation(x))
+    return vals.astype(float)
+
+
+def _grid_inputs(axes, a, b):
+    """Input rows a..b-1 of the grid (C order over the axes), shape (b - a, 5)."""
+    shape = tuple(len(v) for v in axes.values())
+    idx = np.unravel_index(np.arange(a, b), shape)
+    return np.stack([np.asarray(v)[i] for v, i in zip(axes.values(), idx)], axis=1), idx[0]
+
+
 def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_travel=None,
           mu=None, model: str = "corrected", phase_deg=None, q0=None, r0=None, dx0=None,
           u1=None, executor=None, chunk_size=None, progress=None, rtol=None, atol=None,
@@ -534,7 +814,8 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
         Grid axes: a number, a sequence, ``"a,b,c"`` or ``"START:STOP:N"``
         (N points, both ends included).  ``case`` (1, 2, 3) sets the initial
         rates of Scanner's case (Eq. 63); ``spin`` rad/s; ``shoe_spacing``,
-        ``phase1_travel`` ft; ``mu`` friction coefficient.
+        ``phase1_travel`` ft; ``mu`` friction coefficient.  Values must lie in
+        the ranges of :mod:`stagesep_core.parameters`.
     model : {"corrected", "exact", "longren"}
         ``corrected`` runs on the compiled batch engine; the others through
         :func:`stagesep_core.simulate`, case by case.
@@ -547,9 +828,11 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
     chunk_size : int, optional
         Cases per chunk (default: 2048 serial, about n / (4 workers) on an executor).
     progress : bool or None
-        Progress bar on stderr when the run lasts > 1.5 s (default); False: none.
+        Progress bar on stderr when the run lasts > 1.5 s, and an estimate of
+        the time of a run expected to last > 10 s (default); False: neither.
     rtol, atol : float, optional
-        Integrator tolerances (defaults: the batch engine's, or simulate's).
+        Integrator tolerances (defaults: the batch engine's, or simulate's);
+        :func:`stagesep_core.parameters.check_tolerances`.
     refine_peaks : bool
         Batch engine: refine phase maxima between steps (default True).
 
@@ -557,20 +840,19 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
     -------
     SweepResult
         Columns :data:`INPUT_COLUMNS` + :data:`~stagesep_core.result.HEADLINE_KEYS`,
-        rows in grid order (C order over the axes of :data:`SWEEP_AXES`).
+        rows in grid order (C order over the axes of :data:`SWEEP_AXES`).  Rows
+        without numbers have a status and, in :attr:`reasons`, why.
 
     Raises
     ------
     InputError
-        Naming the flag/parameter, the value and what is allowed.
+        Naming the flag/parameter, the value and what is allowed; also for a
+        grid whose table would not fit in memory.
     """
     _check_model(model)
     given = {"case": case, "spin": spin, "shoe_spacing": shoe_spacing,
              "phase1_travel": phase1_travel, "mu": mu}
-    values = {}
-    for name, spec in given.items():
-        if spec is not None:
-            values[name] = parse_values(_AXIS_FLAG[name], spec, whole=(name == "case"))
+    values = {name: _axis_values(name, spec) for name, spec in given.items() if spec is not None}
     case_vals, bases = _base_vehicles(vehicle, values.get("case"), phase_deg,
                                       dict(q0=q0, r0=r0, dx0=dx0, u1=u1))
     b0 = bases[0]
@@ -578,42 +860,56 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
                "phase1_travel": b0.guide.phase1_travel, "mu": b0.conditions.mu}
     axes = {"case": np.asarray(case_vals, dtype=float)}
     for name in _AXIS_NAMES[1:]:
-        if name in values:
-            vals = values[name]
-            for x in vals:  # validate each value once, naming the flag
-                try:
-                    b0.replace(**{name: float(x)})
-                except InputError as exc:
-                    raise InputError(_AXIS_FLAG[name], float(x), exc.allowed) from None
-            axes[name] = vals.astype(float)
-        else:
-            axes[name] = np.array([nominal[name]], dtype=float)
+        axes[name] = values[name] if name in values else np.array([nominal[name]], dtype=float)
     shape = tuple(len(v) for v in axes.values())
-    n = int(np.prod(shape))
-    mesh = np.meshgrid(*axes.values(), indexing="ij")
-    inputs = np.stack([m.ravel() for m in mesh], axis=1)           # (n, 5), C order
-    case_index = np.meshgrid(np.arange(len(bases)), *[np.arange(k) for k in shape[1:]],
-                             indexing="ij")[0].ravel()
-    options = {}
-    if rtol is not None:
-        options["rtol"] = rtol
-    if atol is not None:
-        options["atol"] = atol
+    n = math.prod(shape)                       # a Python int: no overflow
+    options = integrator_options(rtol, atol)
+    executor = _as_executor(executor)
+    chunk_size = _check_chunk_size(chunk_size)
+    n_cols = len(INPUT_COLUMNS) + len(HEADLINE_KEYS)
+    plan_work(n, n_cols, model, executor, what="stagesep sweep", label="grid", progress=progress)
+    table = np.empty((n, n_cols))
+    table[:, :len(INPUT_COLUMNS)] = _grid_inputs(axes, 0, n)[0]
     if model in BATCH_MODELS:
         options["refine_peaks"] = bool(refine_peaks)
-        base_P = np.stack([_kn.params_from_vehicle(b) for b in bases], axis=1)
-        P = base_P[:, case_index].copy()
-        for j, name in enumerate(_AXIS_NAMES[1:], start=1):
-            P[_P_ROW[name]] = inputs[:, j]
-        data, status = sweep_cases(P, None, model, executor=executor, chunk_size=chunk_size,
-                                   progress=progress, options=options)
+        cases = _GridParams(np.stack([_kn.params_from_vehicle(b) for b in bases], axis=1), axes)
     else:
-        vehicles = [bases[case_index[i]].replace(
-            spin=inputs[i, 1], shoe_spacing=inputs[i, 2], phase1_travel=inputs[i, 3],
-            mu=inputs[i, 4]) for i in range(n)]
-        data, status = sweep_cases(None, vehicles, model, executor=executor,
-                                   chunk_size=chunk_size, progress=progress, options=options)
-    table = np.concatenate([inputs, data], axis=1)
+        cases = _GridVehicles(bases, axes)
+    batch = model in BATCH_MODELS
+    _, status, reasons = sweep_cases(cases if batch else None, None if batch else cases, model,
+                                     executor=executor, chunk_size=chunk_size, progress=progress,
+                                     options=options, out=table[:, len(INPUT_COLUMNS):])
     return SweepResult(columns=INPUT_COLUMNS + tuple(HEADLINE_KEYS), data=table, status=status,
                        model=model, int_columns=("case",), n_inputs=len(INPUT_COLUMNS),
-                       axes=dict(axes))
+                       reasons=reasons, axes=dict(axes))
+
+
+class _GridParams:
+    """Kernel parameters of the grid's cases, built chunk by chunk: ``P[:, a:b]``."""
+
+    def __init__(self, base_P, axes):
+        self.base_P, self.axes = base_P, axes
+        self.shape = (base_P.shape[0], math.prod(len(v) for v in axes.values()))
+
+    def __getitem__(self, key):
+        _, cols = key
+        inputs, case_index = _grid_inputs(self.axes, cols.start, cols.stop)
+        P = self.base_P[:, case_index].copy()
+        for j, name in enumerate(_AXIS_NAMES[1:], start=1):
+            P[_P_ROW[name]] = inputs[:, j]
+        return P
+
+
+class _GridVehicles:
+    """The grid's cases as vehicles, built chunk by chunk: ``vehicles[a:b]``."""
+
+    def __init__(self, bases, axes):
+        self.bases, self.axes = bases, axes
+
+    def __len__(self):
+        return math.prod(len(v) for v in self.axes.values())
+
+    def __getitem__(self, sl):
+        inputs, case_index = _grid_inputs(self.axes, sl.start, sl.stop)
+        return [self.bases[c].replace(spin=x[1], shoe_spacing=x[2], phase1_travel=x[3], mu=x[4])
+                for c, x in zip(case_index.tolist(), inputs.tolist())]

@@ -22,6 +22,11 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from . import parameters as _reg
+from .parameters import InputError
+
 __all__ = [
     "InputError",
     "Stage",
@@ -35,41 +40,20 @@ __all__ = [
 ]
 
 
-class InputError(ValueError):
-    """A vehicle or condition value outside its allowed range.
-
-    The message names the parameter, its value and what is allowed.
-    """
-
-    def __init__(self, name: str, value, allowed: str):
-        self.parameter = name
-        self.value = value
-        self.allowed = allowed
-        super().__init__(f"{name} = {value!r}: {allowed}")
-
-
 def _finite(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, value, "must be a real number") from None
+    """A finite real number (booleans and strings refused)."""
+    x = _reg.as_number(name, value)
     if not math.isfinite(x):
         raise InputError(name, value, "must be a finite number")
     return x
 
 
-def _positive(name: str, value, unit: str) -> float:
-    x = _finite(name, value)
-    if x <= 0.0:
-        raise InputError(name, value, f"must be > 0 {unit}".rstrip())
-    return x
-
-
-def _nonnegative(name: str, value, unit: str) -> float:
-    x = _finite(name, value)
-    if x < 0.0:
-        raise InputError(name, value, f"must be >= 0 {unit}".rstrip())
-    return x
+def _checked(obj, group: str, label_group: str | None = None) -> None:
+    """Validate and store (as floats) the registry fields of ``obj``'s dataclass."""
+    for f in _reg.GROUPS[group]:
+        p = _reg.get(f"{group}.{f}")
+        label = f"{label_group}.{f}" if label_group else p.label
+        object.__setattr__(obj, f, _reg.check(p.name, getattr(obj, f), label))
 
 
 @dataclass(frozen=True)
@@ -96,27 +80,13 @@ class Stage:
     name: str = field(default="stage", compare=False)
 
     def __post_init__(self):
-        n = self.name
-        object.__setattr__(self, "mass", _positive(f"{n}.mass", self.mass, "slug"))
-        object.__setattr__(self, "ixx", _positive(f"{n}.ixx", self.ixx, "slug ft^2"))
-        object.__setattr__(self, "iyy", _positive(f"{n}.iyy", self.iyy, "slug ft^2"))
-        object.__setattr__(self, "ixz", _finite(f"{n}.ixz", self.ixz))
-        # A real mass distribution has principal moments that satisfy the
-        # triangle inequality (each <= sum of the other two); I_yy = I_zz makes
-        # that I_xx <= 2 I_yy, and the tensor must be positive definite.
-        if self.ixx > 2.0 * self.iyy:
-            raise InputError(f"{n}.ixx", self.ixx,
-                             f"must be <= 2*iyy = {2 * self.iyy:g} slug ft^2 "
-                             "(triangle inequality of principal moments)")
-        lam = self.principal_moments()
-        if min(lam) <= 0.0:
-            raise InputError(f"{n}.ixz", self.ixz,
-                             f"|ixz| must be < sqrt(ixx*iyy) = {math.sqrt(self.ixx * self.iyy):g} "
-                             "slug ft^2 (positive-definite inertia)")
-        a, b, c = lam
-        if a > b + c or b > a + c or c > a + b:
-            raise InputError(f"{n}.ixz", self.ixz,
-                             "gives principal moments that violate the triangle inequality")
+        # Ranges and the inertia-tensor rules (triangle inequality of the
+        # principal moments, positive definite) come from the registry.
+        if not isinstance(self.name, str):
+            raise InputError("Stage.name", self.name, "must be a string")
+        _checked(self, "lower", label_group=self.name)
+        _reg.check_cross({f"lower.{f}": getattr(self, f) for f in ("ixx", "iyy", "ixz")},
+                         groups=("lower",), label_prefix={"lower": self.name})
 
     def principal_moments(self) -> tuple[float, float, float]:
         """Principal moments of the inertia tensor, slug ft²."""
@@ -148,12 +118,7 @@ class GuideGeometry:
     phase1_travel: float
 
     def __post_init__(self):
-        object.__setattr__(self, "l1", _positive("l1", self.l1, "ft"))
-        object.__setattr__(self, "shoe_spacing",
-                           _positive("shoe_spacing", self.shoe_spacing, "ft"))
-        object.__setattr__(self, "l30", _positive("l30", self.l30, "ft"))
-        object.__setattr__(self, "phase1_travel",
-                           _nonnegative("phase1_travel", self.phase1_travel, "ft"))
+        _checked(self, "guide")
 
     @property
     def l2(self) -> float:
@@ -209,24 +174,13 @@ class SeparationConditions:
     mu: float
 
     def __post_init__(self):
-        object.__setattr__(self, "spin", _positive("spin", self.spin, "rad/s"))
-        object.__setattr__(self, "q0", _finite("q0", self.q0))
-        object.__setattr__(self, "r0", _finite("r0", self.r0))
-        object.__setattr__(self, "dx0", _positive("dx0", self.dx0, "ft/s"))
-        object.__setattr__(self, "u1", _nonnegative("u1", self.u1, "ft/s"))
-        mu = _nonnegative("mu", self.mu, "")
-        if mu > 2.0:
-            raise InputError("mu", mu, "must be in [0, 2] (sliding-friction coefficient)")
-        object.__setattr__(self, "mu", mu)
+        _checked(self, "conditions")
 
 
-# Flat names accepted by Vehicle.replace(), mapped to (part, field).
-_FLAT = {
-    "spin": ("conditions", "spin"), "q0": ("conditions", "q0"), "r0": ("conditions", "r0"),
-    "dx0": ("conditions", "dx0"), "u1": ("conditions", "u1"), "mu": ("conditions", "mu"),
-    "l1": ("guide", "l1"), "shoe_spacing": ("guide", "shoe_spacing"),
-    "l30": ("guide", "l30"), "phase1_travel": ("guide", "phase1_travel"),
-}
+# Flat names accepted by Vehicle.replace(), mapped to (part, field): from the registry.
+_FLAT = {p.flat: (p.group, p.field) for p in _reg.PARAMETERS}
+_PART_TYPES = {"upper": Stage, "lower": Stage, "guide": GuideGeometry,
+               "conditions": SeparationConditions}
 
 
 @dataclass(frozen=True)
@@ -240,10 +194,12 @@ class Vehicle:
     name: str = "vehicle"
 
     def __post_init__(self):
-        if self.upper.ixz != 0.0:
-            raise InputError("upper.ixz", self.upper.ixz,
-                             "must be 0 (Longren's assumption 2: the upper stage has no "
-                             "product of inertia)")
+        for part, kind in _PART_TYPES.items():
+            if not isinstance(getattr(self, part), kind):
+                raise InputError(part, getattr(self, part), f"must be a {kind.__name__}")
+        if not isinstance(self.name, str):
+            raise InputError("name", self.name, "must be a string")
+        _reg.check_cross({"upper.ixz": self.upper.ixz}, groups=("upper",))
 
     @property
     def reduced_mass(self) -> float:
@@ -253,8 +209,9 @@ class Vehicle:
 
     def replace(self, **changes) -> "Vehicle":
         """A copy with flat fields changed: ``spin, q0, r0, dx0, u1, mu, l1,
-        shoe_spacing, l30, phase1_travel``, or whole parts ``upper, lower,
-        guide, conditions, name``."""
+        shoe_spacing, l30, phase1_travel, upper_mass, lower_ixz, ...`` (the
+        flat names of :data:`stagesep_core.parameters.PARAMETERS`), or whole
+        parts ``upper, lower, guide, conditions, name``."""
         parts = {"upper": self.upper, "lower": self.lower, "guide": self.guide,
                  "conditions": self.conditions, "name": self.name}
         grouped: dict[str, dict] = {}
@@ -326,7 +283,7 @@ def scanner(case: int | None = 1, *, phase_deg: float | None = None, **changes) 
         q0, r0 = eq63_rates(phase_deg)
         name = f"Scanner, Eq. 63 phase {float(phase_deg):g} deg"
     else:
-        if case not in SCANNER_CASES:
+        if isinstance(case, (bool, np.bool_)) or case not in SCANNER_CASES:
             raise InputError("case", case, "must be 1, 2 or 3 (or give phase_deg)")
         q0, r0 = SCANNER_CASES[case]
         name = f"Scanner case {case}"

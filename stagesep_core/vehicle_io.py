@@ -37,75 +37,103 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+from . import parameters as _reg
+from .parameters import FT_M, SLUG_KG, SLUGFT2_KGM2  # noqa: F401 - re-exported
 from .vehicle import GuideGeometry, InputError, SeparationConditions, Stage, Vehicle
 
-__all__ = ["load_vehicle", "vehicle_from_dict", "SLUG_KG", "FT_M"]
+__all__ = ["load_vehicle", "vehicle_from_dict", "read_toml", "SLUG_KG", "FT_M"]
 
-SLUG_KG = 14.593902937206364   # kg per slug (NIST SP 811)
-FT_M = 0.3048                  # m per ft (exact, international foot)
-SLUGFT2_KGM2 = SLUG_KG * FT_M**2
+#: Largest file read as TOML, bytes (a vehicle file is a few hundred bytes).
+MAX_TOML_BYTES = 1 << 20
 
-# Field -> SI-to-core factor (divide the SI value by it).
-_SI_FACTOR = {
-    "mass": SLUG_KG, "ixx": SLUGFT2_KGM2, "iyy": SLUGFT2_KGM2, "ixz": SLUGFT2_KGM2,
-    "l1": FT_M, "shoe_spacing": FT_M, "l30": FT_M, "phase1_travel": FT_M,
-    "spin": 1.0, "q0": 1.0, "r0": 1.0, "dx0": FT_M, "u1": FT_M, "mu": 1.0,
-}
-_SECTIONS = {
-    "upper": ("mass", "ixx", "iyy", "ixz"),
-    "lower": ("mass", "ixx", "iyy", "ixz"),
-    "guide": ("l1", "shoe_spacing", "l30", "phase1_travel"),
-    "conditions": ("spin", "q0", "r0", "dx0", "u1", "mu"),
-}
-_OPTIONAL = {("upper", "ixz"), ("lower", "ixz")}
+
+def _section(data: dict, section: str, units: str) -> dict:
+    """The core-unit values of one table (keys, units and ranges from the registry)."""
+    fields = _reg.GROUPS[section]
+    table = data.get(section)
+    if table is None:
+        raise InputError(section, None, f"missing table [{section}] (fields: {', '.join(fields)})")
+    if not isinstance(table, dict):
+        raise InputError(section, table, f"must be a table [{section}] with fields "
+                         f"{', '.join(fields)}, not a single value")
+    extra = set(table) - set(fields)
+    if extra:
+        key = sorted(extra)[0]
+        raise InputError(f"{section}.{key}", table[key],
+                         f"unknown field; allowed: {', '.join(fields)}")
+    values = {}
+    for f in fields:
+        p = _reg.get(f"{section}.{f}")
+        if f not in table:
+            if not p.required:
+                continue
+            raise InputError(f"{section}.{f}", None, f"is required ({p.meaning}, {p.unit})")
+        x = _reg.as_number(f"{section}.{f}", table[f])
+        values[f] = x / p.si_factor if units == "SI" else x
+    return values
 
 
 def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
-    """Build a :class:`Vehicle` from the parsed TOML structure (see module docs)."""
+    """Build a :class:`Vehicle` from the parsed TOML structure (see module docs).
+
+    Keys, units and SI factors come from :data:`stagesep_core.parameters.PARAMETERS`.
+    """
+    if not isinstance(data, dict):
+        raise InputError("vehicle", data, "must be a dict of the vehicle file's tables")
     units = data.get("units")
     if units not in ("US", "SI"):
         raise InputError("units", units, 'must be "US" (slug, ft, s) or "SI" (kg, m, s)')
-    unknown = set(data) - {"units", "name", *_SECTIONS}
+    unknown = set(data) - {"units", "name", *_reg.GROUPS}
     if unknown:
         key = sorted(unknown)[0]
-        raise InputError(key, data[key], f"unknown entry; allowed sections: {', '.join(_SECTIONS)}")
-    parts = {}
-    for section, fields in _SECTIONS.items():
-        table = data.get(section)
-        if not isinstance(table, dict):
-            raise InputError(section, table, "missing table [" + section + "]")
-        extra = set(table) - set(fields)
-        if extra:
-            key = sorted(extra)[0]
-            raise InputError(f"{section}.{key}", table[key],
-                             f"unknown field; allowed: {', '.join(fields)}")
-        values = {}
-        for f in fields:
-            if f not in table:
-                if (section, f) in _OPTIONAL:
-                    continue
-                raise InputError(f"{section}.{f}", None, "is required")
-            value = table[f]
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise InputError(f"{section}.{f}", value, "must be a number")
-            values[f] = value / _SI_FACTOR[f] if units == "SI" else float(value)
-        parts[section] = values
+        raise InputError(key, data[key], "unknown entry; allowed: units, name and the tables "
+                         + ", ".join(f"[{g}]" for g in _reg.GROUPS))
+    name = data.get("name", source)
+    if not isinstance(name, str):
+        raise InputError("name", name, "must be a string")
+    parts = {g: _section(data, g, units) for g in _reg.GROUPS}
     return Vehicle(
         upper=Stage(name="upper", **parts["upper"]),
         lower=Stage(name="lower", **parts["lower"]),
         guide=GuideGeometry(**parts["guide"]),
         conditions=SeparationConditions(**parts["conditions"]),
-        name=str(data.get("name", source)),
+        name=name,
     )
+
+
+def read_toml(path, what: str = "vehicle") -> dict:
+    """Parse a TOML file; any failure is one :class:`InputError` naming ``what`` and the file.
+
+    Covers a missing, unreadable or too large file, a directory, bytes that
+    are not UTF-8 (binary files), invalid TOML and nesting too deep to parse.
+    """
+    shown = str(path)
+    if not shown:
+        raise InputError(what, shown, "must be a file name (got an empty string)")
+    path = Path(path)
+    try:
+        if path.is_dir():
+            raise InputError(what, shown, "is a directory, not a TOML file")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_TOML_BYTES + 1)
+    except FileNotFoundError:
+        raise InputError(what, shown, "file not found") from None
+    except OSError as exc:
+        raise InputError(what, shown, f"cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > MAX_TOML_BYTES:
+        raise InputError(what, shown, f"is larger than {MAX_TOML_BYTES} bytes; not a TOML input file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(what, shown, f"is not UTF-8 text (byte {exc.start}); a binary file?") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(what, shown, f"is not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InputError(what, shown, "is nested too deeply to be a TOML input file") from None
 
 
 def load_vehicle(path: str | Path) -> Vehicle:
     """Read a vehicle TOML file (see the module docstring for the layout)."""
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("vehicle", str(path), "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("vehicle", str(path), f"is not valid TOML ({exc})") from None
-    return vehicle_from_dict(data, source=path.stem)
+    return vehicle_from_dict(read_toml(path, "vehicle"), source=Path(path).stem)

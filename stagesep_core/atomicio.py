@@ -1,0 +1,123 @@
+"""Atomic file output: a file appears complete or not at all.
+
+Every file the CLI writes goes through :func:`atomic_open`: the data goes to a
+temporary file in the target's directory, which is renamed onto the target
+only when writing has succeeded.  On any error -- a full disk, a bug, Ctrl-C --
+the temporary file is removed and an existing target is left as it was.
+:func:`check_output_path` tests a target before any computation starts, so a
+typo in ``--out`` costs nothing.
+
+A target that exists and is not a regular file (``/dev/null``, ``/dev/stdout``,
+a FIFO) is written directly: renaming onto a device would replace it.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+from .parameters import InputError
+
+__all__ = ["OutputError", "check_output_path", "atomic_open"]
+
+
+class OutputError(OSError):
+    """Writing an output file failed (disk full, permissions, ...); names the file."""
+
+    def __init__(self, path, reason: str):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"cannot write {self.path}: {reason}")
+
+
+def _is_special(path: Path) -> bool:
+    return path.exists() and not path.is_file() and not path.is_dir()
+
+
+def check_output_path(path, flag: str = "--out") -> Path:
+    """Check that ``path`` can be written, before any work is done.
+
+    The name must not be empty, must not be a directory, and its directory
+    must exist and be writable.
+
+    Raises
+    ------
+    InputError
+        Naming ``flag``, the path and what is wrong.
+    """
+    if path is None or not isinstance(path, (str, os.PathLike)):
+        raise InputError(flag, path, "must be a file name")
+    text = os.fspath(path)
+    if not str(text).strip():
+        raise InputError(flag, text, "must be a file name (got an empty string)")
+    p = Path(text)
+    if p.is_dir():
+        raise InputError(flag, text, "is a directory; give a file name")
+    if _is_special(p):
+        if not os.access(p, os.W_OK):
+            raise InputError(flag, text, "is not writable")
+        return p
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(flag, text, f"directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(flag, text, f"directory {str(parent)!r} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise InputError(flag, text, "exists and is not writable")
+    return p
+
+
+@contextmanager
+def atomic_open(path, mode: str = "w", *, newline: str | None = "", encoding: str = "utf-8"):
+    """Open ``path`` for writing, atomically (see the module docstring).
+
+    Yields a file object; on leaving the block without an exception the file
+    is flushed, synced and renamed onto ``path`` (keeping an existing file's
+    permission bits).  Any exception, KeyboardInterrupt included, removes the
+    temporary file and is re-raised; OSErrors of the writing itself become
+    :class:`OutputError` naming ``path``.
+    """
+    p = Path(path)
+    binary = "b" in mode
+    kw = {} if binary else {"newline": newline, "encoding": encoding}
+    if _is_special(p):
+        try:
+            with open(p, mode, **kw) as fh:
+                yield fh
+        except OSError as exc:
+            raise OutputError(p, exc.strerror or str(exc)) from None
+        return
+    directory = p.parent if str(p.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=directory)
+    except OSError as exc:
+        raise OutputError(p, exc.strerror or str(exc)) from None
+    try:
+        with os.fdopen(fd, mode, **kw) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        mode_bits = p.stat().st_mode & 0o7777 if p.exists() else 0o666 & ~_umask()
+        os.chmod(tmp, mode_bits)
+        os.replace(tmp, p)
+    except OSError as exc:
+        _remove(tmp)
+        raise OutputError(p, exc.strerror or str(exc)) from None
+    except BaseException:
+        _remove(tmp)
+        raise
+
+
+def _remove(tmp) -> None:
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+
+
+def _umask() -> int:
+    old = os.umask(0)
+    os.umask(old)
+    return old

@@ -1,0 +1,50 @@
+"""Command line: ``stagesep run | sweep | montecarlo``.
+
+One module per command (:mod:`.run`, :mod:`.sweep`, :mod:`.montecarlo`), the
+shared flags in :mod:`.common`, and one error boundary with the exit codes in
+:mod:`.errors` (2 bad input, 3 binding, 130 Ctrl-C, 1 no result).  The imports
+form a tree: this module imports the commands, they import ``common`` and
+``errors``, nothing imports back.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from . import montecarlo, run, sweep
+from .common import Parser
+from .errors import guarded
+
+__all__ = ["main", "build_parser"]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``stagesep`` parser with its sub-commands."""
+    parser = Parser(prog="stagesep",
+                    description="Stage-separation dynamics of spin-stabilized rockets (Longren).")
+    parser.add_argument("--debug", action="store_true",
+                        help="on failure, print the Python traceback too")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for command in (run, sweep, montecarlo):
+        command.register(sub)
+    for p in sub.choices.values():     # `stagesep run --debug ...` works as well
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="on failure, print the Python traceback too")
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the command line; return the exit code (see :mod:`.errors`)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv
+
+    def parse_and_run():
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+
+    return guarded(parse_and_run, debug=debug)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

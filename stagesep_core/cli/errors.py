@@ -1,0 +1,93 @@
+"""The command line's one error boundary and its exit codes.
+
+Every failure of a ``stagesep`` command ends here as one line on stderr; a
+Python traceback is printed only with ``--debug``.
+
+====  ==========================================================================
+code  meaning
+====  ==========================================================================
+0     success
+1     no result: an internal failure (hint: rerun with ``--debug``), a result
+      that cannot be trusted, or an output file that could not be written
+2     bad input: a flag, a value, a vehicle or dispersion file (names which)
+3     the separation stalled (binding): friction stopped the sliding
+4     reserved: a failed requirement check
+130   interrupted (Ctrl-C); no partial output file is left
+====  ==========================================================================
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import traceback
+
+from ..atomicio import OutputError
+from ..parameters import InputError
+from ..simulate import SeparationStalled
+
+__all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_INPUT", "EXIT_BINDING", "EXIT_REQUIREMENT",
+           "EXIT_INTERRUPTED", "NoResult", "guarded"]
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_INPUT = 2
+EXIT_BINDING = 3
+EXIT_REQUIREMENT = 4      # reserved for a failed requirement check
+EXIT_INTERRUPTED = 130    # 128 + SIGINT, as a shell reports it
+
+
+class NoResult(Exception):
+    """The computation ended without numbers that can be trusted (the message says why)."""
+
+
+def _say(text: str) -> None:
+    print(f"stagesep: {' '.join(str(text).split())}", file=sys.stderr, flush=True)
+
+
+def _classify(exc: BaseException) -> tuple:
+    """(exit code, one-line message) of an exception reaching the boundary."""
+    if isinstance(exc, KeyboardInterrupt):
+        return EXIT_INTERRUPTED, "interrupted; no output file was written"
+    if isinstance(exc, InputError):
+        return EXIT_INPUT, f"error: {exc}"
+    if isinstance(exc, SeparationStalled):
+        return EXIT_BINDING, str(exc)
+    if isinstance(exc, NoResult):
+        return EXIT_FAILED, f"no result: {exc}"
+    if isinstance(exc, OutputError):
+        return EXIT_FAILED, f"error: {exc}"
+    if isinstance(exc, BrokenPipeError):
+        return EXIT_FAILED, "error: the output pipe was closed"
+    if isinstance(exc, MemoryError):
+        return EXIT_FAILED, "error: out of memory (use a smaller grid or fewer samples)"
+    if isinstance(exc, RecursionError):
+        return EXIT_FAILED, "internal error: recursion too deep (rerun with --debug for the traceback)"
+    text = str(exc).strip() or "(no message)"
+    return EXIT_FAILED, (f"internal error: {type(exc).__name__}: {text} "
+                         "(rerun with --debug for the traceback)")
+
+
+def guarded(func, *args, debug: bool = False) -> int:
+    """Run ``func(*args) -> int`` behind the error boundary; return the exit code."""
+    try:
+        return func(*args)
+    except SystemExit:
+        raise
+    except BaseException as exc:  # noqa: BLE001 - this is the one boundary
+        code, message = _classify(exc)
+        if isinstance(exc, BrokenPipeError):
+            _silence_stdout()
+        if debug:
+            traceback.print_exc()
+        _say(message)
+        return code
+
+
+def _silence_stdout() -> None:
+    """After a closed pipe, point stdout at /dev/null so the exit flush cannot fail."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass

@@ -1,0 +1,93 @@
+"""``stagesep montecarlo``: dispersion analysis -> CSV, percentiles, P(coning > limit)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from ..atomicio import atomic_open
+from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
+                          load_dispersions, monte_carlo)
+from ..parameters import check_tolerances
+from ..result import HEADLINE_UNITS
+from .common import (add_run_options, add_vehicle_arguments, check_output_path, executor_for,
+                     failure_counts, model_default_corrected, vehicle_from_args)
+
+__all__ = ["register", "format_summary"]
+
+
+def _json_safe(x):
+    """NaN/inf -> None (JSON has no NaN), recursively."""
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _cmd_montecarlo(args) -> int:
+    # Everything that can be checked is checked before the computation starts.
+    check_output_path(args.out, "--out")
+    if args.summary is not None:
+        check_output_path(args.summary, "--summary")
+    limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
+    check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+    vehicle = vehicle_from_args(args)
+    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    with executor_for(args) as ex:
+        res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
+                          model=args.model, executor=ex, chunk_size=args.chunk_size,
+                          progress=not args.no_progress, rtol=args.rtol)
+    summ = res.summary(coning_limit_deg=limit)
+    res.to_csv(args.out)
+    if args.summary:
+        with atomic_open(args.summary, "w") as fh:
+            json.dump(_json_safe(summ), fh, indent=1, allow_nan=False)
+    print(format_summary(summ, args.out, failure_counts(res)))
+    return 0
+
+
+def format_summary(summ, out, failures="") -> str:
+    """The statistics of :meth:`MonteCarloResult.summary` as text."""
+    lines = [f"stagesep montecarlo: {summ['samples']} samples, seed {summ['seed']}, "
+             f"model {summ['model']}, {summ['completed']} completed -> {out}"]
+    if failures:
+        lines.append("  without numbers: " + failures)
+    qs = list(next(iter(summ["percentiles"].values())).keys())
+    width = max(len(HEADLINE_UNITS[k][0]) + len(HEADLINE_UNITS[k][1]) + 3 for k in summ["percentiles"])
+    lines.append("")
+    lines.append(f"  {'percentile':<{width}}" + "".join(f"{'P' + format(q, 'g'):>11}" for q in qs))
+    for key, row in summ["percentiles"].items():
+        label, unit = HEADLINE_UNITS[key]
+        lines.append(f"  {label + ' (' + unit + ')':<{width}}"
+                     + "".join(f"{row[q]:>11.4g}" for q in qs))
+    ce = summ["coning_exceedance"]
+    lines.append("")
+    lines.append(f"  P(coning angle at rear release > {ce['limit']:g} deg) = {ce['p']:.4g} "
+                 f"({ce['exceed']}/{ce['n']}); {100 * ce['confidence']:g} % "
+                 f"{ce['method']} interval [{ce['ci_low']:.4g}, {ce['ci_high']:.4g}]")
+    return "\n".join(lines)
+
+
+def register(sub) -> None:
+    """Add ``montecarlo`` to the sub-command parsers."""
+    mc = sub.add_parser(
+        "montecarlo", help="Monte Carlo dispersion analysis -> CSV, percentiles, P(coning > limit)",
+        epilog="Default dispersions (--dispersions FILE.toml replaces them):\n\n"
+               + DEFAULT_DISPERSIONS_TOML,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_vehicle_arguments(mc)
+    model_default_corrected(mc)
+    mc.add_argument("--samples", type=int, required=True, metavar="N", help="number of samples")
+    mc.add_argument("--seed", type=int, required=True, metavar="S",
+                    help="seed; sample k draws from numpy.random.default_rng([S, k])")
+    mc.add_argument("--dispersions", metavar="FILE.toml", help="dispersions (default: see below)")
+    mc.add_argument("--out", metavar="FILE.csv", required=True,
+                    help="one row per sample (written atomically)")
+    mc.add_argument("--coning-limit", type=float, default=None, metavar="DEG",
+                    help=f"coning-angle limit at rear release, in (0, 90) deg "
+                         f"(default {DEFAULT_CONING_LIMIT_DEG:g})")
+    mc.add_argument("--summary", metavar="FILE.json", help="also write the statistics as JSON")
+    add_run_options(mc)
+    mc.set_defaults(func=_cmd_montecarlo)

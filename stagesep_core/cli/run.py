@@ -1,0 +1,50 @@
+"""``stagesep run``: one separation, its headline numbers as a table or JSON."""
+
+from __future__ import annotations
+
+import json
+
+from ..result import HEADLINE_KEYS, HEADLINE_UNITS
+from ..simulate import SeparationStalled, simulate
+from ..sweeps import untrusted
+from .common import add_vehicle_arguments, vehicle_from_args
+from .errors import NoResult
+
+__all__ = ["register", "table"]
+
+
+def table(summary: dict, vehicle) -> str:
+    """The headline numbers as an aligned text table."""
+    lines = [f"stagesep: {vehicle.name}, model {summary['model']}", ""]
+    width = max(len(HEADLINE_UNITS[k][0]) for k in HEADLINE_KEYS)
+    for k in HEADLINE_KEYS:
+        label, unit = HEADLINE_UNITS[k]
+        lines.append(f"  {label:<{width}}  {summary[k]:>12.4f}  {unit}")
+    return "\n".join(lines)
+
+
+def _cmd_run(args) -> int:
+    vehicle = vehicle_from_args(args)
+    try:
+        result = simulate(vehicle, model=args.model)
+    except SeparationStalled:
+        raise
+    except RuntimeError as exc:       # solve_ivp failed, or a phase did not end by t_max
+        raise NoResult(str(exc)) from exc
+    summary = result.summary()
+    code, why = untrusted(result, summary)
+    if code:
+        raise NoResult(why.removeprefix("no result: "))
+    if args.json:
+        print(json.dumps(summary, indent=None, sort_keys=False, allow_nan=False))
+    else:
+        print(table(summary, vehicle))
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``run`` to the sub-command parsers."""
+    run = sub.add_parser("run", help="simulate one separation and print its headline numbers")
+    add_vehicle_arguments(run)
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.set_defaults(func=_cmd_run)

@@ -1,0 +1,81 @@
+"""``stagesep sweep``: a grid of separations -> CSV (one row per case)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..parameters import check_tolerances
+from ..sweeps import sweep
+from ..vehicle import InputError
+from ..vehicle_io import load_vehicle
+from .common import (add_run_options, add_vehicle_arguments, check_output_path,
+                     check_vehicle_flags, executor_for, failure_counts, model_default_corrected)
+
+__all__ = ["register", "MULTI_FLAGS", "SCALAR_FLAGS"]
+
+#: Flags of ``stagesep run`` that a sweep accepts as lists/ranges.
+MULTI_FLAGS = ("case", "spin", "shoe_spacing", "phase1_travel", "mu")
+#: Flags of ``stagesep run`` that stay single numbers in a sweep.
+SCALAR_FLAGS = ("q0", "r0", "dx0", "u1", "phase_deg")
+
+_EPILOG = """\
+Lists and ranges: --case, --spin, --shoe-spacing, --phase1-travel and --mu take
+a number, a comma list (2.541,5.082) or a range START:STOP:N (N points, both
+ends included); the sweep runs the full grid, rows in C order over
+(case, spin, shoe spacing, phase-1 travel, mu).  Values must lie in the ranges
+of docs/parameters.md.  A row without numbers says why in its status column.
+Example: stagesep sweep --spin 20:40:100 --shoe-spacing 2:6:100 --out map.csv
+"""
+
+
+def _flag(dest):
+    return "--" + dest.replace("_", "-")
+
+
+def _single(args, dest):
+    """A scalar flag of a multi parser (kept as str): one number, or None."""
+    text = getattr(args, dest, None)
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(_flag(dest), text, "must be one number (lists and ranges only for "
+                         "--case, --spin, --shoe-spacing, --phase1-travel, --mu)") from None
+
+
+def _cmd_sweep(args) -> int:
+    # Everything that can be checked is checked before the computation starts.
+    if args.out is not None:
+        check_output_path(args.out, "--out")
+    check_vehicle_flags(args)
+    check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+    vehicle = None if args.vehicle is None else load_vehicle(args.vehicle)
+    multi = {k: getattr(args, k) for k in MULTI_FLAGS}
+    fixed = {k: _single(args, k) for k in SCALAR_FLAGS}
+    with executor_for(args) as ex:
+        res = sweep(vehicle, model=args.model, executor=ex, chunk_size=args.chunk_size,
+                    progress=not args.no_progress, rtol=args.rtol, **multi, **fixed)
+    if args.out is None:
+        res.to_csv(sys.stdout)
+        return 0
+    res.to_csv(args.out)
+    msg = f"stagesep sweep: {len(res)} cases ({' x '.join(map(str, res.shape))}) -> {args.out}"
+    n_bad = int((res.status != 0).sum())
+    if n_bad:
+        msg += f"; {n_bad} without numbers: {failure_counts(res)}"
+    print(msg, file=sys.stderr)
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``sweep`` to the sub-command parsers."""
+    sw = sub.add_parser("sweep", help="run a grid of separations (lists/ranges of parameters) -> CSV",
+                        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_vehicle_arguments(sw, multi=True)
+    model_default_corrected(sw)
+    sw.add_argument("--out", metavar="FILE.csv", help="write the table here (default: stdout); "
+                    "written atomically: complete or not at all")
+    add_run_options(sw)
+    sw.set_defaults(func=_cmd_sweep)

@@ -1,0 +1,394 @@
+"""The parameter registry: one entry per vehicle parameter, one rule set.
+
+Every vehicle parameter appears exactly once in :data:`PARAMETERS`, with its
+dotted name (``conditions.spin``), the flat name :meth:`Vehicle.replace`
+accepts (``spin``), its core unit (US customary: slug, ft, s, rad), its SI
+unit and factor, the allowed range, the default (Scanner, Table 1) and a
+one-line meaning.  Derived from it:
+
+* validation of :class:`~stagesep_core.vehicle.Stage`, ``GuideGeometry``,
+  ``SeparationConditions`` and ``Vehicle`` (:func:`check`, :func:`check_cross`);
+* the TOML reader's keys, units and SI conversion (:mod:`stagesep_core.vehicle_io`);
+* Monte Carlo sample rejection, vectorised (:func:`check_arrays`);
+* the CLI flags' help text (:func:`help_text`);
+* the reference table of ``docs/parameters.md`` (:func:`reference_table`).
+
+The ranges are physically plausible bounds, wide enough for any vehicle of
+the kind the paper treats (Scanner and sweeps of it from 0.1x to 10x), and
+narrow enough that no value inside them makes the integration overflow or run
+for ever (``--q0 1e300``, ``--shoe-spacing 1e-300``, ``--u1 1e12``).
+Integrator tolerances have their own rule, :func:`check_tolerances`.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "InputError",
+    "Parameter",
+    "PARAMETERS",
+    "GROUPS",
+    "get",
+    "names",
+    "defaults",
+    "as_number",
+    "check",
+    "check_cross",
+    "check_arrays",
+    "check_tolerances",
+    "help_text",
+    "reference_table",
+    "RTOL_RANGE",
+    "ATOL_MAX",
+]
+
+
+def _shown(value):
+    """A value as it reads in a message: numpy scalars/arrays as plain Python."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+class InputError(ValueError):
+    """A vehicle or condition value outside its allowed range.
+
+    The message names the parameter, its value and what is allowed:
+    ``"spin = -3.0: must be > 0 rad/s (allowed (0, 500] rad/s)"``.
+    """
+
+    def __init__(self, name: str, value, allowed: str):
+        self.parameter = name
+        self.value = _shown(value)
+        self.allowed = allowed
+        super().__init__(f"{name} = {self.value!r}: {allowed}")
+
+
+# Units: SI value = core value * factor.
+SLUG_KG = 14.593902937206364   # kg per slug (NIST SP 811)
+FT_M = 0.3048                  # m per ft (exact, international foot)
+SLUGFT2_KGM2 = SLUG_KG * FT_M ** 2
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One vehicle parameter.
+
+    Attributes
+    ----------
+    name : str
+        Dotted name, ``group.field`` (``"conditions.spin"``): the TOML key.
+    flat : str
+        Name accepted by :meth:`Vehicle.replace` and used in messages of the
+        guide and the conditions (``"spin"``); stages are named ``upper.mass``.
+    unit, si_unit : str
+        Core (US customary) and SI unit.
+    si_factor : float
+        SI value = core value x ``si_factor``.
+    low, high : float
+        Allowed range; ``low_open``/``high_open`` exclude the bound itself.
+    default : float
+        Scanner's value (Table 1) or the project default.
+    meaning : str
+        One line: what the number is physically.
+    required : bool
+        Must be given in a vehicle file (else the default is taken).
+    """
+
+    name: str
+    flat: str
+    unit: str
+    si_unit: str
+    si_factor: float
+    low: float
+    high: float
+    default: float
+    meaning: str
+    low_open: bool = False
+    high_open: bool = False
+    required: bool = True
+
+    @property
+    def group(self) -> str:
+        return self.name.split(".")[0]
+
+    @property
+    def field(self) -> str:
+        return self.name.split(".")[1]
+
+    @property
+    def label(self) -> str:
+        """Name in messages: ``upper.mass`` for stages, the flat name otherwise."""
+        return self.name if self.group in ("upper", "lower") else self.flat
+
+    def range_text(self, si: bool = False) -> str:
+        """``"(0, 500] rad/s"``."""
+        f, unit = (self.si_factor, self.si_unit) if si else (1.0, self.unit)
+        lo = "(" if self.low_open else "["
+        hi = ")" if self.high_open else "]"
+        unit = "" if unit == "-" else f" {unit}"
+        return f"{lo}{self.low * f:.6g}, {self.high * f:.6g}{hi}{unit}"
+
+    def contains(self, x):
+        """Elementwise: finite and inside the range (works on arrays)."""
+        x = np.asarray(x, dtype=float)
+        with np.errstate(invalid="ignore"):
+            above = x > self.low if self.low_open else x >= self.low
+            below = x < self.high if self.high_open else x <= self.high
+        return np.isfinite(x) & above & below
+
+    def violation(self, x: float) -> str:
+        """Which bound ``x`` breaks, and the range (for a message)."""
+        unit = f" {self.unit}" if self.unit != "-" else ""
+        if not math.isfinite(x):
+            said = "must be a finite number"
+        elif x <= 0.0 < self.low or (x <= 0.0 == self.low and self.low_open):
+            said = f"must be > 0{unit}"
+        elif x < self.low or (x == self.low and self.low_open):
+            said = f"must be {'>' if self.low_open else '>='} {self.low:g}{unit}"
+        else:
+            said = f"must be {'<' if self.high_open else '<='} {self.high:g}{unit}"
+        return f"{said} (allowed {self.range_text()})"
+
+
+def _stage(group: str, which: str, mass, ixx, iyy, ixz) -> list:
+    g = group
+    return [
+        Parameter(f"{g}.mass", f"{g}_mass", "slug", "kg", SLUG_KG, 1e-3, 1e6, mass,
+                  f"mass of the {which} stage"),
+        Parameter(f"{g}.ixx", f"{g}_ixx", "slug ft^2", "kg m^2", SLUGFT2_KGM2, 1e-3, 1e9, ixx,
+                  f"roll moment of inertia of the {which} stage about its c.g."),
+        Parameter(f"{g}.iyy", f"{g}_iyy", "slug ft^2", "kg m^2", SLUGFT2_KGM2, 1e-3, 1e9, iyy,
+                  f"pitch (= yaw) moment of inertia of the {which} stage about its c.g."),
+        Parameter(f"{g}.ixz", f"{g}_ixz", "slug ft^2", "kg m^2", SLUGFT2_KGM2, -1e9, 1e9, ixz,
+                  f"pitch-plane product of inertia +int(xz dm) of the {which} stage"
+                  + (" (0: Longren's assumption 2)" if g == "upper" else ""),
+                  required=False),
+    ]
+
+
+#: The registry, in TOML order.  Defaults: Scanner, Table 1 (labels as corrected
+#: in shared/paper/READING-NOTES.md); phase1_travel: DEFAULT_PHASE1_TRAVEL_FT.
+PARAMETERS: tuple = tuple(
+    _stage("upper", "upper", 28.53, 9.22, 193.8, 0.0)
+    + _stage("lower", "lower", 26.05, 22.73, 1344.0, 3.4)
+    + [
+        Parameter("guide.l1", "l1", "ft", "m", FT_M, 1e-3, 1000.0, 2.966,
+                  "rear shoe, distance aft of the upper-stage c.g."),
+        Parameter("guide.shoe_spacing", "shoe_spacing", "ft", "m", FT_M, 1e-3, 100.0, 2.541,
+                  "rear-to-front shoe spacing l1 - l2 (moves the front shoe and the rail end)"),
+        Parameter("guide.l30", "l30", "ft", "m", FT_M, 1e-3, 1000.0, 9.63,
+                  "rail point of the rear shoe at t = 0, forward of the lower-stage c.g."),
+        Parameter("guide.phase1_travel", "phase1_travel", "ft", "m", FT_M, 0.0, 100.0, 5.3,
+                  "sliding travel until the front shoes come free (not in the paper)"),
+        Parameter("conditions.spin", "spin", "rad/s", "rad/s", 1.0, 0.0, 500.0, 29.8,
+                  "spin (roll) rate p0 of the combined vehicle at t = 0", low_open=True),
+        Parameter("conditions.q0", "q0", "rad/s", "rad/s", 1.0, -10.0, 10.0, 0.0,
+                  "pitch body rate at t = 0"),
+        Parameter("conditions.r0", "r0", "rad/s", "rad/s", 1.0, -10.0, 10.0, 0.078,
+                  "yaw body rate at t = 0"),
+        Parameter("conditions.dx0", "dx0", "ft/s", "m/s", FT_M, 1e-3, 1000.0, 20.0,
+                  "initial separation velocity (sliding speed of the shoes on the rails)"),
+        Parameter("conditions.u1", "u1", "ft/s", "m/s", FT_M, 0.0, 1e5, 7433.0,
+                  "forward speed of the upper stage (enters only the printed phase-2 equations)"),
+        Parameter("conditions.mu", "mu", "-", "-", 1.0, 0.0, 2.0, 0.1,
+                  "shoe/rail sliding-friction coefficient"),
+    ]
+)
+
+_BY_NAME = {p.name: p for p in PARAMETERS}
+_BY_FLAT = {p.flat: p for p in PARAMETERS}
+#: Groups (TOML tables) and their fields, in order.
+GROUPS = {g: tuple(p.field for p in PARAMETERS if p.group == g)
+          for g in dict.fromkeys(p.group for p in PARAMETERS)}
+
+
+def get(name: str) -> Parameter:
+    """The entry of a dotted (``conditions.spin``) or flat (``spin``) name."""
+    p = _BY_NAME.get(name) or _BY_FLAT.get(name)
+    if p is None:
+        raise KeyError(f"{name!r} is not a vehicle parameter; known: {', '.join(_BY_NAME)}")
+    return p
+
+
+def names(flat: bool = False) -> tuple:
+    """All dotted (or flat) names, in registry order."""
+    return tuple(p.flat if flat else p.name for p in PARAMETERS)
+
+
+def defaults() -> dict:
+    """``{dotted name: default}`` (Scanner case 1)."""
+    return {p.name: p.default for p in PARAMETERS}
+
+
+def as_number(label: str, value) -> float:
+    """``value`` as a float: real numbers and numpy scalars; not booleans or strings."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(label, value, "must be a number, not a boolean")
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if not isinstance(value, numbers.Real):
+        raise InputError(label, value, "must be a real number")
+    return float(value)
+
+
+def check(name: str, value, label: str | None = None) -> float:
+    """Validate one value of parameter ``name`` (core units); return it as a float.
+
+    Raises :class:`InputError` naming ``label`` (default: the parameter's
+    label), the value, the broken bound and the allowed range.
+    """
+    p = get(name)
+    label = label or p.label
+    x = as_number(label, value)
+    if not bool(p.contains(x)):
+        raise InputError(label, value, p.violation(x))
+    return x
+
+
+# ---------------------------------------------------------------- cross rules
+def _stage_rules(g: str) -> list:
+    """Rules of one stage's inertia tensor (I_yy = I_zz; I_xz enters as -I_xz, Eq. 2)."""
+    ixx, iyy, ixz = f"{g}.ixx", f"{g}.iyy", f"{g}.ixz"
+
+    def triangle(c):
+        # principal moments of a real body satisfy the triangle inequality:
+        # with I_yy = I_zz that is I_xx <= 2 I_yy
+        return c[ixx] <= 2.0 * c[iyy]
+
+    def definite(c):
+        return c[ixz] ** 2 < c[ixx] * c[iyy]
+
+    def triangle_tilted(c):
+        mean = 0.5 * (c[ixx] + c[iyy])
+        half = np.hypot(0.5 * (c[ixx] - c[iyy]), c[ixz])
+        a, b, cc = mean - half, c[iyy], mean + half
+        return (a <= b + cc) & (b <= a + cc) & (cc <= a + b)
+
+    return [
+        (ixx, (ixx, iyy), triangle,
+         lambda c: f"must be <= 2*iyy = {2 * c[iyy]:g} slug ft^2 "
+                   "(triangle inequality of principal moments)"),
+        (ixz, (ixx, iyy, ixz), definite,
+         lambda c: f"|ixz| must be < sqrt(ixx*iyy) = {math.sqrt(c[ixx] * c[iyy]):g} "
+                   "slug ft^2 (positive-definite inertia)"),
+        (ixz, (ixx, iyy, ixz), triangle_tilted,
+         lambda c: "gives principal moments that violate the triangle inequality"),
+    ]
+
+
+#: Rules between parameters: (reported name, names used, ok(cols), message(cols)).
+CROSS_RULES = _stage_rules("upper") + _stage_rules("lower") + [
+    ("upper.ixz", ("upper.ixz",), lambda c: c["upper.ixz"] == 0.0,
+     lambda c: "must be 0 (Longren's assumption 2: the upper stage has no product of inertia)"),
+]
+
+
+def check_cross(values: dict, groups=("upper", "lower"), label_prefix: dict | None = None) -> None:
+    """Apply the cross rules whose parameters all lie in ``values`` (dotted names, scalars).
+
+    ``label_prefix`` renames a group in messages (a Stage named ``"x"``).
+    """
+    for reported, used, ok, message in CROSS_RULES:
+        if reported.split(".")[0] not in groups or not all(u in values for u in used):
+            continue
+        if not bool(ok(values)):
+            g, f = reported.split(".")
+            label = f"{(label_prefix or {}).get(g, g)}.{f}"
+            raise InputError(label, values[reported], message(values))
+
+
+def check_arrays(columns: dict) -> tuple:
+    """Vectorised validation of many samples (Monte Carlo rejection).
+
+    Parameters
+    ----------
+    columns : dict
+        ``{dotted name: 1-D array}`` in core units (any subset of the registry).
+
+    Returns
+    -------
+    (ok, reasons) : (ndarray of bool, ndarray of object)
+        ``ok[i]``: sample i passes every range and every cross rule whose
+        parameters are all given; ``reasons[i]``: ``""`` or the first rule it
+        breaks, as :class:`InputError` would word it.
+    """
+    cols = {k: np.asarray(v, dtype=float) for k, v in columns.items()}
+    n = len(next(iter(cols.values()))) if cols else 0
+    ok = np.ones(n, bool)
+    reasons = np.full(n, "", dtype=object)
+
+    def flag(bad, text_of):
+        new = bad & ok
+        for i in np.flatnonzero(new):
+            reasons[i] = text_of(i)
+        ok[new] = False
+
+    for name, x in cols.items():
+        p = get(name)
+        flag(~p.contains(x), lambda i, p=p, x=x: f"{p.name} = {x[i]:.6g}: {p.violation(x[i])}")
+    for reported, used, rule, message in CROSS_RULES:
+        if not all(u in cols for u in used):
+            continue
+        with np.errstate(invalid="ignore"):
+            good = rule(cols)
+        flag(~good, lambda i, r=reported, m=message: (
+            f"{r} = {cols[r][i]:.6g}: {m({k: float(v[i]) for k, v in cols.items()})}"))
+    return ok, reasons
+
+
+# ---------------------------------------------------------------- tolerances
+#: Allowed relative tolerance of the integrators.  Below ~1e-14 (100 machine
+#: epsilons) double precision cannot meet it; above 1e-3 the headline numbers
+#: are not worth reporting (``--rtol 10`` once gave 1e39 deg/s beside "ok").
+RTOL_RANGE = (1e-14, 1e-3)
+#: Largest absolute tolerance: the states include rates of ~0.05 rad/s.
+ATOL_MAX = 1e-3
+
+
+def check_tolerances(rtol, atol, names=("rtol", "atol")) -> tuple:
+    """Validate integrator tolerances; return ``(rtol, atol)`` as floats.
+
+    ``rtol`` in [1e-14, 1e-3], ``atol`` in (0, 1e-3], both finite; booleans
+    and strings are refused.  ``None`` passes through unchanged (the caller's
+    default).  Raises :class:`InputError` naming ``names[0]``/``names[1]``.
+    """
+    out = []
+    for label, value, lo, lo_open in ((names[0], rtol, RTOL_RANGE[0], False),
+                                      (names[1], atol, 0.0, True)):
+        if value is None:
+            out.append(None)
+            continue
+        x = as_number(label, value)
+        hi = RTOL_RANGE[1] if label == names[0] else ATOL_MAX
+        above = x > lo if lo_open else x >= lo
+        if not (math.isfinite(x) and above and x <= hi):
+            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+            raise InputError(label, value, f"must be a finite number in {rng}")
+        out.append(x)
+    return tuple(out)
+
+
+# ---------------------------------------------------------------- documentation
+def help_text(name: str) -> str:
+    """CLI help of a parameter: meaning, unit and range."""
+    p = get(name)
+    unit = "" if p.unit == "-" else f", {p.unit}"
+    return f"{p.meaning}{unit}; allowed {p.range_text()} (Scanner {p.default:g})"
+
+
+def reference_table() -> str:
+    """The Markdown reference table of every parameter (``docs/parameters.md``)."""
+    head = ("| key | `replace()` name | US unit | SI unit | default | allowed range (US) | meaning |\n"
+            "|---|---|---|---|---|---|---|")
+    rows = [f"| `{p.name}` | `{p.flat}` | {p.unit} | {p.si_unit} | {p.default:g} | "
+            f"{p.range_text()} | {p.meaning}{'' if p.required else ' (optional)'} |"
+            for p in PARAMETERS]
+    return "\n".join([head, *rows])
