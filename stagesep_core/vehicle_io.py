@@ -91,6 +91,9 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
     name = data.get("name", source)
     if not isinstance(name, str):
         raise InputError("name", name, "must be a string")
+    for g in _reg.GROUPS:          # a wrong type first: `guide = 5` is not "missing"
+        if g in data and not isinstance(data[g], dict):
+            _section(data, g, units)
     parts = {g: _section(data, g, units) for g in _reg.GROUPS}
     return Vehicle(
         upper=Stage(name="upper", **parts["upper"]),

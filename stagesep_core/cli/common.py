@@ -15,7 +15,8 @@ from ..vehicle import InputError, scanner
 from ..vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
-           "check_vehicle_flags", "check_output_path", "add_run_options", "executor_for",
+           "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
+           "executor_for",
            "model_default_corrected", "failure_counts", "MAX_WORKERS"]
 
 #: flag -> registry (and Vehicle.replace) name
@@ -112,6 +113,18 @@ def add_run_options(p) -> None:
                         "engine's 1e-7; the one-case path uses 1e-10)")
 
 
+def check_run_options(args) -> None:
+    """Check --workers, --chunk-size and --rtol before any work (naming the flag)."""
+    from ..parameters import check_tolerances
+    from ..sweeps import MAX_CHUNK
+
+    _workers(args.workers)
+    if args.chunk_size is not None and not 1 <= args.chunk_size <= MAX_CHUNK:
+        raise InputError("--chunk-size", args.chunk_size,
+                         f"must be a whole number in [1, {MAX_CHUNK:,}]")
+    check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+
+
 def _workers(value) -> int:
     if value is None:
         return os.cpu_count() or 1
@@ -152,6 +165,9 @@ def executor_for(args):
 
 def failure_counts(table) -> str:
     """``"3 x reason; 1 x reason"`` over the rows without numbers ('' if none)."""
-    counts = Counter(table.status_text(i) for i in (table.status != 0).nonzero()[0])
+    def kind(text):     # "invalid input: upper.mass = -1: ..." -> "invalid input: upper.mass"
+        return text.split(" = ")[0] if text.startswith("invalid input:") else text
+
+    counts = Counter(kind(table.status_text(i)) for i in (table.status != 0).nonzero()[0])
     return "; ".join(f"{n} x {text}" for text, n in counts.most_common(4)) + (
         f"; ... ({len(counts) - 4} more reasons)" if len(counts) > 4 else "")

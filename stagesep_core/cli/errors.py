@@ -58,7 +58,7 @@ def _classify(exc: BaseException) -> tuple:
     if isinstance(exc, OutputError):
         return EXIT_FAILED, f"error: {exc}"
     if isinstance(exc, BrokenPipeError):
-        return EXIT_FAILED, "error: the output pipe was closed"
+        return EXIT_FAILED, ""           # the reader went away (`| head`): nothing to say
     if isinstance(exc, MemoryError):
         return EXIT_FAILED, "error: out of memory (use a smaller grid or fewer samples)"
     if isinstance(exc, RecursionError):
@@ -80,7 +80,8 @@ def guarded(func, *args, debug: bool = False) -> int:
             _silence_stdout()
         if debug:
             traceback.print_exc()
-        _say(message)
+        if message:
+            _say(message)
         return code
 
 

@@ -9,10 +9,10 @@ import math
 from ..atomicio import atomic_open
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
-from ..parameters import check_tolerances
 from ..result import HEADLINE_UNITS
-from .common import (add_run_options, add_vehicle_arguments, check_output_path, executor_for,
-                     failure_counts, model_default_corrected, vehicle_from_args)
+from .common import (add_run_options, add_vehicle_arguments, check_output_path,
+                     check_run_options, executor_for, failure_counts, model_default_corrected,
+                     vehicle_from_args)
 
 __all__ = ["register", "format_summary"]
 
@@ -32,7 +32,7 @@ def _cmd_montecarlo(args) -> int:
     if args.summary is not None:
         check_output_path(args.summary, "--summary")
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
-    check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+    check_run_options(args)
     vehicle = vehicle_from_args(args)
     dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
     with executor_for(args) as ex:

@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..parameters import check_tolerances
 from ..sweeps import sweep
 from ..vehicle import InputError
 from ..vehicle_io import load_vehicle
 from .common import (add_run_options, add_vehicle_arguments, check_output_path,
-                     check_vehicle_flags, executor_for, failure_counts, model_default_corrected)
+                     check_run_options, check_vehicle_flags, executor_for, failure_counts,
+                     model_default_corrected)
 
 __all__ = ["register", "MULTI_FLAGS", "SCALAR_FLAGS"]
 
@@ -50,7 +50,7 @@ def _cmd_sweep(args) -> int:
     if args.out is not None:
         check_output_path(args.out, "--out")
     check_vehicle_flags(args)
-    check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+    check_run_options(args)
     vehicle = None if args.vehicle is None else load_vehicle(args.vehicle)
     multi = {k: getattr(args, k) for k in MULTI_FLAGS}
     fixed = {k: _single(args, k) for k in SCALAR_FLAGS}
