@@ -177,9 +177,13 @@ def _stage(group: str, which: str, mass, ixx, iyy, ixz) -> list:
 #: The registry, in TOML order.  Defaults: Scanner, Table 1 (labels as corrected
 #: in shared/paper/READING-NOTES.md); phase1_travel: DEFAULT_PHASE1_TRAVEL_FT.
 PARAMETERS: tuple = tuple(
+    # Table 1: m1, I_xx1 (printed "I_xz1 = 9.22"), I_yy1
     _stage("upper", "upper", 28.53, 9.22, 193.8, 0.0)
+    # Table 1: m2, I_xx2 (printed "I_xxz"), I_yy2, I_xz2 (printed "l_xz2")
     + _stage("lower", "lower", 26.05, 22.73, 1344.0, 3.4)
     + [
+        # Table 1: l1 = 2.966 ft; spacing l1 - l2 = 2.966 - 0.425; l30 = 9.63 ft
+        # (l40 = 12.17 is l30 + spacing, rounded)
         Parameter("guide.l1", "l1", "ft", "m", FT_M, 1e-3, 1000.0, 2.966,
                   "rear shoe, distance aft of the upper-stage c.g."),
         Parameter("guide.shoe_spacing", "shoe_spacing", "ft", "m", FT_M, 1e-3, 100.0, 2.541,
@@ -188,6 +192,8 @@ PARAMETERS: tuple = tuple(
                   "rail point of the rear shoe at t = 0, forward of the lower-stage c.g."),
         Parameter("guide.phase1_travel", "phase1_travel", "ft", "m", FT_M, 0.0, 100.0, 5.3,
                   "sliding travel until the front shoes come free (not in the paper)"),
+        # Table 1: p0 = 29.8 rad/s, dx0 (printed "Δẋ_3") = 20 ft/s, u1 = 7433 ft/s, mu = 0.1;
+        # q0, r0: case 1 of Eq. (63)
         Parameter("conditions.spin", "spin", "rad/s", "rad/s", 1.0, 0.0, 500.0, 29.8,
                   "spin (roll) rate p0 of the combined vehicle at t = 0", low_open=True),
         Parameter("conditions.q0", "q0", "rad/s", "rad/s", 1.0, -10.0, 10.0, 0.0,
@@ -386,9 +392,9 @@ def help_text(name: str) -> str:
 
 def reference_table() -> str:
     """The Markdown reference table of every parameter (``docs/parameters.md``)."""
-    head = ("| key | `replace()` name | US unit | SI unit | default | allowed range (US) | meaning |\n"
-            "|---|---|---|---|---|---|---|")
+    head = ("| key | `replace()` name | US unit | SI unit | default (US) | allowed range (US) "
+            "| allowed range (SI) | meaning |\n|---|---|---|---|---|---|---|---|")
     rows = [f"| `{p.name}` | `{p.flat}` | {p.unit} | {p.si_unit} | {p.default:g} | "
-            f"{p.range_text()} | {p.meaning}{'' if p.required else ' (optional)'} |"
-            for p in PARAMETERS]
+            f"{p.range_text()} | {p.range_text(si=True)} | "
+            f"{p.meaning}{'' if p.required else ' (optional)'} |" for p in PARAMETERS]
     return "\n".join([head, *rows])

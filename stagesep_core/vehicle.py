@@ -230,15 +230,17 @@ class Vehicle:
 
 
 # --- Scanner, Table 1 (labels corrected as in shared/paper/READING-NOTES.md) ---
-SCANNER_UPPER = dict(mass=28.53, ixx=9.22, iyy=193.8, ixz=0.0)    # Table 1: m1, I_xx1 (printed "I_xz1 = 9.22"), I_yy1
-SCANNER_LOWER = dict(mass=26.05, ixx=22.73, iyy=1344.0, ixz=3.4)  # Table 1: m2, I_xx2 (printed "I_xxz"), I_yy2, I_xz2 (printed "l_xz2")
-SCANNER_L1 = 2.966            # ft, Table 1
-SCANNER_SHOE_SPACING = 2.541  # ft, Table 1: l1 - l2 = 2.966 - 0.425
-SCANNER_L30 = 9.63            # ft, Table 1 (l40 = 12.17 is l30 + spacing, rounded)
-SCANNER_SPIN = 29.8           # rad/s, Table 1 p0
-SCANNER_U1 = 7433.0           # ft/s, Table 1 u1
-SCANNER_DX0 = 20.0            # ft/s, Table 1 Δẋ0 (printed "Δẋ_3")
-SCANNER_MU = 0.1              # Table 1
+# The registry's defaults are Table 1's values (with the citations there).
+_D = _reg.defaults()
+SCANNER_UPPER = {f: _D[f"upper.{f}"] for f in _reg.GROUPS["upper"]}
+SCANNER_LOWER = {f: _D[f"lower.{f}"] for f in _reg.GROUPS["lower"]}
+SCANNER_L1 = _D["guide.l1"]
+SCANNER_SHOE_SPACING = _D["guide.shoe_spacing"]
+SCANNER_L30 = _D["guide.l30"]
+SCANNER_SPIN = _D["conditions.spin"]
+SCANNER_U1 = _D["conditions.u1"]
+SCANNER_DX0 = _D["conditions.dx0"]
+SCANNER_MU = _D["conditions.mu"]
 
 #: Eq. (63): q0² + (r0 − 0.0285)² = 24.5e-4, radius 0.0495 rad/s.
 EQ63_CENTER_R = 0.0285
