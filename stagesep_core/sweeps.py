@@ -799,6 +799,15 @@ def _grid_inputs(axes, a, b):
     return np.stack([np.asarray(v)[i] for v, i in zip(axes.values(), idx)], axis=1), idx[0]
 
 
+def _fill_grid_inputs(table, axes):
+    """Write the grid's input columns into ``table`` (C order), by broadcasting."""
+    shape = tuple(len(v) for v in axes.values())
+    for j, v in enumerate(axes.values()):
+        where = [1] * len(shape)
+        where[j] = len(v)
+        table[:, j].reshape(shape)[...] = np.asarray(v, dtype=float).reshape(where)
+
+
 def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_travel=None,
           mu=None, model: str = "corrected", phase_deg=None, q0=None, r0=None, dx0=None,
           u1=None, executor=None, chunk_size=None, progress=None, rtol=None, atol=None,
@@ -869,7 +878,7 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
     n_cols = len(INPUT_COLUMNS) + len(HEADLINE_KEYS)
     plan_work(n, n_cols, model, executor, what="stagesep sweep", label="grid", progress=progress)
     table = np.empty((n, n_cols))
-    table[:, :len(INPUT_COLUMNS)] = _grid_inputs(axes, 0, n)[0]
+    _fill_grid_inputs(table, axes)
     if model in BATCH_MODELS:
         options["refine_peaks"] = bool(refine_peaks)
         cases = _GridParams(np.stack([_kn.params_from_vehicle(b) for b in bases], axis=1), axes)
