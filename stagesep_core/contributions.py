@@ -310,7 +310,7 @@ def _oat_cases(vehicle: Vehicle, dispersions: dict):
     vehicles, valid = [], []
     for disp in cases:
         row = _mc.sample_inputs(0, 0, 1, disp, vehicle)
-        good = int(_mc._validity(row)[0]) == 0
+        good = int(_mc._validity(row, vehicle)[0][0]) == 0
         valid.append(good)
         if good:
             vehicles.append(_mc.sample_vehicle(row[0], vehicle))
@@ -352,7 +352,7 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
     if not valid[0]:
         raise InputError("vehicle", vehicle.name, "nominal vehicle is not a valid case")
     params = np.stack([_kn.params_from_vehicle(v) for v in vehicles], axis=1)
-    data_ok, status = sweep_cases(params, vehicles, model, executor=executor, progress=progress)
+    data_ok, status, _ = sweep_cases(params, vehicles, model, executor=executor, progress=progress)
     data = np.full((valid.size, len(HEADLINE_KEYS)), np.nan)
     data[valid] = np.where((status == 0)[:, None], data_ok, np.nan)
     if not np.all(np.isfinite(data[0])):
