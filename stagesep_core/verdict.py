@@ -72,9 +72,9 @@ __all__ = [
     "label_and_unit",
 ]
 
-EXIT_PASS = 0
-EXIT_FAIL = 4
-EXIT_BAD_INPUT = 2
+from .exitcodes import EXIT_INPUT as EXIT_BAD_INPUT  # noqa: E402
+from .exitcodes import EXIT_OK as EXIT_PASS  # noqa: E402
+from .exitcodes import EXIT_REQUIREMENT as EXIT_FAIL  # noqa: E402
 
 #: The conservative treatment of failed samples, as stated in reports.
 FAILED_SAMPLE_RULE = ("failed or non-finite samples are ranked as the worst value (+inf against "

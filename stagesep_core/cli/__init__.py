@@ -1,8 +1,9 @@
-"""Command line: ``stagesep run | sweep | montecarlo``.
+"""Command line: ``stagesep run | sweep | montecarlo | check``.
 
-One module per command (:mod:`.run`, :mod:`.sweep`, :mod:`.montecarlo`), the
-shared flags in :mod:`.common`, and one error boundary with the exit codes in
-:mod:`.errors` (2 bad input, 3 binding, 130 Ctrl-C, 1 no result).  The imports
+One module per command (:mod:`.run`, :mod:`.sweep`, :mod:`.montecarlo`, :mod:`.check`),
+the shared flags in :mod:`.common`, and one error boundary in :mod:`.errors` with the
+exit codes of :mod:`stagesep_core.exitcodes` (2 bad input, 3 binding, 4 a requirement
+not met, 130 Ctrl-C, 1 no result).  The imports
 form a tree: this module imports the commands, they import ``common`` and
 ``errors``, nothing imports back.
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import montecarlo, run, sweep
+from . import check, montecarlo, run, sweep
 from .common import Parser
 from .errors import guarded
 
@@ -26,7 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="on failure, print the Python traceback too")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for command in (run, sweep, montecarlo):
+    for command in (run, sweep, montecarlo, check):
         command.register(sub)
     for p in sub.choices.values():     # `stagesep run --debug ...` works as well
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,

@@ -29,12 +29,8 @@ from ..simulate import SeparationStalled
 __all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_INPUT", "EXIT_BINDING", "EXIT_REQUIREMENT",
            "EXIT_INTERRUPTED", "NoResult", "guarded"]
 
-EXIT_OK = 0
-EXIT_FAILED = 1
-EXIT_INPUT = 2
-EXIT_BINDING = 3
-EXIT_REQUIREMENT = 4      # reserved for a failed requirement check
-EXIT_INTERRUPTED = 130    # 128 + SIGINT, as a shell reports it
+from ..exitcodes import (EXIT_BINDING, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED,  # noqa: E402
+                         EXIT_OK, EXIT_REQUIREMENT)
 
 
 class NoResult(Exception):

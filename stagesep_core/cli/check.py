@@ -1,0 +1,75 @@
+"""``stagesep check``: requirements against the nominal separation and a statistical bound.
+
+Exit 0 when every requirement is met, 4 when any is not (or cannot be shown met:
+too few samples for the bound), 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import json
+
+from ..montecarlo import load_dispersions
+from ..requirements import load_requirements
+from ..verdict import check
+from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
+                     executor_for, vehicle_from_args)
+
+__all__ = ["register"]
+
+_EPILOG = """\
+The requirements file names headline keys with a max or min limit (units as in the
+key's name) and, optionally, the statistics of the bound:
+
+    [limits]
+    upper_lateral_rate_at_rear_release_deg_s = { max = 15.0, source = "..." }
+    [statistics]            # the defaults
+    probability = 0.99865
+    confidence = 0.90
+
+With --samples N the bound is the order statistic of the N Monte Carlo samples that
+bounds the probability at the confidence (rank from the binomial distribution); with too
+few samples the table says how many are needed instead of giving a number.  Example:
+stagesep check --requirements examples/scanner-requirements.toml --samples 2000 --seed 1
+"""
+
+
+def _cmd_check(args) -> int:
+    check_run_options(args)
+    vehicle = vehicle_from_args(args)
+    requirements = load_requirements(args.requirements)
+    if args.samples < 0:
+        from ..parameters import InputError
+
+        raise InputError("--samples", args.samples, "must be a whole number >= 0")
+    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    with executor_for(args) as ex:
+        verdict = check(vehicle, requirements, samples=args.samples, seed=args.seed,
+                        dispersions=dispersions, model=args.model, executor=ex,
+                        progress=not args.no_progress)
+    if args.json:
+        print(json.dumps(verdict.to_json(), allow_nan=False))
+    else:
+        print(verdict.format_table())
+    return verdict.exit_code()
+
+
+def register(sub) -> None:
+    """Add ``check`` to the sub-command parsers."""
+    import argparse
+
+    p = sub.add_parser("check", help="requirements: value, limit, margin, pass/fail "
+                                     "(nominal, and a statistical bound with --samples)",
+                       epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_vehicle_arguments(p)
+    batch_model_help(p)
+    p.add_argument("--requirements", metavar="FILE.toml", required=True,
+                   help="limits (and statistics) to check")
+    p.add_argument("--samples", type=int, default=0, metavar="N",
+                   help="Monte Carlo samples for the statistical bound (default 0: nominal only)")
+    p.add_argument("--seed", type=int, default=1, metavar="S",
+                   help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
+    p.add_argument("--dispersions", metavar="FILE.toml",
+                   help="dispersions (default: those of stagesep montecarlo --help)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_run_options(p)
+    p.set_defaults(func=_cmd_check)
