@@ -56,7 +56,7 @@ from .result import HEADLINE_KEYS
 from . import parameters as _reg
 from .sweeps import (BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_chunk_size,
                      _check_model, _chunk_slices, integrator_options, plan_work, run_chunks)
-from .vehicle import EQ63_CENTER_R, InputError, Vehicle, scanner
+from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
 __all__ = [
     "SLOTS",
@@ -126,8 +126,10 @@ dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocit
 mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # friction coefficient
 
 [rates]
-# initial rates q0 = center_q + radius sin(phase), r0 = center_r + radius cos(phase):
-# on and around the Eq. (63) circle q0^2 + (r0 - 0.0285)^2 = 24.5e-4 (radius 0.0495 rad/s)
+# initial rates q0 = center_q + radius sin(phase), r0 = center_r + radius cos(phase).
+# Centre: for Scanner's cases (rates on the Eq. (63) circle) the circle's centre (0, 0.0285),
+# so samples lie on and around q0^2 + (r0 - 0.0285)^2 = 24.5e-4; for any other vehicle its
+# own nominal (q0, r0): an initial-rate error of about 0.0495 rad/s in any direction.
 phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
 radius    = { dist = "normal", mean = 0.04949747468305833, sigma_pct = 10.0, low = 0.0 }
 """
@@ -285,9 +287,21 @@ def load_dispersions(path) -> dict:
 # ==========================================================================
 # Sampling
 # ==========================================================================
+def rate_centre(vehicle: Vehicle) -> tuple:
+    """Centre (q, r) of the initial-rate dispersion, rad/s: the paper's Eq. (63) centre
+    (0, 0.0285) when the vehicle's initial rates lie on that circle (Scanner's cases, to
+    the 0.1 % of the radius their printed values hold), else the vehicle's own nominal
+    (q0, r0), so that samples scatter about it."""
+    c = vehicle.conditions
+    if abs(math.hypot(c.q0, c.r0 - EQ63_CENTER_R) - EQ63_RADIUS) <= 1e-3 * EQ63_RADIUS:
+        return 0.0, EQ63_CENTER_R
+    return c.q0, c.r0
+
+
 def _nominals(vehicle: Vehicle) -> dict:
     up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
-    dq, dr = c.q0 - 0.0, c.r0 - EQ63_CENTER_R
+    cq, cr = rate_centre(vehicle)
+    dq, dr = c.q0 - cq, c.r0 - cr
     return {
         "upper.mass": up.mass, "upper.ixx": up.ixx, "upper.iyy": up.iyy,
         "lower.mass": lo.mass, "lower.ixx": lo.ixx, "lower.iyy": lo.iyy,
@@ -298,7 +312,7 @@ def _nominals(vehicle: Vehicle) -> dict:
         "conditions.u1": c.u1,
         "rates.phase_deg": math.degrees(math.atan2(dq, dr)) % 360.0,
         "rates.radius": math.hypot(dq, dr),
-        "rates.center_q": 0.0, "rates.center_r": EQ63_CENTER_R,
+        "rates.center_q": cq, "rates.center_r": cr,
     }
 
 

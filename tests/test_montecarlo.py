@@ -240,3 +240,20 @@ def test_cli_montecarlo_errors(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "0", "--seed", "1", "--out", str(tmp_path / "x.csv"),
                  "--no-progress"]) == 2
     assert "--samples = 0" in capsys.readouterr().err
+
+
+def test_samples_scatter_about_the_vehicles_own_rates():
+    """A vehicle whose initial rates are off the Eq. (63) circle gets samples centred on
+    its own (q0, r0); Scanner's cases keep the paper's circle."""
+    own = scanner(1, q0=0.2, r0=-0.1)
+    X = mc.sample_inputs(5, 0, 400, mc.default_dispersions(), own)
+    cols = list(mc.INPUT_COLUMNS)
+    q, r = X[:, cols.index("q0_rad_s")], X[:, cols.index("r0_rad_s")]
+    assert abs(q.mean() - 0.2) < 0.01 and abs(r.mean() + 0.1) < 0.01
+    np.testing.assert_allclose(np.hypot(q - 0.2, r + 0.1).mean(), 0.0495, rtol=0.05)
+    none = mc.sample_inputs(5, 0, 1, {}, own)          # nothing dispersed: the nominal itself
+    assert none[0, cols.index("q0_rad_s")] == pytest.approx(0.2, abs=1e-15)
+    assert none[0, cols.index("r0_rad_s")] == pytest.approx(-0.1, abs=1e-15)
+    X = mc.sample_inputs(5, 0, 400, mc.default_dispersions(), scanner(2))
+    q, r = X[:, cols.index("q0_rad_s")], X[:, cols.index("r0_rad_s")]
+    np.testing.assert_allclose(np.hypot(q, r - 0.0285).mean(), 0.0495, rtol=0.05)
