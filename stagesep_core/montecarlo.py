@@ -55,7 +55,8 @@ from .models import reduced as _kn
 from .result import HEADLINE_KEYS
 from . import parameters as _reg
 from .sweeps import (BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_chunk_size,
-                     _check_model, _chunk_slices, integrator_options, plan_work, run_chunks)
+                     _check_model, _chunk_slices, _default_chunk, integrator_options, plan_work,
+                     run_chunks)
 from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
 __all__ = [
@@ -583,13 +584,7 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     plan_work(samples, n_cols, model, executor, what="stagesep montecarlo", label="--samples",
               progress=progress, unit="sample")
     if chunk_size is None:
-        if model not in BATCH_MODELS:
-            chunk_size = 4
-        elif executor is None:
-            chunk_size = 2048
-        else:
-            workers = getattr(executor, "_max_workers", None) or 2
-            chunk_size = int(min(8192, max(16, math.ceil(samples / (4 * workers)))))
+        chunk_size = _default_chunk(samples, executor, model not in BATCH_MODELS)
     slices = _chunk_slices(samples, chunk_size)
     table = np.empty((samples, n_cols))
     status = np.zeros(samples, np.int64)

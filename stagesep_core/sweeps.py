@@ -500,6 +500,7 @@ def _run_on(executor, fn, get, n_chunks, done):
 
 
 def _default_chunk(n, executor, per_case_slow):
+    """The chunking rule (sweeps and Monte Carlo): cases per chunk for n cases."""
     if per_case_slow:
         return 4
     if executor is None:
