@@ -140,3 +140,91 @@ def read_toml(path, what: str = "vehicle") -> dict:
 def load_vehicle(path: str | Path) -> Vehicle:
     """Read a vehicle TOML file (see the module docstring for the layout)."""
     return vehicle_from_dict(read_toml(path, "vehicle"), source=Path(path).stem)
+
+
+# ---------------------------------------------------------------- template and check
+_TABLE_NOTES = {
+    "upper": "upper stage (the one that slides out of the shield)",
+    "lower": "lower stage (burned out; carries the rails)",
+    "guide": "guide shoes and rails",
+    "conditions": "state of the vehicle when staging begins (t = 0)",
+}
+
+
+def template(units: str = "US") -> str:
+    """A commented vehicle file: every key with Scanner's value, unit, range and meaning."""
+    units = str(units).upper()
+    if units not in ("US", "SI"):
+        raise InputError("--units", units, "must be us or si")
+    si = units == "SI"
+    lines = ["# stagesep vehicle file (written by `stagesep vehicle --template`).",
+             "# Values are Scanner's (Longren's Table 1, case 1 of Eq. 63); replace them by your",
+             "# vehicle's.  Check the file with `stagesep vehicle --check FILE`.",
+             f'units = "{units}"            # "US": slug, ft, s, lb;  "SI": kg, m, s, N',
+             'name = "my vehicle"          # shown in tables, reports and file names']
+    for group in _reg.GROUPS:
+        lines += ["", f"[{group}]  # {_TABLE_NOTES.get(group, group)}"]
+        for field in _reg.GROUPS[group]:
+            p = _reg.get(f"{group}.{field}")
+            value = p.default * (p.si_factor if si else 1.0)
+            unit = p.si_unit if si else p.unit
+            unit = "" if unit == "-" else f"{unit}; "
+            opt = "optional; " if not p.required else ""
+            lines.append(f"{field} = {value:.10g}".ljust(28)
+                         + f"# {opt}{unit}{p.range_text(si)}: {p.meaning}")
+    return "\n".join(lines) + "\n"
+
+
+def _field_problems(data: dict, units: str) -> list:
+    out = []
+    for group, fields in _reg.GROUPS.items():
+        table = data.get(group)
+        if table is None:
+            out.append(f"[{group}]: missing table (fields: {', '.join(fields)})")
+            continue
+        if not isinstance(table, dict):
+            out.append(f"{group} = {table!r}: must be a table [{group}], not a single value")
+            continue
+        out += [f"{group}.{k} = {table[k]!r}: unknown field; allowed: {', '.join(fields)}"
+                for k in sorted(set(table) - set(fields))]
+        for f in fields:
+            p = _reg.get(f"{group}.{f}")
+            if f not in table:
+                if p.required:
+                    out.append(f"{group}.{f}: is required ({p.meaning}, "
+                               f"{p.si_unit if units == 'SI' else p.unit})")
+                continue
+            try:
+                x = _reg.as_number(f"{group}.{f}", table[f])
+            except InputError as exc:
+                out.append(str(exc))
+                continue
+            if not p.contains(x / p.si_factor if units == "SI" else x):   # said in the file's units
+                out.append(f"{group}.{f} = {x:g}: outside the allowed range "
+                           f"{p.range_text(units == 'SI')} ({p.meaning})")
+    return out
+
+
+def check_file(path) -> list:
+    """Every problem of a vehicle file, one line each (empty: the file is good)."""
+    try:
+        data = read_toml(path, "vehicle")
+    except InputError as exc:
+        return [str(exc)]
+    units = data.get("units")
+    problems = []
+    if units not in ("US", "SI"):
+        problems.append(f"units = {units!r}: must be \"US\" (slug, ft, s) or \"SI\" (kg, m, s)")
+    problems += [f"{k} = {data[k]!r}: unknown entry; allowed: units, name and the tables "
+                 + ", ".join(f"[{g}]" for g in _reg.GROUPS)
+                 for k in sorted(set(data) - {"units", "name", *_reg.GROUPS})]
+    if "name" in data and not isinstance(data["name"], str):
+        problems.append(f"name = {data['name']!r}: must be a string")
+    if units in ("US", "SI"):
+        problems += _field_problems(data, units)
+    if not problems:               # each value in range: now the rules between values
+        try:
+            vehicle_from_dict(data, source=Path(path).stem)
+        except InputError as exc:
+            problems.append(str(exc))
+    return problems

@@ -1,6 +1,7 @@
-"""Command line: ``stagesep run | sweep | montecarlo | check``.
+"""Command line: ``stagesep run | sweep | montecarlo | check | vehicle``.
 
-One module per command (:mod:`.run`, :mod:`.sweep`, :mod:`.montecarlo`, :mod:`.check`),
+One module per command (:mod:`.run`, :mod:`.sweep`, :mod:`.montecarlo`, :mod:`.check`,
+:mod:`.vehicle`),
 the shared flags in :mod:`.common`, and one error boundary in :mod:`.errors` with the
 exit codes of :mod:`stagesep_core.exitcodes` (2 bad input, 3 binding, 4 a requirement
 not met, 130 Ctrl-C, 1 no result).  The imports
@@ -13,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import check, montecarlo, run, sweep
+from . import check, montecarlo, run, sweep, vehicle
 from .common import Parser
 from .errors import guarded
 
@@ -27,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="on failure, print the Python traceback too")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for command in (run, sweep, montecarlo, check):
+    for command in (run, sweep, montecarlo, check, vehicle):
         command.register(sub)
     for p in sub.choices.values():     # `stagesep run --debug ...` works as well
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,

@@ -1,0 +1,47 @@
+"""``stagesep vehicle``: write a commented vehicle-file template, or check a file."""
+
+from __future__ import annotations
+
+import sys
+
+from ..atomicio import atomic_open, check_output_path
+from ..vehicle_io import check_file, template
+from ..parameters import InputError
+
+__all__ = ["register"]
+
+
+def _cmd_vehicle(args) -> int:
+    if args.template:
+        text = template(args.units)
+        if args.out:
+            check_output_path(args.out, "--out")
+            with atomic_open(args.out, "w") as fh:
+                fh.write(text)
+            print(f"stagesep vehicle: template ({args.units.upper()} units) -> {args.out}",
+                  file=sys.stderr)
+        else:
+            sys.stdout.write(text)
+        return 0
+    problems = check_file(args.check)
+    if problems:
+        for line in problems:
+            print(f"{args.check}: {line}", file=sys.stderr)
+        raise InputError("--check", args.check, f"{len(problems)} problem"
+                         f"{'s' if len(problems) > 1 else ''} (listed above)")
+    print(f"{args.check}: ok")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``vehicle`` to the sub-command parsers."""
+    p = sub.add_parser("vehicle", help="write a commented vehicle-file template, or check a file")
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument("--template", action="store_true",
+                      help="print (or --out) a commented template with Scanner's values")
+    what.add_argument("--check", metavar="FILE.toml",
+                      help="check a vehicle file: one line per problem on stderr, exit 2 if any")
+    p.add_argument("--units", choices=("us", "si"), default="us",
+                   help="units of the template (default us)")
+    p.add_argument("--out", metavar="FILE.toml", help="write the template here")
+    p.set_defaults(func=_cmd_vehicle)
