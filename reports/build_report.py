@@ -1,5 +1,8 @@
 #!/usr/bin/env python
-"""Build the Scanner study report: reports/scanner-study.html and .pdf.
+"""Build the study report: reports/<vehicle>-study.html and .pdf (default: Scanner).
+
+``--vehicle FILE`` builds the study of a vehicle TOML file instead of the
+paper's Scanner: reports/<file-stem>-study.{html,pdf}, in the file's units.
 
 Steps (one Python process):
 
@@ -22,7 +25,8 @@ Reproducible: ``SOURCE_DATE_EPOCH`` (default: the HEAD commit time) and
 ``FORCE_SOURCE_DATE=1`` are set for xelatex; no timestamps, paths or random
 ids reach the outputs.  Usage::
 
-    python reports/build_report.py [--out reports] [--mathjax PATH] [--jobs N]
+    python reports/build_report.py [--vehicle FILE] [--units US|SI] [--out reports]
+                                   [--mathjax PATH] [--jobs N]
 """
 
 from __future__ import annotations
@@ -48,6 +52,9 @@ BUILD_DIR = ROOT / ".build" / "report"
 DEFAULT_MATHJAX = ROOT / ".build" / "npm" / "node_modules" / "mathjax" / "es5" / "tex-svg-full.js"
 REPORT_NAME = "scanner-study"
 KERNEL = "python3"
+sys.path.insert(0, str(ROOT / "reports"))
+import run_notebook  # noqa: E402
+import summary as _summary  # noqa: E402
 
 #: The notebooks of the study, in report order.
 NOTEBOOKS = [
@@ -61,7 +68,8 @@ NOTEBOOKS = [
 #: are the Scanner study; only batch-safety is forced here).
 REPORT_PARAMETERS = {"interactive": False}
 
-TITLE = "Stage-separation dynamics of the Scanner rocket"
+TITLE_OF = "Stage-separation dynamics of the {name} rocket"
+TITLE = TITLE_OF.format(name="Scanner")
 SUBTITLE = ("An analysis workbook after D. R. Longren, \u201cStage Separation Dynamics of "
             "Spin-Stabilized Rockets\u201d: the paper\u2019s equations as printed, an exact "
             "two-body model, and a corrected reduced model")
@@ -77,7 +85,8 @@ def source_files() -> list[Path]:
     """Every file whose change should rebuild the report (also used by tests)."""
     files = [NOTEBOOK_DIR / n for n in NOTEBOOKS]
     files += sorted((ROOT / "stagesep_core").glob("*.py"))
-    files += [Path(__file__).resolve()]
+    files += [Path(__file__).resolve(), ROOT / "reports" / "summary.py",
+              ROOT / "reports" / "run_notebook.py"]
     files += sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file())
     return files
 
@@ -103,6 +112,13 @@ def git_commit() -> str:
         return "unknown"
 
 
+def report_name(vehicle=None) -> str:
+    """``scanner-study`` or ``<file-stem slug>-study``."""
+    from stagesep_core.study import slug
+
+    return "scanner-study" if vehicle is None else f"{slug(str(vehicle))}-study"
+
+
 def _log(msg: str) -> None:
     print(f"[report] {msg}", flush=True)
 
@@ -115,40 +131,40 @@ def _cache_key(name: str, params: dict) -> str:
     h = hashlib.sha256()
     files = [NOTEBOOK_DIR / name, ROOT / "requirements.lock"]
     files += sorted((ROOT / "stagesep_core").glob("*.py"))
+    if params.get("vehicle"):
+        files.append(Path(params["vehicle"]))
     for f in files:
         h.update(f.name.encode() + b"\0" + (f.read_bytes() if f.exists() else b"") + b"\0")
-    h.update(json.dumps([KERNEL, params, sys.version], sort_keys=True).encode())
+    shown = {k: (Path(v).name if k == "vehicle" else v) for k, v in params.items()}
+    h.update(json.dumps([KERNEL, shown, sys.version], sort_keys=True).encode())
     return h.hexdigest()[:20]
 
 
-def execute_all(jobs: int, use_cache: bool = True) -> list:
-    import papermill as pm
+def execute_all(jobs: int, params: dict, build_dir: Path, use_cache: bool = True) -> list:
+    """Execute (or reuse) every notebook with ``params`` (each gets those it declares;
+    a parameter no notebook declares is an error)."""
     import nbformat
 
-    exe_dir = BUILD_DIR / "executed"
-    cache_dir = BUILD_DIR / "cache"
+    exe_dir, cache_dir = build_dir / "executed", BUILD_DIR / "cache"
     exe_dir.mkdir(parents=True, exist_ok=True)
     cache_dir.mkdir(parents=True, exist_ok=True)
+    declared = {n: run_notebook.declared_parameters(NOTEBOOK_DIR / n) for n in NOTEBOOKS}
+    for k, v in params.items():
+        if not any(k in d for d in declared.values()):
+            raise run_notebook.UnknownParameter(f"{k} = {v!r}: no notebook of the study has this "
+                                                "parameter")
 
     def run(name: str):
         t0 = time.perf_counter()
-        src = NOTEBOOK_DIR / name
         dst = exe_dir / name
-        nb = nbformat.read(src, as_version=4)
-        params = {k: v for k, v in REPORT_PARAMETERS.items() if _declares(nb, k)}
-        cached = cache_dir / f"{Path(name).stem}-{_cache_key(name, params)}.ipynb"
+        mine = {k: v for k, v in params.items() if k in declared[name]}
+        key = _cache_key(name, mine)
+        cached = cache_dir / f"{Path(name).stem}-{key}.ipynb"
         if use_cache and cached.is_file():
             shutil.copyfile(cached, dst)
-            _log(f"reused {name} (notebook, core and environment unchanged)")
+            _log(f"reused {name} (notebook, core, vehicle and environment unchanged)")
             return nbformat.read(dst, as_version=4)
-        for old in cache_dir.glob(f"{Path(name).stem}-*.ipynb"):
-            old.unlink()
-        # The kernel runs in notebooks/ (as under nbval). Not papermill's ``cwd=``: that
-        # chdir()s the whole process, which is unsafe with notebooks run in threads.
-        pm.execute_notebook(str(src), str(dst), parameters=params, kernel_name=KERNEL,
-                            progress_bar=False, log_output=False,
-                            request_save_on_cell_execute=False,
-                            resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
+        run_notebook.execute(NOTEBOOK_DIR / name, dst, mine)
         _log(f"executed {name} in {time.perf_counter() - t0:.1f} s")
         shutil.copyfile(dst, cached)
         return nbformat.read(dst, as_version=4)
@@ -159,18 +175,13 @@ def execute_all(jobs: int, use_cache: bool = True) -> list:
     return [run(n) for n in NOTEBOOKS]
 
 
-def _declares(nb, name: str) -> bool:
-    for cell in nb.cells:
-        if cell.cell_type == "code" and "parameters" in cell.metadata.get("tags", []):
-            return re.search(rf"^\s*{re.escape(name)}\s*[:=]", cell.source, re.M) is not None
-    return False
-
-
 # ---------------------------------------------------------------------------
 # 2. merge
 # ---------------------------------------------------------------------------
 _HEADING = re.compile(r"^(#{1,2})\s+(.*?)\s*$", re.M)
 _CAPTION = re.compile(r"\*\*(Figure|Table) \d+\.\*\*")
+_REF = re.compile(r"\{(fig|tab|sec):([A-Za-z0-9_-]+)\}")
+FINDINGS_MIME = "application/vnd.stagesep.findings+json"
 
 
 def _anchor(text: str) -> str:
@@ -198,7 +209,8 @@ def _md(source: str, tags: list[str] | None = None):
     return cell
 
 
-def _clean_outputs(cell, where: str) -> list:
+def _clean_outputs(cell, where: str, findings: dict) -> list:
+    """Outputs kept for the report; findings outputs go to ``findings``."""
     keep = []
     for out in cell.get("outputs", []):
         if out.get("output_type") == "stream" and out.get("name") == "stderr":
@@ -208,52 +220,39 @@ def _clean_outputs(cell, where: str) -> list:
             continue
         if out.get("output_type") == "error":
             raise RuntimeError(f"error output in {where}: {out.get('ename')}: {out.get('evalue')}")
+        data = out.get("data", {})
+        if FINDINGS_MIME in data:
+            doc = data[FINDINGS_MIME]
+            findings[doc["section"]] = doc["data"]
+            continue
         out = copy.deepcopy(out)
         if "execution_count" in out:
             out["execution_count"] = None
         md = out.get("metadata")
         if md is not None:
-            out["metadata"] = {k: v for k, v in md.items() if k in ("image/png",)}
+            out["metadata"] = {k: v for k, v in md.items() if k in ("image/png", "stagesep")}
         keep.append(out)
     return keep
 
 
-def merge(executed: list, *, epoch: int, commit: str):
-    """One notebook: front matter + sections + appendix, deterministic."""
+def _sections(executed: list, sec: int, toc: list, findings: dict) -> tuple[list, dict, int]:
+    """The notebooks' cells, headings numbered from ``sec + 1``; ``{NN: section number}``."""
     import nbformat
 
-    from stagesep_core import scanner
-    from stagesep_core import plots
-
-    date = _dt.datetime.fromtimestamp(epoch, tz=_dt.timezone.utc).strftime("%Y-%m-%d")
-    body = []
-    sec = 1  # section 1 is the vehicle data
-    toc = [(f"1", "The Scanner vehicle", 1)]
-    table1 = plots.vehicle_table(scanner(1), number=0)  # renumbered below
-    front_vehicle = _md(
-        "# 1 The Scanner vehicle\n\n"
-        "All sections study the Scanner configuration of the paper's illustrative example. "
-        "Its data (the paper's Table 1, with the OCR's garbled labels corrected) are below; "
-        "the initial pitch and yaw rates lie on the circle of Eq. (63), and the paper's three "
-        "cases are the points $(q_0, r_0) = (0, 0.078)$, $(-0.0495, 0.0285)$ and "
-        "$(0, -0.021)$ rad/s. The paper does not say where the rails end, so the travel of "
-        "the shoes until the front shoes come free is an explicit parameter; the rear shoes "
-        "come free one shoe spacing later.\n\n" + table1)
-
+    body, secmap = [], {}
     for k, nb in enumerate(executed):
         name = NOTEBOOKS[k]
         sub = 0
         for cell in nb.cells:
             tags = cell.metadata.get("tags", [])
             if cell.cell_type == "markdown":
-                src = cell.source
 
                 def number(m):
                     nonlocal sec, sub
                     level, text = len(m.group(1)), m.group(2)
                     if level == 1:
-                        sec += 1
-                        sub = 0
+                        sec, sub = sec + 1, 0
+                        secmap[name[:2]] = sec
                         num = f"{sec}"
                     else:
                         sub += 1
@@ -261,50 +260,22 @@ def merge(executed: list, *, epoch: int, commit: str):
                     toc.append((num, text, level))
                     return f"{m.group(1)} {num} {text}"
 
-                src = _HEADING.sub(number, src)
-                body.append(_md(src))
+                body.append(_md(_HEADING.sub(number, cell.source)))
             elif cell.cell_type == "code":
                 if "injected-parameters" in tags or "parameters" in tags:
                     continue
-                outs = _clean_outputs(cell, f"{name}")
-                if not outs:
-                    continue
-                new = nbformat.v4.new_code_cell(cell.source)
-                new.outputs = outs
-                body.append(new)
+                outs = _clean_outputs(cell, name, findings)
+                if outs:
+                    new = nbformat.v4.new_code_cell(cell.source)
+                    new.outputs = outs
+                    body.append(new)
+    return body, secmap, sec
 
-    # appendix: parameters and build
-    sec += 1
-    app = [f"# {sec} Appendix: parameters and build\n",
-           "Each section is one notebook of `notebooks/`, executed with papermill with the "
-           "defaults of its `parameters` cell (listed here; `interactive` is forced to False). "
-           "Rerun a section with other values, e.g. "
-           "`papermill -k python3 -p case 2 notebooks/02_phase2_hinging.ipynb out.ipynb`.\n"]
-    toc.append((f"{sec}", "Appendix: parameters and build", 1))
-    for k, nb in enumerate(executed):
-        rows = [(f"`{n}`", t, f"`{d}`", h) for n, t, d, h in _parameters_of(nb)]
-        app.append(plots.table_markdown(["parameter", "type", "default", "meaning"], rows,
-                                        f"Parameters of `{NOTEBOOKS[k]}`.", align="llll",
-                                        number=0))
-    app.append(f"Built from commit `{commit}` of {date} (the date is the commit's); "
-               "numbers and figures are reproducible byte for byte from the same commit.\n")
-    appendix = _md("\n".join(app))
 
-    title_html = _md(
-        f'<div class="report-title"><h1 class="report-title">{TITLE}</h1>\n'
-        f'<p class="report-subtitle">{SUBTITLE}</p>\n'
-        f'<p class="report-meta">{AUTHOR} &middot; commit <code>{commit}</code> &middot; {date}</p></div>',
-        [HTML_ONLY])
-    toc_lines = ["**Contents**\n"]
-    for num, text, level in toc:
-        indent = "    " if level == 2 else ""
-        toc_lines.append(f"{indent}- [{num} {text}](#{_anchor(f'{num} {text}')})")
-    toc_cell = _md("\n".join(toc_lines) + "\n", [HTML_ONLY])
-
-    cells = [title_html, toc_cell, front_vehicle] + body + [appendix]
-
-    # renumber captions across the document, in order
+def _number_and_resolve(cells: list, secmap: dict) -> dict:
+    """Renumber captions in order, then replace ``{fig:x}``/``{tab:x}``/``{sec:NN}``."""
     counters = {"Figure": 0, "Table": 0}
+    labels = {}
 
     def renum(m):
         counters[m.group(1)] += 1
@@ -313,36 +284,153 @@ def merge(executed: list, *, epoch: int, commit: str):
     for cell in cells:
         if cell.cell_type == "markdown":
             cell.source = _CAPTION.sub(renum, cell.source)
-        else:
+        if cell.cell_type != "code":
+            continue
+        for out in cell.outputs:
+            data = out.get("data", {})
+            if "text/markdown" in data and _CAPTION.search(data["text/markdown"]):
+                data["text/markdown"] = _CAPTION.sub(renum, data["text/markdown"])
+                label = out.get("metadata", {}).get("stagesep", {}).get("label")
+                if label:
+                    kind = "Figure" if label.startswith("fig:") else "Table"
+                    labels[label] = str(counters[kind])
+            out.get("metadata", {}).pop("stagesep", None)
+    labels.update({f"sec:{k}": str(v) for k, v in secmap.items()})
+
+    def ref(m):
+        key = f"{m.group(1)}:{m.group(2)}"
+        if key not in labels:
+            raise RuntimeError(f"reference {{{key}}} to no figure, table or section of the report")
+        return labels[key]
+
+    for cell in cells:
+        if cell.cell_type == "markdown":
+            cell.source = _REF.sub(ref, cell.source)
+        elif cell.cell_type == "code":
             for out in cell.outputs:
                 data = out.get("data", {})
                 if "text/markdown" in data:
-                    data["text/markdown"] = _CAPTION.sub(renum, data["text/markdown"])
+                    data["text/markdown"] = _REF.sub(ref, data["text/markdown"])
+    return counters
 
+
+def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
+    """Title (HTML), summary page, vehicle section."""
+    from stagesep_core import plots
+
+    b = study.base
+    travel = study.fmt(b.guide.phase1_travel, "length", ".3g")
+    summary = _md("# Summary\n\n" + _summary.summary_markdown(findings, study.name,
+                                                               f"phase-1 travel {travel}"))
+    title_html = _md(
+        f'<div class="report-title"><h1 class="report-title">{title}</h1>\n'
+        f'<p class="report-subtitle">{SUBTITLE}</p>\n'
+        f'<p class="report-meta">{AUTHOR} &middot; commit <code>{commit}</code> &middot; {date}</p></div>',
+        [HTML_ONLY])
+    if study.is_scanner:
+        intro = ("All sections study the Scanner configuration of the paper's illustrative "
+                 "example. Its data (the paper's Table 1, with the OCR's garbled labels corrected) "
+                 "are in Table {tab:vehicle}; the initial pitch and yaw rates lie on the circle of "
+                 "Eq. (63), and the paper's three cases are the points $(q_0, r_0) = (0, 0.078)$, "
+                 "$(-0.0495, 0.0285)$ and $(0, -0.021)$ rad/s. The paper does not say where the "
+                 "rails end, so the travel of the shoes until the front shoes come free is an "
+                 "explicit parameter; the rear shoes come free one shoe spacing later.")
+        caption = ("Scanner vehicle data (Table 1 of the paper, labels corrected), and the one "
+                   "datum the paper does not give, the rail travel.")
+    else:
+        intro = (f"All sections study {study.name}, read from the vehicle file "
+                 f"`{study.source}` (Table {{tab:vehicle}}, in {study.units} units as the file). "
+                 "The paper's Scanner-only parts (its stated results, the Eq. (63) circle of "
+                 "initial rates, the fit of the unknown rail length) say where they are left out "
+                 "and why.")
+        caption = f"{study.name}: vehicle data from `{study.source}`."
+    table = plots.vehicle_table(b, caption, number=0, units=study.units,
+                                scanner_rows=study.is_scanner)
+    front = _md(f"# 1 The {study.name} vehicle\n\n{intro}\n\n" + table)
+    front.metadata["stagesep_label"] = "tab:vehicle"
+    return [title_html, summary], front
+
+
+def _appendix(executed, sec: int, commit: str, date: str, vehicle_arg: str) -> str:
+    from stagesep_core import plots
+
+    app = [f"# {sec} Appendix: parameters and build\n",
+           "Each section is one notebook of `notebooks/`, executed with papermill with the "
+           "defaults of its `parameters` cell (listed here)"
+           + (f", and `vehicle` = `{vehicle_arg}`" if vehicle_arg else "")
+           + "; `interactive` is forced to False. A parameter a notebook does not declare, a "
+           "wrong type or a bad value stops the run with one line naming it. Rerun a section "
+           "with other values, e.g.\n\n"
+           "`.venv/bin/python reports/run_notebook.py notebooks/02_phase2_hinging.ipynb "
+           "out.ipynb -p cases [2] -p spin 25`\n\n"
+           "or build the whole study of another vehicle with "
+           "`make report VEHICLE=examples/kestrel.toml`.\n"]
+    for k, nb in enumerate(executed):
+        rows = [(f"`{n}`", t, f"`{d}`", h) for n, t, d, h in _parameters_of(nb)]
+        app.append(plots.table_markdown(["parameter", "type", "default", "meaning"], rows,
+                                        f"Parameters of `{NOTEBOOKS[k]}`.", align="llll",
+                                        number=0))
+    app.append(f"Built from commit `{commit}` of {date} (the date is the commit's); "
+               "numbers and figures are reproducible byte for byte from the same commit.\n")
+    return "\n".join(app)
+
+
+def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = ""):
+    """One notebook: summary + vehicle + sections + conclusions + appendix, deterministic."""
+    import nbformat
+
+    date = _dt.datetime.fromtimestamp(epoch, tz=_dt.timezone.utc).strftime("%Y-%m-%d")
+    title = TITLE_OF.format(name=study.name)
+    toc, findings = [("1", f"The {study.name} vehicle", 1)], {}
+    body, secmap, sec = _sections(executed, 1, toc, findings)
+    missing = {"phase1", "phase2", "sensitivity", "physics"} - set(findings)
+    if missing:
+        raise RuntimeError(f"findings missing from the notebooks: {sorted(missing)}")
+    head, front = _front(study, title, commit, date, findings)
+    sec += 1
+    conclusions = _md(f"# {sec} Conclusions\n\n"
+                      + _summary.conclusions_markdown(findings, study.name))
+    toc.append((f"{sec}", "Conclusions", 1))
+    sec += 1
+    appendix = _md(_appendix(executed, sec, commit, date, vehicle_arg))
+    toc.append((f"{sec}", "Appendix: parameters and build", 1))
+    toc_lines = ["**Contents**\n"]
+    for num, text, level in toc:
+        indent = "    " if level == 2 else ""
+        toc_lines.append(f"{indent}- [{num} {text}](#{_anchor(f'{num} {text}')})")
+    toc_cell = _md("\n".join(toc_lines) + "\n", [HTML_ONLY])
+    toc_pdf = nbformat.v4.new_raw_cell("\\clearpage\n\\tableofcontents\n\\clearpage\n",
+                                       metadata={"raw_mimetype": "text/latex"})
+    # the vehicle table is the first table: label it so the text can refer to it
+    front.source = front.source.replace("{tab:vehicle}", "1")
+    cells = head + [toc_pdf, toc_cell, front] + body + [conclusions, appendix]
+    counts = _number_and_resolve(cells, secmap)
     for i, cell in enumerate(cells):
         cell.id = f"cell-{i:04d}"
         if cell.cell_type == "code":
             cell.execution_count = None
-        cell.metadata = {"tags": cell.metadata["tags"]} if cell.metadata.get("tags") else {}
-
+        keep = {"tags": cell.metadata["tags"]} if cell.metadata.get("tags") else {}
+        if "raw_mimetype" in cell.metadata:
+            keep["raw_mimetype"] = cell.metadata["raw_mimetype"]
+        cell.metadata = keep
     merged = nbformat.v4.new_notebook()
     merged.cells = cells
     merged.metadata = {
         "kernelspec": {"name": KERNEL, "display_name": "Python 3 (ipykernel)",
                        "language": "python"},
         "language_info": {"name": "python"},
-        "title": TITLE,
+        "title": title,
         "authors": [{"name": AUTHOR}],
         "date": date,
         "stagesep": {"commit": commit},
     }
-    return merged, counters
+    return merged, counts
 
 
 # ---------------------------------------------------------------------------
 # 3./4. export
 # ---------------------------------------------------------------------------
-def export_html(nb, mathjax_js: str) -> str:
+def export_html(nb, mathjax_js: str, name: str) -> str:
     from nbconvert import HTMLExporter
 
     exp = HTMLExporter(template_name="stagesep_html", extra_template_basedirs=[str(TEMPLATE_DIR)])
@@ -352,18 +440,46 @@ def export_html(nb, mathjax_js: str) -> str:
     exp.embed_images = True
     exp.anchor_link_text = ""
     body, _ = exp.from_notebook_node(nb, resources={"mathjax_inline": mathjax_js,
-                                                     "metadata": {"name": REPORT_NAME}})
+                                                     "metadata": {"name": name}})
     if re.search(r"""<(script|link)[^>]+(src|href)=["']?(https?:)?//""", body):
         raise RuntimeError("HTML report references a network resource")
     return body
 
 
-def export_pdf(nb) -> bytes:
+def _pdf_layout(nb) -> None:
+    """PDF only: each figure with its caption as one float; a table's caption kept with
+    its table; pending floats placed before each section."""
+    import nbformat
+
+    cells = []
+    for cell in nb.cells:
+        if cell.cell_type == "markdown" and re.match(r"#\s", cell.source):
+            cells.append(nbformat.v4.new_raw_cell("\\stagesepfloatbarrier\n",
+                                                  metadata={"raw_mimetype": "text/latex"}))
+        if cell.cell_type == "code":
+            outs = []
+            for out in cell.outputs:
+                md = out.get("data", {}).get("text/markdown", "")
+                if md.startswith("**Figure") and outs and "image/png" in outs[-1].get("data", {}):
+                    outs[-1].setdefault("metadata", {})["stagesep_caption"] = md
+                    continue
+                if md.startswith("**Table"):
+                    out["data"]["text/markdown"] = "\\stagesepneedspace{7\\baselineskip}\n\n" + md
+                outs.append(out)
+            cell.outputs = outs
+        if cell.cell_type == "markdown" and "**Table" in cell.source:
+            cell.source = cell.source.replace("**Table", "\\stagesepneedspace{7\\baselineskip}\n\n**Table")
+        cells.append(cell)
+    nb.cells = cells
+
+
+def export_pdf(nb, name: str) -> bytes:
     from nbconvert import PDFExporter
     from nbconvert.preprocessors import TagRemovePreprocessor
 
     nb = copy.deepcopy(nb)
     nb, _ = TagRemovePreprocessor(remove_cell_tags={HTML_ONLY}, enabled=True).preprocess(nb, {})
+    _pdf_layout(nb)
     exp = PDFExporter(template_name="stagesep_latex", extra_template_basedirs=[str(TEMPLATE_DIR)])
     exp.exclude_input = True
     exp.exclude_input_prompt = True
@@ -371,7 +487,7 @@ def export_pdf(nb) -> bytes:
     exp.latex_command = ["xelatex", "-interaction=nonstopmode", "-halt-on-error", "{filename}"]
     exp.verbose = False
     exp.latex_count = 2  # contents page numbers settle after two passes
-    pdf, _ = exp.from_notebook_node(nb, resources={"metadata": {"name": REPORT_NAME},
+    pdf, _ = exp.from_notebook_node(nb, resources={"metadata": {"name": name},
                                                    "subtitle": SUBTITLE})
     return pdf
 
@@ -383,8 +499,25 @@ def _write_atomic(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
-def main(argv=None) -> int:
+def _check_tools(args) -> str | None:
+    if not args.mathjax.is_file():
+        return (f"MathJax not found at {args.mathjax}; run `make report` (it installs npm "
+                "package mathjax@3.2.2 into .build/npm) or pass --mathjax")
+    if not args.no_pdf:
+        missing = [t for t in ("xelatex", "pandoc") if shutil.which(t) is None]
+        if missing:
+            return (f"{', '.join(missing)} not on PATH. Install (Debian/Ubuntu, as root): "
+                    "apt-get install -y --no-install-recommends pandoc texlive-xetex "
+                    "texlive-fonts-recommended texlive-plain-generic poppler-utils")
+    return None
+
+
+def _parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--vehicle", type=Path, default=None,
+                    help="vehicle TOML file (default: the paper's Scanner)")
+    ap.add_argument("--units", choices=("US", "SI"), default=None,
+                    help="units of tables and labels (default: the vehicle file's; Scanner: US)")
     ap.add_argument("--out", type=Path, default=ROOT / "reports", help="output folder")
     ap.add_argument("--mathjax", type=Path, default=DEFAULT_MATHJAX,
                     help="MathJax 3 es5/tex-svg-full.js to inline")
@@ -395,57 +528,74 @@ def main(argv=None) -> int:
                     help="execute every notebook even if its cached execution is current")
     ap.add_argument("--reuse-executed", action="store_true",
                     help="skip execution: merge and export the notebooks executed by the last "
-                         "build (.build/report/executed), with its commit and date")
+                         "build of this vehicle, with its commit and date")
     args = ap.parse_args(argv)
     args.out = args.out.resolve()
     args.mathjax = args.mathjax.resolve()
+    return args
 
-    if not args.mathjax.is_file():
-        print(f"error: MathJax not found at {args.mathjax}; run `make report` (it installs "
-              "npm package mathjax@3.2.2 into .build/npm) or pass --mathjax", file=sys.stderr)
+
+def main(argv=None) -> int:
+    import nbformat
+
+    from stagesep_core import InputError
+    from stagesep_core.study import load_study
+
+    args = _parse(argv)
+    problem = _check_tools(args)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return 2
-    if not args.no_pdf:
-        missing = [t for t in ("xelatex", "pandoc") if shutil.which(t) is None]
-        if missing:
-            print(f"error: {', '.join(missing)} not on PATH. Install (Debian/Ubuntu, as root): "
-                  "apt-get install -y --no-install-recommends pandoc texlive-xetex "
-                  "texlive-fonts-recommended texlive-plain-generic poppler-utils",
-                  file=sys.stderr)
-            return 2
-
-    info_path = BUILD_DIR / "build-info.json"
+    name = report_name(args.vehicle)
+    build_dir = BUILD_DIR / name
+    params = dict(REPORT_PARAMETERS)
+    if args.vehicle is not None:
+        params["vehicle"] = str(args.vehicle.resolve())
+    if args.units:
+        params["units"] = args.units
+    try:
+        study = load_study(params.get("vehicle"), units=args.units)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    info_path = build_dir / "build-info.json"
     t0 = time.perf_counter()
     if args.reuse_executed:
-        import nbformat
-
         info = json.loads(info_path.read_text())
         epoch, commit = int(info["epoch"]), info["commit"]
-        executed = [nbformat.read(BUILD_DIR / "executed" / n, as_version=4) for n in NOTEBOOKS]
+        executed = [nbformat.read(build_dir / "executed" / n, as_version=4) for n in NOTEBOOKS]
     else:
         epoch, commit = source_date_epoch(), git_commit()
-        executed = execute_all(args.jobs, use_cache=not args.no_cache)
+        try:
+            executed = execute_all(args.jobs, params, build_dir, use_cache=not args.no_cache)
+        except run_notebook.UnknownParameter as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        except Exception as exc:  # noqa: BLE001 - a failing notebook: one line
+            if getattr(exc, "ename", None) is None:
+                raise
+            print(f"error: {run_notebook.error_line(exc)}", file=sys.stderr)
+            return 2
         info_path.write_text(json.dumps({"epoch": epoch, "commit": commit}) + "\n")
     os.environ["SOURCE_DATE_EPOCH"] = str(epoch)
     os.environ["FORCE_SOURCE_DATE"] = "1"
     t1 = time.perf_counter()
-    merged, counts = merge(executed, epoch=epoch, commit=commit)
-    import nbformat
-
-    BUILD_DIR.mkdir(parents=True, exist_ok=True)
+    shown = study.source if args.vehicle is not None else ""
+    merged, counts = merge(executed, epoch=epoch, commit=commit, study=study, vehicle_arg=shown)
     if not args.reuse_executed:
-        nbformat.write(merged, BUILD_DIR / f"{REPORT_NAME}.ipynb")
-    html = export_html(merged, args.mathjax.read_text(encoding="utf-8"))
-    out_html = args.out / f"{REPORT_NAME}.html"
+        nbformat.write(merged, build_dir / f"{name}.ipynb")
+    html = export_html(merged, args.mathjax.read_text(encoding="utf-8"), name)
+    out_html = args.out / f"{name}.html"
     _write_atomic(out_html, html.encode("utf-8"))
     t2 = time.perf_counter()
-    _log(f"wrote {out_html.relative_to(ROOT) if out_html.is_relative_to(ROOT) else out_html} "
-         f"({len(html) / 1e6:.1f} MB, {counts['Figure']} figures, {counts['Table']} tables)")
+    rel = lambda p: p.relative_to(ROOT) if p.is_relative_to(ROOT) else p  # noqa: E731
+    _log(f"wrote {rel(out_html)} ({len(html) / 1e6:.1f} MB, {counts['Figure']} figures, "
+         f"{counts['Table']} tables)")
     if not args.no_pdf:
-        pdf = export_pdf(merged)
-        out_pdf = args.out / f"{REPORT_NAME}.pdf"
+        pdf = export_pdf(merged, name)
+        out_pdf = args.out / f"{name}.pdf"
         _write_atomic(out_pdf, pdf)
-        _log(f"wrote {out_pdf.relative_to(ROOT) if out_pdf.is_relative_to(ROOT) else out_pdf} "
-             f"({len(pdf) / 1e6:.1f} MB)")
+        _log(f"wrote {rel(out_pdf)} ({len(pdf) / 1e6:.1f} MB)")
     t3 = time.perf_counter()
     _log(f"times: execute {t1 - t0:.1f} s, merge+HTML {t2 - t1:.1f} s, PDF {t3 - t2:.1f} s, "
          f"total {t3 - t0:.1f} s")

@@ -12,7 +12,13 @@ they never pop up twice in a notebook and render the same under any backend.
 metadata, which keeps the report byte-reproducible.
 
 Captions are numbered per kernel session ("Figure 1.", "Table 1.", ...); the
-report build renumbers them across the merged document.
+report build renumbers them across the merged document and replaces the
+references ``{fig:NAME}`` / ``{tab:NAME}`` in the text by the numbers of the
+figures and tables shown with ``label="NAME"``.
+
+Units: ``setup(units="SI")`` makes every figure and table of the session show
+forces in N, moments in N m, lengths in m, speeds in m/s (:mod:`.units`);
+the default is US customary, as the paper.
 """
 
 from __future__ import annotations
@@ -23,6 +29,8 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
+
+from . import units as _units
 
 __all__ = [
     "DEG",
@@ -50,6 +58,15 @@ __all__ = [
     "heatmap",
     "scatter_circle",
     "history_panels",
+    "unit",
+    "cv",
+    "findings",
+    "headline",
+    "headline_unit",
+    "mark_x",
+    "reference_panels",
+    "conservation",
+    "scatter",
 ]
 
 #: degrees per radian (unit conversion only)
@@ -63,26 +80,33 @@ WIDTH = 7.0
 
 _counters = {"Figure": 0, "Table": 0}
 
+#: Unit system of the session's figures and tables ("US" or "SI"), set by setup().
+_state = {"units": "US"}
+
 # Colours and line styles per case / model, stable across all figures.
 CASE_STYLE = {
     1: dict(color="#1f77b4", ls="-"),
     2: dict(color="#d62728", ls="--"),
     3: dict(color="#2ca02c", ls="-."),
 }
+# exact is drawn wide and pale, corrected dashed on top: where they agree both stay visible.
 MODEL_STYLE = {
-    "longren": dict(color="#d62728", ls="--"),
-    "exact": dict(color="#1f77b4", ls="-"),
-    "corrected": dict(color="#2ca02c", ls=":"),
+    "longren": dict(color="#d62728", ls="-."),
+    "exact": dict(color="#1f77b4", ls="-", lw=2.8, alpha=0.55),
+    "corrected": dict(color="#2ca02c", ls="--", lw=1.3),
 }
 PHASE_SHADE = {2: "#f2f2f2"}
 
 
-def setup() -> None:
-    """Set matplotlib style for the workbook (fonts, grid, sizes).
+def setup(units: str = "US") -> None:
+    """Set matplotlib style for the workbook (fonts, grid, sizes) and the units
+    ("US" or "SI") of every figure and table that follows.
 
-    Only rcParams; call once at the top of a notebook.
+    Only rcParams and the unit choice; call once at the top of a notebook.
     """
     import matplotlib as mpl
+
+    _state["units"] = _units.check_system(units)
 
     mpl.rcParams.update({
         "figure.dpi": DPI,
@@ -100,6 +124,16 @@ def setup() -> None:
         "path.simplify": True,
     })
     reset_numbering()
+
+
+def unit(quantity: str) -> str:
+    """Unit of ``quantity`` in the session's units, as label text (``slug ft$^2$``)."""
+    return _units.unit(quantity, _state["units"]).replace("^2", "$^2$")
+
+
+def cv(values, quantity: str):
+    """Core values (slug, ft, s, lb) of ``quantity`` in the session's units."""
+    return _units.to_display(values, quantity, _state["units"])
 
 
 def reset_numbering() -> None:
@@ -121,13 +155,39 @@ def png_bytes(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
-def show(fig: Figure, caption: str) -> None:
-    """Display ``fig`` as a PNG with a numbered caption below it."""
+def _label_md(kind: str, label: str | None) -> dict:
+    return {"stagesep": {"label": f"{kind}:{label}"}} if label else {}
+
+
+def show(fig: Figure, caption: str, label: str | None = None) -> None:
+    """Display ``fig`` as a PNG with a numbered caption below it.
+
+    ``label`` names the figure for references ``{fig:label}`` in the text.
+    """
     from IPython.display import Image, Markdown, display
 
     n = _next("Figure")
     display(Image(data=png_bytes(fig), format="png"))
-    display(Markdown(f"**Figure {n}.** {caption}"))
+    display(Markdown(f"**Figure {n}.** {caption}"), metadata=_label_md("fig", label))
+
+
+#: MIME type of the machine-readable findings a notebook hands to the report build.
+FINDINGS_MIME = "application/vnd.stagesep.findings+json"
+
+
+def findings(section: str, data: Mapping) -> None:
+    """Hand numbers to the report's summary and conclusions (not shown in the report).
+
+    ``data`` holds plain numbers, strings, booleans, lists and dicts; the build
+    collects them by ``section`` and writes the summary page from them.
+    """
+    import json
+
+    from IPython.display import display
+
+    doc = json.loads(json.dumps({"section": section, "data": data}, default=float))
+    display({FINDINGS_MIME: doc, "text/plain": f"[findings {section}: {', '.join(data)}]"},
+            raw=True)
 
 
 def markdown(text: str) -> None:
@@ -161,18 +221,40 @@ def table_markdown(headers: Sequence[str], rows: Iterable[Sequence], caption: st
             raise ValueError(f"row {row!r} has {len(row)} cells, expected {ncol}")
         body.append(row)
     head = [_md_cell(h) for h in headers]
-    # Dash counts proportional to the widest entry: pandoc sizes wide tables by them.
-    width = [max([_visible_len(head[j])] + [_visible_len(r[j]) for r in body]) for j in range(ncol)]
-    rule = []
-    for a, w in zip(align, width):
-        # text columns wrap (capped share); numbers get a little room so they never wrap
-        d = "-" * (max(3, min(w, 32)) if a == "l" else max(3, w + 2))
-        rule.append(d + ":" if a == "r" else (":" + d + ":" if a == "c" else ":" + d))
+    rule = [(":" + "-" * (w - 1) + ":") if a == "c" else
+            ("-" * (w - 1) + ":" if a == "r" else ":" + "-" * (w - 1))
+            for a, w in zip(align, _column_widths(head, body, align))]
     lines_ = [f"**Table {number}.** {caption}" if number is not None else caption, "",
               "| " + " | ".join(head) + " |",
               "| " + " | ".join(rule) + " |"]
     lines_ += ["| " + " | ".join(r) + " |" for r in body]
     return "\n".join(lines_) + "\n"
+
+
+#: Characters of table text that fit the report's line (A4, 11 pt, pandoc's relative widths).
+TABLE_BUDGET = 88
+
+
+def _column_widths(head, body, align) -> list[int]:
+    """Dash counts of the Markdown rule: pandoc gives columns widths in their
+    proportion.  Cells never wrap (number columns, and the first column
+    while it fits); headers wrap at their words; when the natural widths do
+    not fit the line, the widest text columns after the first give way."""
+    import re
+
+    ncol = len(head)
+    cells = [max([_visible_len(r[j]) for r in body] or [1]) for j in range(ncol)]
+    words = [max(_visible_len(w) for w in re.split(r"\s+", head[j]) or [""]) for j in range(ncol)]
+    width = [max(3, c, w) + 1 for c, w in zip(cells, words)]
+    text_cols = [j for j in range(1, ncol) if align[j] == "l"] or ([0] if align[0] == "l" else [])
+    while sum(width) > TABLE_BUDGET and text_cols:
+        j = max(text_cols, key=lambda k: width[k])
+        floor = max(12, words[j] + 1)
+        if width[j] <= floor:
+            text_cols.remove(j)
+            continue
+        width[j] = max(floor, width[j] - (sum(width) - TABLE_BUDGET))
+    return width
 
 
 def _visible_len(text: str) -> int:
@@ -184,43 +266,60 @@ def _visible_len(text: str) -> int:
 
 
 def table(headers: Sequence[str], rows: Iterable[Sequence], caption: str,
-          align: str | None = None) -> None:
-    """Display a numbered Markdown table (see :func:`table_markdown`)."""
+          align: str | None = None, label: str | None = None) -> None:
+    """Display a numbered Markdown table (see :func:`table_markdown`); ``label``
+    names it for references ``{tab:label}``."""
     from IPython.display import Markdown, display
 
-    display(Markdown(table_markdown(headers, rows, caption, align, number=_next("Table"))))
+    display(Markdown(table_markdown(headers, rows, caption, align, number=_next("Table"))),
+            metadata=_label_md("tab", label))
 
 
-def vehicle_table(v, caption: str = "Scanner vehicle data (Table 1 of the paper, labels "
-                  "corrected), and the one datum the paper does not give.",
-                  number: int | None = 1) -> str:
-    """Markdown table of a vehicle's data, in the paper's symbols and units."""
+def vehicle_table(v, caption: str, number: int | None = 1, *, units: str = "US",
+                  scanner_rows: bool = False) -> str:
+    """Markdown table of a vehicle's data, in the paper's symbols, in ``units``.
+
+    ``scanner_rows`` adds the paper's Eq. (63) circle of initial rates (Scanner).
+    """
     up, lo, g, c = v.upper, v.lower, v.guide, v.conditions
+
+    def val(x, q, spec):
+        return fmt(_units.to_display(x, q, units), spec)
+
+    def u(q):
+        return _units.unit(q, units).replace("^2", "$^2$")
+
     rows = [
-        ("upper-stage mass", "$m_1$", f"{up.mass:.2f}", "slug"),
-        ("lower-stage mass", "$m_2$", f"{lo.mass:.2f}", "slug"),
-        ("reduced mass $m_1 m_2/(m_1+m_2)$", "$m_{1,2}$", f"{v.reduced_mass:.3f}", "slug"),
-        ("upper-stage roll inertia", "$I_{xx1}$", f"{up.ixx:.2f}", "slug ft$^2$"),
-        ("lower-stage roll inertia", "$I_{xx2}$", f"{lo.ixx:.2f}", "slug ft$^2$"),
-        ("upper-stage pitch (= yaw) inertia", "$I_{yy1}$", f"{up.iyy:.1f}", "slug ft$^2$"),
-        ("lower-stage pitch (= yaw) inertia", "$I_{yy2}$", f"{lo.iyy:.1f}", "slug ft$^2$"),
-        ("upper-stage product of inertia", "$I_{xz1}$", f"{up.ixz:.1f}", "slug ft$^2$"),
-        ("lower-stage product of inertia (pitch plane)", "$I_{xz2}$", f"{lo.ixz:.1f}",
-         "slug ft$^2$"),
-        ("upper c.g. to rear shoe", "$l_1$", f"{g.l1:.3f}", "ft"),
-        ("upper c.g. to front shoe", "$l_2$", f"{g.l2:.3f}", "ft"),
-        ("shoe spacing", "$l_1 - l_2$", f"{g.shoe_spacing:.3f}", "ft"),
-        ("lower c.g. to rear-shoe rail point, $t=0$", "$l_{30}$", f"{g.l30:.2f}", "ft"),
-        ("lower c.g. to front-shoe rail point, $t=0$", "$l_{40}$", f"{g.l40:.2f}", "ft"),
-        ("spin rate", "$p_0$", f"{c.spin:.1f}", "rad/s"),
-        ("forward speed of the upper stage", "$u_1$", f"{c.u1:.0f}", "ft/s"),
-        ("initial separation velocity", r"$\Delta\dot x_0$", f"{c.dx0:.1f}", "ft/s"),
-        ("sliding-friction coefficient", r"$\mu$", f"{c.mu:.2f}", "--"),
-        (r"initial rates: any point of the circle $q_0^2 + (r_0 - 0.0285)^2 = 24.5\times10^{-4}$"
-         " (Eq. 63)", "$q_0, r_0$", "radius 0.0495", "rad/s"),
-        ("rail travel until the front shoes come free (not in the paper)", "--",
-         f"{g.phase1_travel:.2f}", "ft"),
+        ("upper-stage mass", "$m_1$", val(up.mass, "mass", ".4g"), u("mass")),
+        ("lower-stage mass", "$m_2$", val(lo.mass, "mass", ".4g"), u("mass")),
+        ("reduced mass $m_1 m_2/(m_1+m_2)$", "$m_{1,2}$", val(v.reduced_mass, "mass", ".4g"),
+         u("mass")),
+        ("upper-stage roll inertia", "$I_{xx1}$", val(up.ixx, "inertia", ".4g"), u("inertia")),
+        ("lower-stage roll inertia", "$I_{xx2}$", val(lo.ixx, "inertia", ".4g"), u("inertia")),
+        ("upper-stage pitch (= yaw) inertia", "$I_{yy1}$", val(up.iyy, "inertia", ".4g"),
+         u("inertia")),
+        ("lower-stage pitch (= yaw) inertia", "$I_{yy2}$", val(lo.iyy, "inertia", ".4g"),
+         u("inertia")),
+        ("lower-stage product of inertia", "$I_{xz2}$", val(lo.ixz, "inertia", ".4g"),
+         u("inertia")),
+        ("upper c.g. to rear shoe", "$l_1$", val(g.l1, "length", ".4g"), u("length")),
+        ("upper c.g. to front shoe", "$l_2$", val(g.l2, "length", ".4g"), u("length")),
+        ("shoe spacing", "$l_1 - l_2$", val(g.shoe_spacing, "length", ".4g"), u("length")),
+        ("lower c.g. to rear-shoe rail point, $t=0$", "$l_{30}$", val(g.l30, "length", ".4g"),
+         u("length")),
+        ("rail travel until the front shoes come free", "--", val(g.phase1_travel, "length", ".3g"),
+         u("length")),
+        ("spin rate", "$p_0$", fmt(c.spin, ".4g"), "rad/s"),
+        ("initial pitch and yaw rates", "$q_0, r_0$", f"{fmt(c.q0, '.4g')}, {fmt(c.r0, '.4g')}",
+         "rad/s"),
+        ("forward speed of the upper stage", "$u_1$", val(c.u1, "speed", ".4g"), u("speed")),
+        ("initial separation velocity", r"$\Delta\dot x_0$", val(c.dx0, "speed", ".3g"),
+         u("speed")),
+        ("sliding-friction coefficient", r"$\mu$", fmt(c.mu, ".3g"), "--"),
     ]
+    if scanner_rows:
+        rows[14] = (r"initial rates: the Eq. (63) circle $q_0^2 + (r_0 - 0.0285)^2 = "
+                    r"24.5\times10^{-4}$", "$q_0, r_0$", "radius 0.0495", "rad/s")
     return table_markdown(["quantity", "symbol", "value", "unit"], rows, caption,
                           align="llrl", number=number)
 
@@ -244,10 +343,27 @@ HEADLINE_FORMATS = {
     "lower_lateral_rate_at_rear_release_deg_s": ".2f",
     "relative_angle_at_rear_release_deg": ".3f",
     "separation_velocity_decrease_pct": ".2f",
-    "friction_peak_phase1_lb": ".1f",
-    "friction_peak_phase2_lb": ".1f",
-    "tipoff_moment_peak_ft_lb": ".0f",
+    "friction_peak_phase1_lb": ".4g",
+    "friction_peak_phase2_lb": ".4g",
+    "tipoff_moment_peak_ft_lb": ".4g",
     "coning_angle_at_rear_release_deg": ".2f",
+}
+
+#: Short labels of the headline keys for tables (symbols, no units).
+HEADLINE_LABELS = {
+    "t_front_release_s": "front-shoe release time",
+    "t_rear_release_s": "rear-shoe release time",
+    "roll_between_releases_deg": "roll between the releases",
+    "upper_lateral_rate_at_front_release_deg_s": "rate at front release",
+    "upper_lateral_rate_peak_deg_s": "peak rate, phase 2",
+    "upper_lateral_rate_at_rear_release_deg_s": "rate at rear release",
+    "lower_lateral_rate_at_rear_release_deg_s": "lower-stage rate at rear release",
+    "relative_angle_at_rear_release_deg": "relative angle at rear release",
+    "separation_velocity_decrease_pct": r"$\Delta\dot x$ decrease",
+    "friction_peak_phase1_lb": "friction peak, phase 1",
+    "friction_peak_phase2_lb": "friction peak, phase 2",
+    "tipoff_moment_peak_ft_lb": "tip-off moment peak",
+    "coning_angle_at_rear_release_deg": "coning angle at rear release",
 }
 
 
@@ -266,6 +382,17 @@ def fmt(value, spec: str) -> str:
     return text
 
 
+def headline(summary: Mapping, key: str) -> str:
+    """A headline number of ``summary`` in the session's units, in its table format."""
+    return fmt(_units.headline_value(key, summary[key], _state["units"]),
+               HEADLINE_FORMATS.get(key, ".4g"))
+
+
+def headline_unit(key: str) -> str:
+    """Unit of a headline key in the session's units."""
+    return _units.headline_unit(key, _state["units"])
+
+
 def decade_bound(x: float) -> str:
     """``"< 1e-10"``: the smallest power of ten above ``|x|`` (stable across machines
     for round-off-sized numbers, unlike their digits)."""
@@ -276,26 +403,26 @@ def decade_bound(x: float) -> str:
 
 
 def summary_table(results: Sequence, labels: Sequence[str], caption: str,
-                  keys: Sequence[str] | None = None) -> None:
-    """Numbered table of headline numbers: one row per key, one column per result."""
-    from .result import HEADLINE_KEYS, HEADLINE_UNITS
+                  keys: Sequence[str] | None = None, label: str | None = None) -> None:
+    """Numbered table of headline numbers: one row per key, one column per result,
+    in the session's units (the unit in every row)."""
+    from .result import HEADLINE_KEYS
 
     keys = list(keys or HEADLINE_KEYS)
     sums = [r.summary() if hasattr(r, "summary") else r for r in results]
-    rows = []
-    for k in keys:
-        label, unit = HEADLINE_UNITS[k]
-        rows.append([label, unit] + [fmt(s[k], HEADLINE_FORMATS.get(k, ".4g")) for s in sums])
-    table(["quantity", "unit"] + list(labels), rows, caption, align="ll" + "r" * len(sums))
+    rows = [[HEADLINE_LABELS[k], headline_unit(k)] + [headline(s, k) for s in sums] for k in keys]
+    table(["quantity", "unit"] + list(labels), rows, caption, align="ll" + "r" * len(sums),
+          label=label)
 
 
 # --------------------------------------------------------------------------
 # figure helpers
 # --------------------------------------------------------------------------
 def _label(res, label_by: str) -> str:
+    """Legend text: the case and the model (every legend names its model)."""
     if label_by == "model":
         return res.model
-    return res.vehicle.name
+    return f"{res.vehicle.name} ({res.model})"
 
 
 def _style(res, key, i: int) -> dict:
@@ -314,18 +441,48 @@ def _mark_releases(ax, res, style: dict | None = None) -> None:
             ax.axvline(t, **kw)
 
 
+def mark_x(ax, marks: Mapping[str, float] | None) -> None:
+    """Labelled vertical reference lines; the labels sit above the axes, off the data
+    (staggered when two lines are close)."""
+    if not marks:
+        return
+    lo, hi = ax.get_xlim()
+    span = (hi - lo) or 1.0
+    last, level = None, 0
+    for name, xv in sorted(marks.items(), key=lambda kv: kv[1]):
+        ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+        level = 1 - level if last is not None and abs(xv - last) < 0.12 * span else 0
+        ax.annotate(name, (xv, 1.0), xycoords=("data", "axes fraction"),
+                    xytext=(0, 2 + 9 * level), textcoords="offset points", fontsize=7.5,
+                    ha="center", va="bottom", color="0.2", annotation_clip=False)
+        last = xv
+
+
+def _legend_below(fig, axs, ncol: int = 3) -> None:
+    """One legend for the figure, below the axes (never over a curve)."""
+    handles, labels = [], []
+    for ax in np.atleast_1d(axs):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncol=min(ncol, len(labels)),
+                   frameon=False)
+
+
 def history_panels(results: Sequence, panels: Sequence[tuple], *, labels: Sequence[str] | None = None,
                    style_by: str = "case", title: str | None = None, tmax: float | None = None,
                    ylims: Sequence | None = None, height_per_panel: float = 2.0,
-                   mark_releases: bool = True, legend_panel: int = 0) -> Figure:
-    """Stacked time histories.
+                   mark_releases: bool = True) -> Figure:
+    """Stacked time histories, one legend below them.
 
     ``panels`` is a list of ``(getter, ylabel)`` where ``getter(res)`` returns
     an array on ``res.t`` (already in display units) or a list of
     ``(array, sublabel)`` pairs for several curves in one panel.
     """
     n = len(panels)
-    fig = Figure(figsize=(WIDTH, height_per_panel * n + 0.5), layout="constrained")
+    fig = Figure(figsize=(WIDTH, height_per_panel * n + 0.7), layout="constrained")
     axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     for i, res in enumerate(results):
         st = _style(res, style_by, i)
@@ -350,7 +507,7 @@ def history_panels(results: Sequence, panels: Sequence[tuple], *, labels: Sequen
             if yl is not None:
                 ax.set_ylim(*yl)
     axs[-1].set_xlabel("time t (s)")
-    axs[legend_panel].legend(loc="best", ncol=min(3, max(1, len(results))))
+    _legend_below(fig, axs[:1])
     if title:
         axs[0].set_title(title)
     return fig
@@ -359,7 +516,7 @@ def history_panels(results: Sequence, panels: Sequence[tuple], *, labels: Sequen
 def fig2(results: Sequence, *, title: str | None = None, tmax: float | None = None,
          ylims: Sequence | None = None, style_by: str = "case") -> Figure:
     """Fig. 2 of the paper: upper-stage lateral rate (deg/s), relative angle
-    between the centerlines (deg) and friction force (lb) against time (s).
+    between the centerlines (deg) and friction force against time (s).
 
     Pass the same ``tmax`` and ``ylims`` to two calls to get equal scales.
     Dotted verticals: front- and rear-shoe release of each case.
@@ -367,7 +524,7 @@ def fig2(results: Sequence, *, title: str | None = None, tmax: float | None = No
     panels = [
         (lambda r: r.upper_lateral_rate * DEG, "upper lateral rate\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)"),
         (lambda r: r.relative_angle * DEG, "relative angle (deg)"),
-        (lambda r: r.friction, "friction force (lb)"),
+        (lambda r: cv(r.friction, "force"), f"friction force ({unit('force')})"),
     ]
     return history_panels(results, panels, title=title, tmax=tmax, ylims=ylims,
                           style_by=style_by, height_per_panel=1.9)
@@ -388,7 +545,7 @@ def common_limits(*figs_results: Sequence, getters: Sequence) -> list[tuple[floa
 def fig2_limits(*result_sets: Sequence) -> tuple[float, list[tuple[float, float]]]:
     """``(tmax, ylims)`` that put several :func:`fig2` calls on the same scales."""
     getters = [lambda r: r.upper_lateral_rate * DEG, lambda r: r.relative_angle * DEG,
-               lambda r: r.friction]
+               lambda r: cv(r.friction, "force")]
     tmax = max(float(r.t[-1]) for rs in result_sets for r in rs)
     return tmax, common_limits(*result_sets, getters=getters)
 
@@ -400,51 +557,54 @@ def phase1_rates(results: Sequence, *, tmax: float | None = None) -> Figure:
         (lambda r: r.r1 * DEG, "yaw rate r (deg/s)"),
         (lambda r: r.upper_lateral_rate * DEG, "lateral rate\n$(q^2+r^2)^{1/2}$ (deg/s)"),
     ]
-    return history_panels(results, panels, tmax=tmax)
+    return history_panels(results, panels, tmax=tmax, height_per_panel=1.7)
 
 
 def shoe_forces(res, *, phase: int | None = None) -> Figure:
-    """The four shoe forces f1, f2 (pitch plane) and g1, g2 (yaw plane), lb."""
+    """The four shoe forces f1, f2 (pitch plane) and g1, g2 (yaw plane); legend below."""
     mask = np.ones_like(res.t, dtype=bool) if phase is None else (res.phase == phase)
-    fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.9), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     t = res.t[mask]
-    axs[0].plot(t, res.f1[mask], label="$f_1$ (rear shoe)", color="#1f77b4")
-    axs[0].plot(t, res.f2[mask], label="$f_2$ (front shoe)", color="#ff7f0e", ls="--")
-    axs[0].set_ylabel("pitch-plane force (lb)")
-    axs[1].plot(t, res.g1[mask], label="$g_1$ (rear shoe)", color="#1f77b4")
-    axs[1].plot(t, res.g2[mask], label="$g_2$ (front shoe)", color="#ff7f0e", ls="--")
-    axs[1].set_ylabel("yaw-plane force (lb)")
+    f = unit("force")
+    axs[0].plot(t, cv(res.f1[mask], "force"), label="$f_1, g_1$ (rear shoe)", color="#1f77b4")
+    axs[0].plot(t, cv(res.f2[mask], "force"), label="$f_2, g_2$ (front shoe)", color="#ff7f0e",
+                ls="--")
+    axs[0].set_ylabel(f"pitch plane\n$f_1, f_2$ ({f})")
+    axs[1].plot(t, cv(res.g1[mask], "force"), color="#1f77b4")
+    axs[1].plot(t, cv(res.g2[mask], "force"), color="#ff7f0e", ls="--")
+    axs[1].set_ylabel(f"yaw plane\n$g_1, g_2$ ({f})")
     axs[1].set_xlabel("time t (s)")
     for ax in axs:
-        ax.legend(loc="upper right", ncol=2)
         _mark_releases(ax, res)
     axs[0].set_title(f"{res.vehicle.name}, model {res.model}")
+    _legend_below(fig, axs[:1], ncol=2)
     return fig
 
 
 def friction_and_dx(results: Sequence, *, bound: Mapping | None = None,
                     tmax: float | None = None) -> Figure:
-    """Friction force (lb) and separation velocity (ft/s) against time.
+    """Friction force and separation velocity against time.
 
     ``bound`` maps a result's vehicle name to an array on its time base drawn
     thin in the friction panel (e.g. the Eq. 28 maximum-friction bound).
     """
-    fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 4.4), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     for i, res in enumerate(results):
         st = _style(res, "case", i)
-        axs[0].plot(res.t, res.friction, label=res.vehicle.name, **st)
+        lab = _label(res, "case")
+        axs[0].plot(res.t, cv(res.friction, "force"), label=lab, **st)
         if bound and res.vehicle.name in bound:
-            axs[0].plot(res.t, bound[res.vehicle.name], color=st["color"], lw=0.7, alpha=0.6,
-                        label=f"{res.vehicle.name}: bound")
-        axs[1].plot(res.t, res.dx, label=res.vehicle.name, **st)
+            axs[0].plot(res.t, cv(bound[res.vehicle.name], "force"), color=st["color"], lw=0.7,
+                        alpha=0.6, label=f"{lab}: Eq. (28) bound")
+        axs[1].plot(res.t, cv(res.dx, "speed"), label=lab, **st)
         for ax in axs:
             _mark_releases(ax, res, st)
-    axs[0].set_ylabel("friction force (lb)")
-    axs[1].set_ylabel(r"separation velocity $\Delta\dot x$ (ft/s)")
+    axs[0].set_ylabel(f"friction force ({unit('force')})")
+    axs[1].set_ylabel("separation velocity\n" + rf"$\Delta\dot x$ ({unit('speed')})")
     axs[1].set_xlabel("time t (s)")
-    axs[0].legend(loc="best", ncol=2)
+    _legend_below(fig, axs[:1], ncol=2)
     if tmax is not None:
         axs[1].set_xlim(0.0, tmax)
     return fig
@@ -467,7 +627,7 @@ def _two_panel_histories(results: Sequence, top, bottom, ylabels, phases, style_
     axs[0].set_ylabel(ylabels[0])
     axs[1].set_ylabel(ylabels[1])
     axs[1].set_xlabel("time t (s)")
-    axs[0].legend(loc="best")
+    _legend_below(fig, axs[:1])
     return fig
 
 
@@ -483,14 +643,16 @@ def phase2_angles(results: Sequence, *, phases: Sequence[int] = (2,), style_by: 
     """Relative angle between the centerlines and Eq. (60) coning angle, deg."""
     return _two_panel_histories(
         results, lambda r: r.relative_angle * DEG, lambda r: r.coning_angle * DEG,
-        ("relative angle (deg)", "coning angle, Eq. (60) (deg)"), phases, style_by)
+        ("relative angle (deg)", "coning angle, Eq. (60)\n(deg)"), phases, style_by)
 
 
 def rear_shoe_force(results: Sequence, *, phases: Sequence[int] = (2,), style_by: str = "case") -> Figure:
-    """Rear-shoe force (f1, g1 and magnitude, lb) and tip-off moment (ft lb)."""
+    """Rear-shoe force magnitude and tip-off moment (Eq. 61)."""
     return _two_panel_histories(
-        results, lambda r: np.hypot(r.f1, r.g1), lambda r: r.tipoff_moment,
-        ("rear-shoe force\n$(f_1^2+g_1^2)^{1/2}$ (lb)", "tip-off moment (ft lb)"), phases, style_by)
+        results, lambda r: cv(np.hypot(r.f1, r.g1), "force"),
+        lambda r: cv(r.tipoff_moment, "moment"),
+        (f"rear-shoe force\n$(f_1^2+g_1^2)^{{1/2}}$ ({unit('force')})",
+         f"tip-off moment ({unit('moment')})"), phases, style_by)
 
 
 def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
@@ -498,7 +660,8 @@ def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
           hlines: Mapping[str, float] | None = None, vlines: Mapping[str, float] | None = None,
           logy: bool = False, ylim=None, xlim=None, size=(WIDTH, 3.2), markers: bool = False,
           ax_fig: tuple | None = None) -> Figure:
-    """Several curves y(x) on one axis; ``hlines``/``vlines`` are labelled references."""
+    """Several curves y(x) on one axis; ``hlines``/``vlines`` are labelled references
+    (vertical ones labelled above the axes); the legend sits below the axes."""
     if ax_fig is None:
         fig = Figure(figsize=size, layout="constrained")
         ax = fig.subplots()
@@ -509,28 +672,24 @@ def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
         if markers:
             kw.setdefault("marker", "o")
             kw.setdefault("ms", 3)
-        ax.plot(*(y if isinstance(y, tuple) else (x, y)),
-                label=name, **kw)
+        ax.plot(*(y if isinstance(y, tuple) else (x, y)), label=name, **kw)
     for name, yv in (hlines or {}).items():
         ax.axhline(yv, color="0.3", lw=0.9, ls="--")
         ax.annotate(name, (0.01, yv), xycoords=("axes fraction", "data"), fontsize=7.5,
                     va="bottom", color="0.2")
-    for name, xv in (vlines or {}).items():
-        ax.axvline(xv, color="0.3", lw=0.9, ls=":")
-        ax.annotate(name, (xv, 0.02), xycoords=("data", "axes fraction"), fontsize=7.5,
-                    rotation=90, va="bottom", ha="right", color="0.2")
     if logy:
         ax.set_yscale("log")
     if ylim is not None:
         ax.set_ylim(*ylim)
     if xlim is not None:
         ax.set_xlim(*xlim)
+    mark_x(ax, vlines)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    if ys:
-        ax.legend(loc="best")
+    if ys and ax_fig is None:
+        _legend_below(fig, [ax])
     return fig
 
 
@@ -564,10 +723,11 @@ def heatmap(x, y, z, *, xlabel: str, ylabel: str, zlabel: str, title: str | None
 
 
 def scatter_circle(q0, r0, values: Mapping[str, np.ndarray], *, phase_deg, value_label: str,
-                   marks: Mapping[str, float] | None = None) -> Figure:
+                   marks: Mapping[str, float] | None = None,
+                   styles: Mapping[str, dict] | None = None) -> Figure:
     """Left: the initial-rate points (q0, r0) coloured by the first value set.
     Right: each value set against the phase angle on the circle (deg)."""
-    fig = Figure(figsize=(WIDTH, 3.3), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.5), layout="constrained")
     ax0, ax1 = fig.subplots(1, 2, width_ratios=[1.0, 1.5])
     first = next(iter(values.values()))
     sc = ax0.scatter(np.asarray(q0) * DEG, np.asarray(r0) * DEG, c=first, s=18, cmap="viridis")
@@ -576,37 +736,32 @@ def scatter_circle(q0, r0, values: Mapping[str, np.ndarray], *, phase_deg, value
     ax0.set_aspect("equal", adjustable="datalim")
     ax0.set_xlabel("$q_0$ (deg/s)")
     ax0.set_ylabel("$r_0$ (deg/s)")
-    ax0.set_title("Eq. (63) initial rates")
     for name, y in values.items():
-        st = MODEL_STYLE.get(name, {})
-        ax1.plot(phase_deg, y, label=name, **st)
-    for name, ph in (marks or {}).items():
-        ax1.axvline(ph, color="0.4", lw=0.8, ls=":")
-        ax1.annotate(name, (ph, 0.02), xycoords=("data", "axes fraction"), rotation=90,
-                     xytext=(2, 0), textcoords="offset points", fontsize=7.5, ha="left",
-                     va="bottom", color="0.2")
+        ax1.plot(phase_deg, y, label=name, **dict((styles or {}).get(name, {})))
     ax1.set_xlabel("phase angle on the Eq. (63) circle (deg)")
     ax1.set_ylabel(value_label)
     ax1.set_xlim(0, 360)
     ax1.set_xticks(range(0, 361, 60))
-    ax1.legend(loc="best")
+    mark_x(ax1, marks)
+    _legend_below(fig, [ax1], ncol=2)
     return fig
 
 
 def pitch_inertia(results: Sequence, inertia: Mapping[str, np.ndarray]) -> Figure:
-    """Pitch inertia of the combined body (slug ft^2) and rail station l3 (ft)
-    against time; ``inertia`` maps a result's vehicle name to its I_yyT history."""
-    fig = Figure(figsize=(WIDTH, 3.6), layout="constrained")
+    """Pitch inertia of the combined body and rail station l3 against time;
+    ``inertia`` maps a result's vehicle name to its I_yyT history."""
+    fig = Figure(figsize=(WIDTH, 3.8), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     for i, res in enumerate(results):
         st = _style(res, "case", i)
+        lab = _label(res, "case")
         if res.vehicle.name in inertia:
-            axs[0].plot(res.t, inertia[res.vehicle.name], label=res.vehicle.name, **st)
-        axs[1].plot(res.t, res.l3, label=res.vehicle.name, **st)
-    axs[0].set_ylabel("pitch inertia\n$I_{yyT}$ (slug ft$^2$)")
-    axs[1].set_ylabel("rear-shoe rail\nstation $l_3$ (ft)")
+            axs[0].plot(res.t, cv(inertia[res.vehicle.name], "inertia"), label=lab, **st)
+        axs[1].plot(res.t, cv(res.l3, "length"), label=lab, **st)
+    axs[0].set_ylabel(f"pitch inertia\n$I_{{yyT}}$ ({unit('inertia')})")
+    axs[1].set_ylabel(f"rear-shoe rail\nstation $l_3$ ({unit('length')})")
     axs[1].set_xlabel("time t (s)")
-    axs[0].legend(loc="best")
+    _legend_below(fig, axs[:1])
     return fig
 
 
@@ -616,7 +771,7 @@ def heatmap_pair(x, y, z_left, z_right, *, xlabel: str, ylabel: str, zlabels: tu
                  points: Mapping[str, tuple] | None = None) -> Figure:
     """Two colour maps side by side over the same grid; optional contour lines
     of a third field ``contour_z`` drawn on both."""
-    fig = Figure(figsize=(WIDTH, 3.3), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.4), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
     for ax, z, zl in zip(axs, (z_left, z_right), zlabels):
         z = np.asarray(z, dtype=float)
@@ -626,7 +781,7 @@ def heatmap_pair(x, y, z_left, z_right, *, xlabel: str, ylabel: str, zlabels: tu
         if contour_z is not None and contour_levels:
             cs = ax.contour(np.asarray(x), np.asarray(y), np.asarray(contour_z, dtype=float),
                             levels=list(contour_levels), colors="w", linewidths=0.8)
-            ax.clabel(cs, fmt="%g deg", fontsize=6.5)
+            ax.clabel(cs, fmt="%g°", fontsize=6.5)
         for name, (px, py) in (points or {}).items():
             ax.plot([px], [py], marker="*", ms=10, color="#ff7f0e", mec="k", mew=0.5)
             ax.annotate(name, (px, py), xytext=(5, -10), textcoords="offset points", fontsize=7,
@@ -641,18 +796,24 @@ def heatmap_pair(x, y, z_left, z_right, *, xlabel: str, ylabel: str, zlabels: tu
 
 def stacked(x, panels: Sequence[tuple], *, xlabel: str,
             vlines: Mapping[str, float] | None = None, markers: bool = True) -> Figure:
-    """Panels sharing an x axis; each panel is ``({label: y}, ylabel)``."""
+    """Panels sharing an x axis; each panel is ``({label: y}, ylabel)``; a panel
+    with several curves gets its legend, one-curve panels say it in the label."""
     n = len(panels)
-    fig = Figure(figsize=(WIDTH, 1.8 * n + 0.4), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 1.8 * n + 0.6), layout="constrained")
     axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     for ax, (series, ylabel) in zip(axs, panels):
         for j, (name, y) in enumerate(series.items()):
             ax.plot(x, y, label=name, marker="o" if markers else None, ms=3,
                     ls=["-", "--", "-.", ":"][j % 4])
-        for name, xv in (vlines or {}).items():
-            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
         ax.set_ylabel(ylabel)
-        ax.legend(loc="best")
+        if len(series) > 1:
+            ax.legend(loc="best", fontsize=7)
+    for ax in axs:
+        ax.set_xlim(x[0], x[-1])
+    mark_x(axs[0], vlines)
+    for ax in axs[1:]:
+        for xv in (vlines or {}).values():
+            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
     axs[-1].set_xlabel(xlabel)
     return fig
 
@@ -682,8 +843,9 @@ def explorer(run, *, spacing: tuple, spin: tuple):
         with out:
             out.clear_output(wait=True)
             show(fig2([res], title=f"spacing {w_s.value:.2f} ft, spin {w_p.value:.1f} rad/s"),
-                 f"roll between releases {s['roll_between_releases_deg']:.0f} deg; lateral rate "
-                 f"at rear release {s['upper_lateral_rate_at_rear_release_deg_s']:.2f} deg/s; "
+                 f"Model {res.model}: roll between releases {s['roll_between_releases_deg']:.0f} "
+                 f"deg; lateral rate at rear release "
+                 f"{s['upper_lateral_rate_at_rear_release_deg_s']:.2f} deg/s; "
                  f"coning angle {s['coning_angle_at_rear_release_deg']:.2f} deg.")
 
     w_s.observe(redraw, names="value")
@@ -695,7 +857,8 @@ def explorer(run, *, spacing: tuple, spin: tuple):
 
 def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
                      vlines: Mapping[str, float] | None = None) -> Figure:
-    """Panels of curves against ``x`` with an optional reference band.
+    """Panels of curves against ``x`` with an optional reference band; one legend
+    for the figure, below it.
 
     Each panel is a mapping with ``series`` ({label: y}, where a 2-D ``y`` of
     shape (len(x), k) draws k curves labelled ``label``, column j as
@@ -703,7 +866,7 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
     drawn as a grey band, optional ``logy`` and ``styles`` ({label: kwargs}).
     """
     n = len(panels)
-    fig = Figure(figsize=(WIDTH, 1.75 * n + 0.5), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 2.0 * n + 0.9), layout="constrained")
     axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     ls_cycle = ["-", "--", "-.", ":"]
     for ax, panel in zip(axs, panels):
@@ -715,7 +878,7 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
                 for j in range(y.shape[1]):
                     kw = dict(st)
                     kw.setdefault("ls", ls_cycle[j % 4])
-                    ax.plot(x, y[:, j], label=f"{name} {panel.get('column_prefix', 'case')} {j + 1}", **kw)
+                    ax.plot(x, y[:, j], label=f"{name}, {panel.get('column_prefix', 'case')} {j + 1}", **kw)
             else:
                 ax.plot(x, y, label=name, **st)
         band = panel.get("band")
@@ -723,15 +886,16 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
             value, half, label = band
             ax.axhspan(value - half, value + half, color="0.85", zorder=0, label=label)
             ax.axhline(value, color="0.45", lw=0.8, zorder=0)
-        for name, xv in (vlines or {}).items():
-            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
-            ax.annotate(name, (xv, 0.03), xycoords=("data", "axes fraction"), rotation=90,
-                        fontsize=7.5, ha="right", va="bottom", color="0.2")
         if panel.get("logy"):
             ax.set_yscale("log")
         ax.set_ylabel(panel["ylabel"])
-        ax.legend(loc="best", fontsize=6.5, ncol=panel.get("ncol", 2))
+        ax.set_xlim(x[0], x[-1])
+    mark_x(axs[0], vlines)
+    for ax in axs[1:]:
+        for xv in (vlines or {}).values():
+            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
     axs[-1].set_xlabel(xlabel)
+    _legend_below(fig, axs, ncol=4)
     return fig
 
 
@@ -749,27 +913,27 @@ def max_deviation(vectors) -> float:
 
 def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
     """Energy bookkeeping and angular momentum of results that track them:
-    kinetic energy E and E + friction work W (ft lb, relative to E(0)), and the
+    kinetic energy E and E + friction work W (relative to E(0)), and the
     change of the angular-momentum vector |H(t) - H(0)| / |H(0)|."""
-    fig = Figure(figsize=(WIDTH, 5.0), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 5.4), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
+    e_unit = unit("energy")
     for i, (res, lab) in enumerate(zip(results, labels)):
         st = list(CASE_STYLE.values())[i % 3]
         e0 = res.energy[0]
-        axs[0].plot(res.t, res.energy - e0, label=f"{lab}: $E - E_0$", **st)
-        axs[0].plot(res.t, -res.friction_work, color=st["color"], lw=0.8, ls=":",
+        axs[0].plot(res.t, cv(res.energy - e0, "energy"), label=f"{lab}: $E - E_0$", **st)
+        axs[0].plot(res.t, cv(-res.friction_work, "energy"), color=st["color"], lw=0.8, ls=":",
                     label=f"{lab}: $-W$ (friction work)")
-        axs[1].plot(res.t, (res.energy + res.friction_work - e0) / abs(e0), label=lab, **st)
+        axs[1].plot(res.t, (res.energy + res.friction_work - e0) / abs(e0), **st)
         h = np.asarray(res.angular_momentum)
-        axs[2].plot(res.t, np.linalg.norm(h - h[0], axis=1) / np.linalg.norm(h[0]), label=lab, **st)
+        axs[2].plot(res.t, np.linalg.norm(h - h[0], axis=1) / np.linalg.norm(h[0]), **st)
         for ax in axs:
             _mark_releases(ax, res, st)
-    axs[0].set_ylabel("energy change\n(ft lb)")
-    axs[1].set_ylabel("$(E + W - E_0)/E_0$\n(-)")
-    axs[2].set_ylabel("$|H - H_0|/|H_0|$\n(-)")
+    axs[0].set_ylabel(f"energy change\n({e_unit})")
+    axs[1].set_ylabel("$(E + W - E_0)/E_0$")
+    axs[2].set_ylabel("$|H - H_0|/|H_0|$")
     axs[2].set_xlabel("time t (s)")
-    for ax in axs:
-        ax.legend(loc="best", fontsize=7)
+    _legend_below(fig, axs[:1], ncol=2)
     return fig
 
 
@@ -777,7 +941,7 @@ def scatter(x, y, c, *, xlabel: str, ylabel: str, clabel: str,
             overlay: Mapping[str, tuple] | None = None,
             vlines: Mapping[str, float] | None = None) -> Figure:
     """Points (x, y) coloured by ``c``, with optional labelled curves ``{label: (x, y)}``."""
-    fig = Figure(figsize=(WIDTH, 3.4), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.6), layout="constrained")
     ax = fig.subplots()
     sc = ax.scatter(np.asarray(x), np.asarray(y), c=np.asarray(c), s=5, cmap="viridis",
                     alpha=0.8, linewidths=0)
@@ -785,12 +949,9 @@ def scatter(x, y, c, *, xlabel: str, ylabel: str, clabel: str,
     cb.set_label(clabel)
     for name, (ox, oy) in (overlay or {}).items():
         ax.plot(ox, oy, color="k", lw=1.4, label=name)
-    for name, xv in (vlines or {}).items():
-        ax.axvline(xv, color="0.3", lw=0.9, ls=":")
-        ax.annotate(name, (xv, 0.98), xycoords=("data", "axes fraction"), rotation=90,
-                    fontsize=7.5, ha="right", va="top", color="0.2")
+    mark_x(ax, vlines)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     if overlay:
-        ax.legend(loc="upper right")
+        _legend_below(fig, [ax])
     return fig

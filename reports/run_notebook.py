@@ -1,0 +1,109 @@
+#!/usr/bin/env python
+"""Run one workbook notebook with parameters; an unknown parameter is an error.
+
+papermill only warns about a parameter the notebook does not declare and runs
+the defaults; this wrapper refuses it before starting a kernel (the declared
+parameters come from ``papermill.inspect_notebook``), reads every value as
+YAML (``-p cases [2]`` is the list ``[2]``, ``-p spin 25`` a number,
+``-p vehicle examples/kestrel.toml`` a string), makes a relative ``vehicle``
+path absolute, runs the kernel ``python3`` in ``notebooks/`` and reports a
+failing parameter check in one line.  Usage::
+
+    .venv/bin/python reports/run_notebook.py notebooks/02_phase2_hinging.ipynb out.ipynb \\
+        -p cases [2] -p vehicle examples/kestrel.toml
+
+Exit codes: 0 done, 2 bad parameter (unknown, wrong type or bad value), 1 other failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOK_DIR = ROOT / "notebooks"
+KERNEL = "python3"
+#: Kernel options: no log lines on the build's stderr (TCP notice, the
+#: KeyboardInterrupt the kernel logs when it is shut down).
+KERNEL_ARGS = ["--IPKernelApp.log_level=CRITICAL"]
+
+
+class UnknownParameter(ValueError):
+    """A parameter the notebook does not declare."""
+
+
+def declared_parameters(notebook: Path) -> dict:
+    """The notebook's parameters, ``{name: papermill's inspection}``."""
+    import papermill as pm
+
+    return pm.inspect_notebook(str(notebook))
+
+
+def check_known(notebook: Path, params: dict) -> None:
+    """Raise :class:`UnknownParameter` naming the first parameter ``notebook`` lacks."""
+    declared = declared_parameters(notebook)
+    for name, value in params.items():
+        if name not in declared:
+            raise UnknownParameter(f"{name} = {value!r}: unknown parameter of {notebook.name}; "
+                                   f"allowed: {', '.join(declared)}")
+
+
+def resolve_paths(params: dict, base: Path) -> dict:
+    """``vehicle`` as an absolute path (the kernel runs in notebooks/)."""
+    out = dict(params)
+    if isinstance(out.get("vehicle"), str):
+        p = Path(out["vehicle"]).expanduser()
+        out["vehicle"] = str(p if p.is_absolute() else (base / p).resolve())
+    return out
+
+
+def execute(notebook: Path, output: Path | None, params: dict, **kw):
+    """``papermill.execute_notebook`` as the project runs it (kernel, folder, quiet)."""
+    import papermill as pm
+
+    check_known(notebook, params)
+    return pm.execute_notebook(str(notebook), None if output is None else str(output),
+                               parameters=params, kernel_name=KERNEL, progress_bar=False,
+                               log_output=False, request_save_on_cell_execute=False,
+                               extra_arguments=KERNEL_ARGS,
+                               resources={"metadata": {"path": str(NOTEBOOK_DIR)}}, **kw)
+
+
+def error_line(exc) -> str:
+    """One line for a failed run: the notebook's ParameterError, or the error's last line."""
+    ename = getattr(exc, "ename", type(exc).__name__)
+    evalue = getattr(exc, "evalue", str(exc))
+    return f"{ename}: {evalue}".strip().splitlines()[-1]
+
+
+def main(argv=None) -> int:
+    import yaml
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("notebook", type=Path)
+    ap.add_argument("output", type=Path)
+    ap.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
+                    metavar=("NAME", "VALUE"), help="a parameter; VALUE is read as YAML")
+    args = ap.parse_args(argv)
+    try:
+        params = {name: yaml.safe_load(value) for name, value in args.parameter}
+    except yaml.YAMLError as exc:
+        print(f"error: a parameter value is not valid YAML: {exc}".splitlines()[0], file=sys.stderr)
+        return 2
+    params = resolve_paths(params, Path.cwd())
+    try:
+        execute(args.notebook.resolve(), args.output.resolve(), params)
+    except UnknownParameter as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 - papermill's execution error, one line
+        line = error_line(exc)
+        print(f"error: {line}", file=sys.stderr)
+        return 2 if line.startswith("ParameterError") else 1
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,200 @@
+"""The report's summary page and conclusions, written from the notebooks' findings.
+
+Every number here comes from the ``findings`` outputs of the executed notebooks
+(:func:`stagesep_core.plots.findings`); this module only chooses words and
+formats.  References ``{fig:NAME}``, ``{tab:NAME}``, ``{sec:NN}`` are resolved
+by the build like those of the notebooks.
+"""
+
+from __future__ import annotations
+
+RATE = "upper_lateral_rate_at_rear_release_deg_s"
+PEAK = "upper_lateral_rate_peak_deg_s"
+ANGLE = "relative_angle_at_rear_release_deg"
+CONE = "coning_angle_at_rear_release_deg"
+DXLOSS = "separation_velocity_decrease_pct"
+ROLL = "roll_between_releases_deg"
+#: Headline keys on which "corrected agrees with exact" is measured.
+AGREEMENT_KEYS = (PEAK, RATE, ANGLE, CONE, DXLOSS, ROLL)
+
+MODELS_TEXT = (
+    "- **`longren`**: the paper's reduced equations as printed (Eqs. 1-62), OCR damage "
+    "repaired and nothing else.\n"
+    "- **`exact`**: two rigid bodies from first principles, the shoe/rail constraints enforced "
+    "exactly, Coulomb friction at each shoe.\n"
+    "- **`corrected`**: the reduced equations repaired where `exact` shows them wrong; it runs "
+    "on the compiled batch engine, for sweeps.\n")
+
+
+def _span(values) -> tuple[float, float]:
+    return min(values), max(values)
+
+
+def _u1_facts(phys: dict) -> dict:
+    """Rates of each model at u1 = 0 and at the vehicle's u1, and the spread over u1."""
+    out = {}
+    for m, d in phys["u1"].items():
+        u1, rate = d["u1"], d["rate"]
+        at0 = rate[u1.index(0.0)] if 0.0 in u1 else None
+        nom = min(range(len(u1)), key=lambda i: abs(u1[i] - phys["u1_nominal"]))
+        out[m] = dict(at0=at0, nominal=rate[nom], spread=max(rate) - min(rate))
+    return out
+
+
+def facts(f: dict) -> dict:
+    """The numbers the summary and the conclusions quote, from the findings."""
+    p1, p2, sens, phys = f["phase1"], f["phase2"], f["sensitivity"], f["physics"]
+    first = phys["first"]
+    hl = phys["headline"]
+    out = {"first": first, "hl": hl, "u1": _u1_facts(phys), "sens": sens, "phys": phys}
+    if "exact" in hl and "corrected" in hl:
+        out["agree_pct"] = 100 * max(abs(hl["corrected"][k] - hl["exact"][k]) / abs(hl["exact"][k])
+                                     for k in AGREEMENT_KEYS if hl["exact"][k])
+    exact_cases = p2["headline"].get("exact", {})
+    out["rates"] = [s[RATE] for s in exact_cases.values()]
+    out["cones"] = [s[CONE] for s in exact_cases.values()]
+    row = p1["rows"].get(f"{p1['first']}|exact")
+    out["p1_loss"] = row["dx_loss_pct"] if row else None
+    return out
+
+
+def _finding_models(x: dict, refs: bool) -> list[str]:
+    hl, u = x["hl"], x["u1"]
+    out = []
+    if "longren" in hl and "exact" in hl:
+        lp, ep = hl["longren"][PEAK], hl["exact"][PEAK]
+        la, ea = hl["longren"][ANGLE], hl["exact"][ANGLE]
+        ref = " (Tables {tab:headline} and {tab:u1}, Figures {fig:u1-rate} and {fig:u1-angle})" if refs else ""
+        text = (f"**The printed equations are not physics.** At the vehicle's forward speed they "
+                f"give a phase-2 peak lateral rate of {lp:.2f} deg/s against {ep:.2f} deg/s in the "
+                f"exact model ({lp / ep:.1f} times as much) and a relative angle at the rear-shoe "
+                f"release of {la:.3f} deg against {ea:.3f} deg.")
+        if "longren" in u and u["longren"]["at0"] is not None:
+            others = [u[m]["spread"] for m in ("exact", "corrected") if m in u]
+            text += (f" The cause is the forward-speed terms $u_1(q_2-q_1)$, $u_1(r_1-r_2)$ of "
+                     f"Eqs. (39)-(40): the printed equations' rate at the rear-shoe release moves "
+                     f"from {u['longren']['at0']:.2f} deg/s at $u_1 = 0$ to "
+                     f"{u['longren']['nominal']:.2f} deg/s at the vehicle's $u_1$")
+            text += (f", while exact and corrected change by less than {max(others):.3f} deg/s "
+                     "over the same speeds" if others else "")
+            text += f"{ref}."
+        out.append(text)
+    if "agree_pct" in x:
+        ref = " (Table {tab:u1})" if refs else ""
+        out.append(f"**`corrected` reproduces `exact`**: its rates, angles and velocity decrease "
+                   f"differ from the exact model's by at most {x['agree_pct']:.2g} %{ref}.")
+    return out
+
+
+def _finding_vehicle(x: dict, name: str, refs: bool) -> list[str]:
+    out = []
+    if x["rates"]:
+        lo, hi = _span(x["rates"])
+        clo, chi = _span(x["cones"])
+        rate = f"{lo:.2f}" if len(x["rates"]) == 1 else f"{lo:.2f}-{hi:.2f}"
+        cone = f"{clo:.2f}" if len(x["cones"]) == 1 else f"{clo:.2f}-{chi:.2f}"
+        ref = " (Table {tab:headline}, Figures {fig:p2-rates} and {fig:p2-angles})" if refs else ""
+        loss = x["hl"].get("exact", {}).get(DXLOSS)
+        out.append(f"**What is left at the rear-shoe release** (exact model): {name}'s upper stage "
+                   f"turns at {rate} deg/s and cones by {cone} deg (Eq. 60){ref}; friction takes "
+                   + (f"{loss:.2f} % of the separation velocity" if loss is not None else
+                      "part of the separation velocity")
+                   + (f", {x['p1_loss']:.2f} % of it while all shoes are on." if x["p1_loss"] is not None
+                      else "."))
+    s = x["sens"]
+    nom, best, worst = s["nominal"], s["best"], s["worst"]
+    L = s["length_unit"]
+    edge = (" This spacing lies at the edge of the scanned range: a boundary result, not an "
+            "optimum." if best["boundary"] else "")
+    ref = " (Figures {fig:map}, {fig:tuning} and {fig:spin-scan}, Table {tab:tuning})" if refs else ""
+    out.append(f"**The shoe spacing sets the outcome through the roll angle between the releases.** "
+               f"At the nominal spacing ({nom['spacing']:.3f} {L}) the vehicle rolls "
+               f"{nom['roll']:.0f} deg and keeps {nom['rate']:.2f} deg/s (model {s['model']}); the "
+               f"best scanned spacing, {best['spacing']:.3f} {L} ({best['roll']:.0f} deg of roll), "
+               f"leaves {best['rate']:.2f} deg/s at the nominal spin, but {worst[1]['rate']:.2f} "
+               f"deg/s at {worst[1]['spin']:.1f} rad/s, the worst spin of "
+               f"{s['spin_range'][0]:.1f}-{s['spin_range'][1]:.1f} rad/s (nominal spacing: "
+               f"{worst[0]['rate']:.2f} deg/s at {worst[0]['spin']:.1f} rad/s){ref}.{edge}")
+    r = s["rail"]
+    ref = " (Figure {fig:rail}, Table {tab:rail})" if refs else ""
+    out.append(f"**The rail length matters**: over phase-1 travels of {r['travel'][0]:.2f}-"
+               f"{r['travel'][1]:.2f} {L} the rate at the rear-shoe release ranges from "
+               f"{r['rate_min']:.2f} to {r['rate_max']:.2f} deg/s{ref}.")
+    return out
+
+
+def _finding_paper(x: dict, refs: bool) -> list[str]:
+    phys = x["phys"]
+    if not phys.get("paper"):
+        return []
+    n = len(next(iter(phys["paper"].values())))
+    hits = {m: sum(r["within"] for r in rows) for m, rows in phys["paper"].items()}
+    ref = " (Table {tab:paper})" if refs else ""
+    text = ("**The paper's own numbers** come from its printed equations: of its "
+            f"{n} stated results, " + ", ".join(f"`{m}` reproduces {k}" for m, k in hits.items())
+            + ref + ".")
+    fits = phys.get("fit") or {}
+    if fits:
+        ref = " (Figure {fig:fit}, Table {tab:fit})" if refs else ""
+        parts = [f"`{m}` at the edge of the scan (no travel reproduces the paper)" if d["boundary"]
+                 else f"`{m}` best at {d['travel']:.2f} ft" for m, d in fits.items()]
+        text += (" Fitted over the unknown rail length: " + "; ".join(parts)
+                 + f"{ref}; the core's default travel is {phys['default_travel_ft']:.2f} ft.")
+    return [text]
+
+
+def _finding_conservation(x: dict, refs: bool) -> list[str]:
+    d = x["phys"]["drift"]
+    ref = " (Figure {fig:conservation}, Table {tab:conservation})" if refs else ""
+    return [f"**The exact model conserves** energy plus friction work to a relative "
+            f"{d['energy']:.1e} and the angular-momentum vector to {d['momentum']:.1e}{ref}."]
+
+
+def findings_list(x: dict, name: str, refs: bool) -> list[str]:
+    return (_finding_models(x, refs) + _finding_vehicle(x, name, refs) + _finding_paper(x, refs)
+            + _finding_conservation(x, refs))
+
+
+def advice(x: dict) -> list[str]:
+    """What a designer should do, from the numbers."""
+    s = x["sens"]
+    out = ["Do not design with the printed Eqs. (39)-(51) or any reduced model that keeps the "
+           "forward speed in the shoe forces; use `exact` for single cases and `corrected` for "
+           "sweeps and dispersions (`stagesep sweep`, `stagesep montecarlo`)."]
+    best, worst = s["best"], s["worst"]
+    tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
+            if worst[1]["rate"] > worst[0]["rate"] else "")
+    out.append(f"Choose the shoe spacing by the roll angle between the releases (near a whole turn "
+               f"at the nominal spin: here {best['spacing']:.3f} {s['length_unit']}), and check it "
+               f"over the whole expected spin range{tail}."
+               + (" Widen the scan first: its best spacing is on the edge." if best["boundary"] else ""))
+    circle = s.get("circle")
+    spread = (f": over the paper's Eq. (63) circle the rate at the rear-shoe release ranges from "
+              f"{circle['rate_min'][0]:.2f} to {circle['rate_max'][0]:.2f} deg/s at the nominal "
+              "spacing" if circle else " (`stagesep montecarlo --vehicle FILE`)")
+    out.append("Fix the rail length (the travel to the front-shoe release) in the design data, and "
+               f"check the dispersion of the initial rates{spread}.")
+    return out
+
+
+def summary_markdown(f: dict, name: str, travel_text: str) -> str:
+    """The one-page summary at the start of the report."""
+    x = facts(f)
+    items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=False), 1))
+    todo = "\n".join(f"- {t}" for t in advice(x))
+    return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
+            "upper stage still turning and how far is it coned, what sets that, and can the "
+            "reduced equations printed in Longren's paper be used to predict it?\n\n"
+            f"**Three models** of the same event:\n\n{MODELS_TEXT}\n"
+            f"**Findings** ({x['first']}, {travel_text}):\n\n{items}\n\n"
+            f"**What a designer should do.**\n\n{todo}\n")
+
+
+def conclusions_markdown(f: dict, name: str) -> str:
+    """The conclusions section at the end (with figure and table references)."""
+    x = facts(f)
+    items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=True), 1))
+    todo = "\n".join(f"- {t}" for t in advice(x))
+    return (f"The study of {name} supports these conclusions (every number is computed by the "
+            "notebooks of the sections above):\n\n" + items
+            + "\n\nFor a designer:\n\n" + todo + "\n")
