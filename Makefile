@@ -36,6 +36,7 @@ bench: $(STAMP)
 
 # --- workbook: notebooks, report, JupyterLab ---------------------------------------
 # make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
+#               VEHICLE=FILE.toml: the study of that vehicle -> reports/<file-stem>-study.*
 # make lab      JupyterLab on the project's kernel (the venv's python3)
 # make golden   re-execute the notebooks and store their NBVAL_CHECK_OUTPUT outputs
 # make report-check  build the report twice and compare the bytes
@@ -45,9 +46,20 @@ APT_PACKAGES := pandoc texlive-xetex texlive-fonts-recommended texlive-plain-gen
 SYSTEM_TOOLS := pandoc xelatex pdftotext pdftoppm
 NPM_DIR := .build/npm
 MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
-REPORT := reports/scanner-study.html reports/scanner-study.pdf
+# make report VEHICLE=examples/kestrel.toml -> reports/kestrel-study.{html,pdf}
+# (the slug is the file stem, as reports/build_report.py names it)
+VEHICLE ?=
+ifeq ($(strip $(VEHICLE)),)
+REPORT_SLUG := scanner
+REPORT_ARGS :=
+else
+REPORT_SLUG := $(shell printf '%s' "$(basename $(notdir $(VEHICLE)))" | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
+REPORT_ARGS := --vehicle $(VEHICLE)
+endif
+REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py) \
-	reports/build_report.py $(wildcard reports/templates/*/*))
+	reports/build_report.py reports/summary.py reports/run_notebook.py \
+	$(wildcard reports/templates/*/*)) $(VEHICLE)
 # The report names its commit: rebuild when HEAD moves.
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))
@@ -61,16 +73,16 @@ report: $(REPORT)
 
 $(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) $(GIT_HEAD) | sysdeps
 	@mkdir -p $(JUPYTER_DIRS)
-	$(BIN)/python reports/build_report.py
+	$(BIN)/python reports/build_report.py $(REPORT_ARGS)
 
 # Two complete builds (execution included) must give byte-identical files.
 report-check: $(STAMP) $(MATHJAX) | sysdeps
 	@mkdir -p $(JUPYTER_DIRS)
 	rm -rf .build/repro
-	$(BIN)/python reports/build_report.py --no-cache --out .build/repro/a
-	$(BIN)/python reports/build_report.py --no-cache --out .build/repro/b
-	cmp .build/repro/a/scanner-study.html .build/repro/b/scanner-study.html
-	cmp .build/repro/a/scanner-study.pdf .build/repro/b/scanner-study.pdf
+	$(BIN)/python reports/build_report.py $(REPORT_ARGS) --no-cache --out .build/repro/a
+	$(BIN)/python reports/build_report.py $(REPORT_ARGS) --no-cache --out .build/repro/b
+	cmp .build/repro/a/$(REPORT_SLUG)-study.html .build/repro/b/$(REPORT_SLUG)-study.html
+	cmp .build/repro/a/$(REPORT_SLUG)-study.pdf .build/repro/b/$(REPORT_SLUG)-study.pdf
 	@echo "report-check: two builds are byte-identical"
 
 # System tools of the PDF build and of the report test. As root with apt, install them.
@@ -108,4 +120,4 @@ golden: $(STAMP)
 	$(BIN)/python reports/refresh_golden.py
 
 clean:
-	rm -rf .build reports/scanner-study.html reports/scanner-study.pdf reports/*.tmp notebooks/.ipynb_checkpoints
+	rm -rf .build reports/*-study.html reports/*-study.pdf reports/*.tmp notebooks/.ipynb_checkpoints

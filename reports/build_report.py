@@ -399,11 +399,9 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
         indent = "    " if level == 2 else ""
         toc_lines.append(f"{indent}- [{num} {text}](#{_anchor(f'{num} {text}')})")
     toc_cell = _md("\n".join(toc_lines) + "\n", [HTML_ONLY])
-    toc_pdf = nbformat.v4.new_raw_cell("\\clearpage\n\\tableofcontents\n\\clearpage\n",
-                                       metadata={"raw_mimetype": "text/latex"})
     # the vehicle table is the first table: label it so the text can refer to it
     front.source = front.source.replace("{tab:vehicle}", "1")
-    cells = head + [toc_pdf, toc_cell, front] + body + [conclusions, appendix]
+    cells = head + [toc_cell, front] + body + [conclusions, appendix]
     counts = _number_and_resolve(cells, secmap)
     for i, cell in enumerate(cells):
         cell.id = f"cell-{i:04d}"
@@ -446,16 +444,36 @@ def export_html(nb, mathjax_js: str, name: str) -> str:
     return body
 
 
-def _pdf_layout(nb) -> None:
-    """PDF only: each figure with its caption as one float; a table's caption kept with
-    its table; pending floats placed before each section."""
-    import nbformat
+_TABLE_MD = re.compile(r"(\*\*Table \d+\.\*\*[^\n]*\n\n(?:\|[^\n]*\|\n?)+)")
 
+
+def _latex_table(md: str) -> str:
+    """A generated Markdown table ("**Table n.** caption", blank line, pipe table) as
+    a LaTeX table float: caption above, never split from its table, never run off a
+    page (longtable does, beside floats)."""
+    from nbconvert.filters.pandoc import convert_pandoc
+
+    cap, _, table = md.strip().partition("\n\n")
+    fmt = "markdown+tex_math_double_backslash"
+    tex = convert_pandoc(table, fmt, "latex")
+    tex = tex.replace("\\begin{longtable}[]{", "\\begin{tabular}{")
+    if "\\endlastfoot" in tex:
+        tex = re.sub(r"\\bottomrule(\\noalign\{\})?\s*\\endlastfoot", "", tex)
+        tex = tex.replace("\\end{longtable}", "\\bottomrule\n\\end{tabular}")
+    tex = tex.replace("\\end{longtable}", "\\end{tabular}")
+    tex = re.sub(r"\\end(first)?head|\\end(last)?foot", "", tex)
+    tex = tex.replace("\\columnwidth", "\\linewidth")
+    return ("\\begin{table}[tbp]\n\\small\n" + convert_pandoc(cap, fmt, "latex")
+            + "\n\\vspace{0.2em}\n\n" + tex + "\n\\end{table}\n")
+
+
+def _pdf_layout(nb) -> None:
+    """PDF only: figures with their captions and tables with theirs as floats; the
+    contents after the summary page; waiting floats placed before the conclusions."""
     cells = []
     for cell in nb.cells:
-        if cell.cell_type == "markdown" and re.match(r"#\s", cell.source):
-            cells.append(nbformat.v4.new_raw_cell("\\stagesepfloatbarrier\n",
-                                                  metadata={"raw_mimetype": "text/latex"}))
+        if cell.cell_type == "markdown" and re.match(r"#\s\d+ Conclusions", cell.source):
+            cells.append(_md("\\stagesepfloatbarrier"))
         if cell.cell_type == "code":
             outs = []
             for out in cell.outputs:
@@ -464,12 +482,17 @@ def _pdf_layout(nb) -> None:
                     outs[-1].setdefault("metadata", {})["stagesep_caption"] = md
                     continue
                 if md.startswith("**Table"):
-                    out["data"]["text/markdown"] = "\\stagesepneedspace{7\\baselineskip}\n\n" + md
+                    out["data"] = {"text/latex": _latex_table(md)}
                 outs.append(out)
             cell.outputs = outs
         if cell.cell_type == "markdown" and "**Table" in cell.source:
-            cell.source = cell.source.replace("**Table", "\\stagesepneedspace{7\\baselineskip}\n\n**Table")
+            for part in _TABLE_MD.split(cell.source):
+                if part.strip():
+                    cells.append(_md(_latex_table(part) if _TABLE_MD.fullmatch(part) else part))
+            continue
         cells.append(cell)
+        if cell.cell_type == "markdown" and cell.source.startswith("# Summary"):
+            cells.append(_md("\\clearpage\n\\tableofcontents\n\\clearpage"))
     nb.cells = cells
 
 

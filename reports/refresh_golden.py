@@ -75,11 +75,10 @@ def normalise(nb, executed=None):
 
 
 def execute(path: Path):
-    import papermill as pm
+    sys.path.insert(0, str(ROOT / "reports"))
+    import run_notebook
 
-    return pm.execute_notebook(str(path), None, kernel_name=KERNEL, progress_bar=False,
-                               log_output=False,
-                               resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
+    return run_notebook.execute(path, None, {})
 
 
 def main(argv=None) -> int:

@@ -75,7 +75,7 @@ def _finding_models(x: dict, refs: bool) -> list[str]:
                      f"Eqs. (39)-(40): the printed equations' rate at the rear-shoe release moves "
                      f"from {u['longren']['at0']:.2f} deg/s at $u_1 = 0$ to "
                      f"{u['longren']['nominal']:.2f} deg/s at the vehicle's $u_1$")
-            text += (f", while exact and corrected change by less than {max(others):.3f} deg/s "
+            text += (f", while exact and corrected change by less than {max(others):.1e} deg/s "
                      "over the same speeds" if others else "")
             text += f"{ref}."
         out.append(text)
@@ -117,7 +117,8 @@ def _finding_vehicle(x: dict, name: str, refs: bool) -> list[str]:
                f"{worst[0]['rate']:.2f} deg/s at {worst[0]['spin']:.1f} rad/s){ref}.{edge}")
     r = s["rail"]
     ref = " (Figure {fig:rail}, Table {tab:rail})" if refs else ""
-    out.append(f"**The rail length matters**: over phase-1 travels of {r['travel'][0]:.2f}-"
+    if refs:
+        out.append(f"**The rail length matters**: over phase-1 travels of {r['travel'][0]:.2f}-"
                f"{r['travel'][1]:.2f} {L} the rate at the rear-shoe release ranges from "
                f"{r['rate_min']:.2f} to {r['rate_max']:.2f} deg/s{ref}.")
     return out
@@ -151,8 +152,9 @@ def _finding_conservation(x: dict, refs: bool) -> list[str]:
 
 
 def findings_list(x: dict, name: str, refs: bool) -> list[str]:
+    """The findings; the summary page (``refs`` False) keeps the main ones."""
     return (_finding_models(x, refs) + _finding_vehicle(x, name, refs) + _finding_paper(x, refs)
-            + _finding_conservation(x, refs))
+            + (_finding_conservation(x, refs) if refs else []))
 
 
 def advice(x: dict) -> list[str]:
