@@ -159,7 +159,7 @@ def test_structure_for_the_report(nb_path):
                     assert len(m.group(1)) <= 2, f"{nb_path.name}: heading deeper than '##': {line!r}"
                     assert "$" not in m.group(2), f"{nb_path.name}: math in a heading: {line!r}"
     src = "".join(c.source for c in _code(nb))
-    assert "plots.setup()" in src, f"{nb_path.name}: call plots.setup() (figure style)"
+    assert "plots.setup(S.units)" in src, f"{nb_path.name}: call plots.setup(S.units) (figure style, units)"
 
 
 def test_interactive_cell_is_skipped_in_batch():
@@ -168,3 +168,26 @@ def test_interactive_cell_is_skipped_in_batch():
     assert re.search(r"^interactive\s*:\s*bool\s*=\s*False\b", params.source, re.M)
     cells = [c for c in _code(nb) if "plots.explorer(" in c.source]
     assert len(cells) == 1 and cells[0].source.lstrip().startswith("if interactive:")
+
+
+def test_every_notebook_takes_a_vehicle_and_checks_its_parameters(nb_path):
+    """vehicle, units and the overrides in every notebook; every parameter has a rule in
+    stagesep_core.study.RULES; the cell after the parameters checks them (study.setup)."""
+    from papermill.translators import PythonTranslator
+
+    from stagesep_core import study
+
+    nb = _load(nb_path)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    names = [p.name for p in PythonTranslator.inspect(cell)]
+    for need in ["vehicle", "units", *study.OVERRIDES]:
+        assert need in names, f"{nb_path.name}: parameter {need} missing"
+    for name in names:
+        assert name in study.RULES, f"{nb_path.name}: parameter {name} has no rule in study.RULES"
+    nxt = _code(nb)[1]
+    assert "study.setup(globals())" in nxt.source, (
+        f"{nb_path.name}: the cell after the parameters must call study.setup(globals())")
+    # the defaults pass the checks
+    ns = {"In": []}
+    exec(compile(cell.source, nb_path.name, "exec"), ns)  # noqa: S102 - the notebook's own defaults
+    study.setup(ns)

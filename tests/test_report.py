@@ -37,7 +37,7 @@ def _tool(name: str) -> str:
 def _fresh() -> bool:
     if not (HTML.is_file() and PDF.is_file()):
         return False
-    info = build_report.BUILD_DIR / "build-info.json"
+    info = build_report.BUILD_DIR / build_report.REPORT_NAME / "build-info.json"
     if not info.is_file() or json.loads(info.read_text())["commit"] != build_report.git_commit():
         return False  # the report names its commit
     newest = max(p.stat().st_mtime for p in build_report.source_files() if p.exists())
@@ -78,6 +78,8 @@ def test_pdf_has_title_contents_and_numbered_sections(report):
     assert build_report.TITLE in flat
     assert "Contents" in flat
     assert "1 The Scanner vehicle" in flat
+    assert "Summary" in flat and "The question." in flat and "What a designer should do." in flat
+    assert re.search(r"\d+ Conclusions", flat)
     for k, title in enumerate(_section_titles(), start=2):
         # each section title appears twice: table of contents and heading
         assert flat.count(f"{k} {title}") >= 2, f"section '{k} {title}' missing from the PDF"
@@ -94,8 +96,21 @@ def test_pdf_is_a4_with_figures_and_tables(report):
     assert figs and figs == list(range(1, len(figs) + 1)), f"figure numbers {figs}"
     assert tabs and tabs == list(range(1, len(tabs) + 1)), f"table numbers {tabs}"
     assert len(figs) >= 15 and len(tabs) >= 10
-    assert "Fig. 2 of the paper reproduced with model longren" in _squash(text)
-    assert "Fig. 2 of the paper reproduced with model exact" in _squash(text)
+    assert "Fig. 2 drawn for Scanner with model longren" in _squash(text)
+    assert "Fig. 2 drawn for Scanner with model exact" in _squash(text)
+
+
+def test_references_resolved_and_boundary_results_flagged(report):
+    html, text = report
+    flat = _squash(text)
+    for ref in re.findall(r"\{(?:fig|tab|sec):[^}]*\}", html + text):
+        raise AssertionError(f"unresolved reference {ref} in the report")
+    assert "the first figure" not in flat and "the second figure" not in flat
+    # Table of the rail-length fit: an edge-of-scan travel is never called a best travel
+    i = flat.index("best reproduces the paper (cases 1-3")
+    assert "edge of the scan" in flat[i - 400:i + 900]
+    # the release-interval row has its verdict
+    assert re.search(r"0\.13 ± 0\.005 [0-9.]+ \((yes|no)\)", flat)
 
 
 def test_code_hidden_and_no_local_paths(report):
@@ -132,7 +147,7 @@ def test_export_is_reproducible(tmp_path, report):
 
     (Execution itself is deterministic too: figures and printed numbers have
     fixed formats; `make report` twice from a clean tree gives the same bytes.)"""
-    executed = build_report.BUILD_DIR / "executed"
+    executed = build_report.BUILD_DIR / build_report.REPORT_NAME / "executed"
     if not all((executed / n).is_file() for n in build_report.NOTEBOOKS):
         pytest.skip("executed notebooks not in .build/report (report built elsewhere)")
     env = dict(os.environ)

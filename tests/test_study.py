@@ -116,7 +116,7 @@ def test_vehicle_doc_lists_every_key_and_each_is_accepted(tmp_path):
     assert set(keys) == file_keys, "docs/vehicle-file.md and the vehicle format disagree"
     # a file written from the doc's Scanner column loads and equals the preset
     text = (ROOT / "docs" / "vehicle-file.md").read_text(encoding="utf-8")
-    rows = {m[0]: m[1] for m in re.findall(r"^\| `([a-z0-9_.]+)` \|[^|]*\|[^|]*\| ([^|]+) \|", text, re.M)}
+    rows = {m[0]: m[1].strip().strip("`") for m in re.findall(r"^\| `([a-z0-9_.]+)` \|[^|]*\|[^|]*\| ([^|]+) \|", text, re.M)}
     lines, section = [f"units = {rows['units'].strip()}", f"name = {rows['name'].strip()}"], None
     for key in keys[2:]:
         sec, field = key.split(".")
