@@ -62,6 +62,7 @@ NOTEBOOKS = [
     "02_phase2_hinging.ipynb",
     "03_sensitivity_spacing_spin.ipynb",
     "04_paper_vs_physics.ipynb",
+    "05_dispersions_and_margins.ipynb",
 ]
 
 #: Parameters passed to every notebook for the report (the notebook defaults
@@ -490,9 +491,12 @@ def _pdf_layout(nb) -> None:
                 if part.strip():
                     cells.append(_md(_latex_table(part) if _TABLE_MD.fullmatch(part) else part))
             continue
+        summary = cell.cell_type == "markdown" and cell.source.startswith("# Summary")
+        if summary:                      # the summary page in a smaller type, to fit one page
+            cells.append(_md("\\begingroup\\small"))
         cells.append(cell)
-        if cell.cell_type == "markdown" and cell.source.startswith("# Summary"):
-            cells.append(_md("\\clearpage\n\\tableofcontents\n\\clearpage"))
+        if summary:
+            cells.append(_md("\\endgroup\n\\clearpage\n\\tableofcontents\n\\clearpage"))
     nb.cells = cells
 
 

@@ -18,12 +18,10 @@ ROLL = "roll_between_releases_deg"
 AGREEMENT_KEYS = (PEAK, RATE, ANGLE, CONE, DXLOSS, ROLL)
 
 MODELS_TEXT = (
-    "- **`longren`**: the paper's reduced equations as printed (Eqs. 1-62), OCR damage "
-    "repaired and nothing else.\n"
-    "- **`exact`**: two rigid bodies from first principles, the shoe/rail constraints enforced "
-    "exactly, Coulomb friction at each shoe.\n"
-    "- **`corrected`**: the reduced equations repaired where `exact` shows them wrong; it runs "
-    "on the compiled batch engine, for sweeps.\n")
+    "- **`longren`**: the paper's reduced equations as printed (Eqs. 1-62), OCR damage repaired.\n"
+    "- **`exact`**: two rigid bodies from first principles, rails enforced exactly, Coulomb "
+    "friction at each shoe; the default everywhere.\n"
+    "- **`corrected`**: the reduced equations repaired where `exact` shows them wrong.\n")
 
 
 def _span(values) -> tuple[float, float]:
@@ -152,51 +150,91 @@ def _finding_conservation(x: dict, refs: bool) -> list[str]:
 
 
 def findings_list(x: dict, name: str, refs: bool) -> list[str]:
-    """The findings; the summary page (``refs`` False) keeps the main ones."""
-    return (_finding_models(x, refs) + _finding_vehicle(x, name, refs) + _finding_paper(x, refs)
-            + (_finding_conservation(x, refs) if refs else []))
+    """The findings; the summary page (``refs`` False) keeps the main ones (the
+    printed equations' error and what is left at the rear-shoe release); the
+    conclusions have all of them."""
+    models = _finding_models(x, refs)
+    if not refs:     # the spacing finding is in the advice on the summary page
+        return models[:1] + _finding_vehicle(x, name, refs)[:1]
+    return (models + _finding_vehicle(x, name, refs) + _finding_paper(x, refs)
+            + _finding_conservation(x, refs))
 
 
-def advice(x: dict) -> list[str]:
-    """What a designer should do, from the numbers."""
+def advice(x: dict, f: dict | None = None) -> list[str]:
+    """What a designer should do, from the numbers (``f``: all findings, for the
+    robust tuning of notebook 05 when it ran)."""
     s = x["sens"]
-    out = ["Do not design with the printed Eqs. (39)-(51) or any reduced model that keeps the "
-           "forward speed in the shoe forces; use `exact` for single cases and `corrected` for "
-           "sweeps and dispersions (`stagesep sweep`, `stagesep montecarlo`)."]
+    out = ["Design with `exact` (the default, also on the batch engine at about half a "
+           "millisecond a case for `stagesep sweep`, `montecarlo` and `check`), never with the "
+           "printed Eqs. (39)-(51) or a reduced model that keeps the forward speed."]
     best, worst = s["best"], s["worst"]
+    rob = (f or {}).get("robust")
     tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
             if worst[1]["rate"] > worst[0]["rate"] else "")
-    out.append(f"Choose the shoe spacing by the roll angle between the releases (near a whole turn "
-               f"at the nominal spin: here {best['spacing']:.3f} {s['length_unit']}), and check it "
-               f"over the whole expected spin range{tail}."
-               + (" Widen the scan first: its best spacing is on the edge." if best["boundary"] else ""))
+    text = (f"Choose the shoe spacing for the spin range, not the nominal spin: at the nominal "
+            f"spin about a whole turn between the releases is best (here {best['spacing']:.3f} "
+            f"{s['length_unit']}){tail}")
+    if rob:
+        text += (f"; under spin and $\\Delta\\dot x_0$ scatter {rob['best_spacing']:.3g} "
+                 f"{rob['length_unit']} minimises the bound on the rate at rear release "
+                 f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} deg/s) "
+                 f"at a relative-angle bound of {rob['angle_bound_best']:.2f} deg (from "
+                 f"{rob['angle_bound_nominal']:.2f})"
+                 + (", at the edge of its scan: widen it" if rob["boundary"] else ""))
+    out.append(text + "." + (" Widen the scan first: its best spacing is on the edge."
+                             if best["boundary"] else ""))
     circle = s.get("circle")
-    spread = (f": over the paper's Eq. (63) circle the rate at the rear-shoe release ranges from "
-              f"{circle['rate_min'][0]:.2f} to {circle['rate_max'][0]:.2f} deg/s at the nominal "
-              "spacing" if circle else " (`stagesep montecarlo --vehicle FILE`)")
-    out.append("Fix the rail length (the travel to the front-shoe release) in the design data, and "
-               f"check the dispersion of the initial rates{spread}.")
+    spread = (f" (over the Eq. (63) circle the rate at rear release spans "
+              f"{circle['rate_min'][0]:.2f}-{circle['rate_max'][0]:.2f} deg/s)" if circle else "")
+    out.append("Fix the rail length in the design data, and judge the separation by the "
+               f"statistical bound, not the nominal{spread}.")
     return out
+
+
+def verdict_markdown(f: dict) -> str:
+    """The verdict table of notebook 05 (nominal and bound, margin, pass/fail), or ""."""
+    m = f.get("margins")
+    if not m:
+        return ""
+    head = "| requirement | limit | nominal | margin | bound | bound margin | result |"
+    rule = "|:---------------------------------|----------:|-------:|-------:|-------:|-------:|:-----|"
+    rows = ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in m["rows"]]
+    rob = f.get("robust")
+    tail = ""
+    if rob:
+        where = ("at the edge of the scan (a boundary result: scan further)" if rob["boundary"]
+                 else "inside the scan")
+        tail = ""
+    return (f"**Verdict: {m['verdict'].upper()}** ({m['model']}, {m['samples']} samples, "
+            f"{m['failed']} failed; bound: {100 * m['probability']:g} % at "
+            f"{100 * m['confidence']:g} % confidence, order statistics; limits of "
+            f"`{m['requirements']}`"
+            + (", illustrative" if m.get("illustrative") else "") + f").{tail}\n\n"
+            + "\n".join([head, rule, *rows]) + "\n")
 
 
 def summary_markdown(f: dict, name: str, travel_text: str) -> str:
     """The one-page summary at the start of the report."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=False), 1))
-    todo = "\n".join(f"- {t}" for t in advice(x))
+    todo = "\n".join(f"- {t}" for t in advice(x, f))
+    verdict = verdict_markdown(f)
     return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
-            "upper stage still turning and how far is it coned, what sets that, and can the "
-            "reduced equations printed in Longren's paper be used to predict it?\n\n"
+            "upper stage turning and how far is it coned, can Longren's printed reduced "
+            "equations predict it, and does the separation meet its requirements at a stated "
+            "probability and confidence?\n\n"
             f"**Three models** of the same event:\n\n{MODELS_TEXT}\n"
-            f"**Findings** ({x['first']}, {travel_text}):\n\n{items}\n\n"
-            f"**What a designer should do.**\n\n{todo}\n")
+            f"**Findings** ({x['first']}, {travel_text}; all of them, with the paper's own "
+            f"numbers, in the Conclusions):\n\n{items}\n\n"
+            + (f"{verdict}\n" if verdict else "")
+            + f"**What a designer should do.**\n\n{todo}\n")
 
 
 def conclusions_markdown(f: dict, name: str) -> str:
     """The conclusions section at the end (with figure and table references)."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=True), 1))
-    todo = "\n".join(f"- {t}" for t in advice(x))
+    todo = "\n".join(f"- {t}" for t in advice(x, f))
     return (f"The study of {name} supports these conclusions (every number is computed by the "
             "notebooks of the sections above):\n\n" + items
             + "\n\nFor a designer:\n\n" + todo + "\n")

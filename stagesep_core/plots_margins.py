@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .models.headline import HEADLINE_UNITS
-from .plots import WIDTH, fmt
+from .plots import WIDTH, cv, fmt, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
            "short_label"]
@@ -29,6 +29,26 @@ SHORT = {
     "upper_coning_half_angle_deg": "coning half-angle",
     "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
     "clearance_min_ft": "minimum clearance",
+}
+
+
+#: Labels of the Monte Carlo input columns (stagesep_core.montecarlo.INPUT_COLUMNS).
+INPUT_LABELS = {
+    "upper_mass_slug": "upper-stage mass $m_1$", "lower_mass_slug": "lower-stage mass $m_2$",
+    "upper_ixx_slug_ft2": "upper roll inertia $I_{xx1}$",
+    "upper_iyy_slug_ft2": "upper pitch inertia $I_{yy1}$",
+    "lower_ixx_slug_ft2": "lower roll inertia $I_{xx2}$",
+    "lower_iyy_slug_ft2": "lower pitch inertia $I_{yy2}$",
+    "lower_ixz_slug_ft2": "lower product of inertia $|I_{xz2}|$",
+    "lower_ixz_direction_deg": "direction of $I_{xz2}$",
+    "spin_rad_s": "spin $p_0$", "dx0_ft_s": r"separation velocity $\Delta\dot x_0$",
+    "mu": r"friction $\mu$", "u1_ft_s": "forward speed $u_1$",
+    "q0_model_rad_s": "initial rate $q_0$ (product-of-inertia axes)",
+    "r0_model_rad_s": "initial rate $r_0$ (product-of-inertia axes)",
+    "q0_rad_s": "initial rate $q_0$", "r0_rad_s": "initial rate $r_0$",
+    "rate_phase_deg": "phase of the initial rates", "rate_radius_rad_s": "size of the initial rates",
+    "l1_ft": "rear-shoe arm $l_1$", "shoe_spacing_ft": "shoe spacing", "l30_ft": "rail station $l_{30}$",
+    "phase1_travel_ft": "rail travel",
 }
 
 
@@ -87,7 +107,7 @@ def contributions_chart(regressions: dict, keys, top: int = 6) -> Figure:
     for ax, key in zip(axes, keys):
         reg = regressions[key]
         rows = reg.rows[:top]
-        names = [r.input for r in rows][::-1]
+        names = [INPUT_LABELS.get(r.input, r.input) for r in rows][::-1]
         shares = [100.0 * r.share for r in rows][::-1]
         colours = ["#1f77b4" if r.coefficient >= 0 else "#d62728" for r in rows][::-1]
         ax.barh(names, shares, color=colours)
@@ -105,16 +125,18 @@ def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figu
     fig = Figure(figsize=(WIDTH, 4.2))
     a1, a2 = fig.subplots(2, 1, sharex=True)
     pct = f"{100 * t.probability:g} % / {100 * t.confidence:g} % bound"
-    a1.plot(t.spacing, t.rate_bound, "o-", color="#1f77b4", label=f"{pct} ({model})")
-    a1.plot(t.spacing, t.rate_median, "s--", color="#7f7f7f", ms=3.5, label=f"median ({model})")
-    a2.plot(t.spacing, t.angle_bound, "o-", color="#2ca02c", label=pct)
-    a2.plot(t.spacing, t.angle_median, "s--", color="#7f7f7f", ms=3.5, label="median")
+    x = cv(t.spacing, "length")          # the session's units
+    a1.plot(x, t.rate_bound, "o-", color="#1f77b4", label=f"{pct} ({model})")
+    a1.plot(x, t.rate_median, "s--", color="#7f7f7f", ms=3.5, label=f"median ({model})")
+    a2.plot(x, t.angle_bound, "o-", color="#2ca02c", label=pct)
+    a2.plot(x, t.angle_median, "s--", color="#7f7f7f", ms=3.5, label="median")
     for ax in (a1, a2):
-        ax.axvline(nominal_spacing, color="k", lw=0.9, ls=":")
-        ax.axvline(t.best_spacing, color="#d62728", lw=0.9, ls="-.")
+        ax.axvline(cv(nominal_spacing, "length"), color="k", lw=0.9, ls=":")
+        ax.axvline(cv(t.best_spacing, "length"), color="#d62728", lw=0.9, ls="-.")
     a1.set_ylabel("upper lateral rate at\nrear release (deg/s)")
     a2.set_ylabel("relative angle at\nrear release (deg)")
-    a2.set_xlabel("shoe spacing $l_1 - l_2$ (ft); dotted: nominal, dash-dot: smallest bound")
+    a2.set_xlabel(f"shoe spacing $l_1 - l_2$ ({unit('length')}); dotted: nominal, dash-dot: "
+                  "smallest bound")
     a1.legend(loc="upper right", fontsize=7)
     a2.legend(loc="upper left", fontsize=7)
     fig.tight_layout()

@@ -130,6 +130,16 @@ RULES = {
                              "vehicle's u1)",
                              lambda v: bool(v) and all(_is_number(x) and 0 <= x <= 10 for x in v)),
     "interactive": Rule("True or False"),
+    "requirements": Rule("the path of a requirements TOML file (docs/verdicts.md), or None: "
+                         "Scanner's examples/scanner-requirements.toml, or <vehicle>-requirements"
+                         ".toml beside a vehicle file", lambda v: bool(v.strip()), True),
+    "samples": Rule("a whole number from 20 to 200000 (Monte Carlo samples)",
+                    lambda v: 20 <= v <= 200_000),
+    "tuning_samples": Rule("a whole number from 20 to 100000 (samples per spacing)",
+                           lambda v: 20 <= v <= 100_000),
+    "seed": Rule("a whole number >= 0", lambda v: v >= 0),
+    "tuning_range": Rule("[min, max] with 0 < min < max <= 10 (multiples of the vehicle's "
+                         "shoe spacing)", lambda v: _pair(lambda lo: lo > 0)(v) and v[1] <= 10),
 }
 for _n in ("n_spacing", "n_spin", "n_tuning", "n_spin_scan", "n_travel", "n_fit_travel"):
     RULES[_n] = Rule("a whole number from 3 to 400", lambda v: 3 <= v <= 400)
@@ -207,6 +217,11 @@ def slug(text: str) -> str:
     """``"examples/Kestrel 2.toml"`` -> ``"kestrel-2"`` (file stem, lower case, dashes)."""
     stem = Path(str(text)).stem if str(text).endswith(".toml") else str(text)
     return re.sub(r"[^a-z0-9]+", "-", stem.lower()).strip("-") or "vehicle"
+
+
+def shown_path(path) -> str:
+    """The path as the report shows it: relative to the project, else the file name."""
+    return _shown_path(Path(path))
 
 
 def _shown_path(path: Path) -> str:
@@ -371,3 +386,18 @@ def best_in_scan(x, y, *, where=None) -> dict:
     i = int(idx[np.argmin(y[idx])])
     return {"index": i, "x": float(x[i]), "y": float(y[i]),
             "boundary": bool(i == idx[0] or i == idx[-1])}
+
+
+def requirements_path(study: Study, given=None, root=None):
+    """The requirements file of a study: ``given``, else Scanner's shipped file, else
+    ``<vehicle stem>-requirements.toml`` beside the vehicle file; None if there is none."""
+    if given:
+        return Path(given)
+    root = Path(root) if root else Path(__file__).resolve().parent.parent
+    if study.is_scanner:
+        p = root / "examples" / "scanner-requirements.toml"
+    else:
+        src = Path(study.source)
+        src = src if src.is_absolute() else root / src
+        p = src.with_name(src.stem + "-requirements.toml")
+    return p if p.is_file() else None
