@@ -281,18 +281,22 @@ class Table:
         out["status_text"] = np.array([self.status_text(i) for i in range(len(self))], dtype=object)
         return out
 
-    def csv_header(self) -> list:
-        """CSV header: inputs, ``model``, outputs, ``status``."""
-        cols = list(self.columns)
+    def csv_header(self, units: str = "US") -> list:
+        """CSV header: inputs, ``model``, outputs, ``status`` (unit suffixes of ``units``)."""
+        from .units import column
+
+        cols = [column(c, units)[0] for c in self.columns]
         return cols[: self.n_inputs] + ["model"] + cols[self.n_inputs:] + ["status"]
 
-    def to_csv(self, path_or_file) -> None:
+    def to_csv(self, path_or_file, units: str = "US") -> None:
         """Write one row per case.
 
         Columns: the input columns, ``model``, the output columns, then
-        ``status`` (``ok`` or why the case has no numbers).  Floats are
-        written with 12 significant digits; missing values are empty.  A path
-        is written atomically (:func:`stagesep_core.atomicio.atomic_open`):
+        ``status`` (``ok`` or why the case has no numbers).  ``units="SI"``
+        writes lengths, speeds, masses, inertias, forces and moments in m, m/s,
+        kg, kg m², N, N m, the unit in each column name (``tipoff_moment_peak_N_m``).
+        Floats are written with 12 significant digits; missing values are empty.
+        A path is written atomically (:func:`stagesep_core.atomicio.atomic_open`):
         complete, or not at all, an existing file untouched on failure.
         """
         if isinstance(path_or_file, (str, bytes)) or hasattr(path_or_file, "__fspath__"):
@@ -300,14 +304,17 @@ class Table:
 
             path = check_output_path(path_or_file, "path")
             with atomic_open(path, "w", newline="") as fh:
-                self._write_csv(fh)
+                self._write_csv(fh, units)
         else:
-            self._write_csv(path_or_file)
+            self._write_csv(path_or_file, units)
 
-    def _write_csv(self, fh, block: int = 65536) -> None:
+    def _write_csv(self, fh, units: str = "US", block: int = 65536) -> None:
+        from .units import column
+
         w = csv.writer(fh, lineterminator="\n")
-        w.writerow(self.csv_header())
+        w.writerow(self.csv_header(units))
         int_idx = {self.columns.index(c) for c in self.int_columns if c in self.columns}
+        scale = [column(c, units)[1] for c in self.columns]
         n_in = self.n_inputs
         for a in range(0, len(self), block):     # in blocks: memory does not grow with rows
             for i, row in enumerate(self.data[a:a + block].tolist(), start=a):
@@ -318,7 +325,7 @@ class Table:
                     elif j in int_idx:
                         cells.append(str(int(x)))
                     else:
-                        cells.append(format(x, ".12g"))
+                        cells.append(format(x * scale[j], ".12g"))
                 w.writerow(cells[:n_in] + [self.model] + cells[n_in:] + [self.status_text(i)])
 
 

@@ -112,3 +112,34 @@ def headline_value(key: str, value, system: str):
     if value is None:
         return None
     return to_display(np.float64(value), HEADLINE_QUANTITY[key], system).item()
+
+
+#: Unit suffixes of column names (the core's units), longest first, and their quantity.
+_SUFFIXES = (("_slug_ft2", "inertia", "_kg_m2"), ("_ft_lb", "moment", "_N_m"),
+             ("_ft_s", "speed", "_m_s"), ("_slug", "mass", "_kg"), ("_lb", "force", "_N"),
+             ("_ft", "length", "_m"))
+
+
+def column(name: str, system: str) -> tuple[str, float]:
+    """A table column in ``system``: (name with its unit suffix, factor from the core's
+    value).  ``"tipoff_moment_peak_ft_lb"`` -> ``("tipoff_moment_peak_N_m", 1.3558)`` in SI;
+    names without a US unit suffix (s, deg, deg/s, rad/s, %) are unchanged."""
+    if check_system(system) == "US":
+        return name, 1.0
+    for suffix, quantity, si in _SUFFIXES:
+        if name.endswith(suffix):
+            return name[: -len(suffix)] + si, factor(quantity, "SI")
+    return name, 1.0
+
+
+def file_system(path) -> str:
+    """The unit system a vehicle file declares ("US" if it cannot be read: the loader
+    then reports the real problem)."""
+    import tomllib
+    from pathlib import Path
+
+    try:
+        system = tomllib.loads(Path(path).read_text(encoding="utf-8")).get("units")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return "US"
+    return system if system in SYSTEMS else "US"

@@ -47,3 +47,31 @@ def test_check_reports_cross_rules_and_unreadable_files(tmp_path, capsys):
     assert "triangle" in capsys.readouterr().err
     assert main(["vehicle", "--check", str(tmp_path)]) == 2
     assert "directory" in capsys.readouterr().err
+
+
+def test_units_follow_the_vehicle_file(tmp_path, capsys):
+    """An SI vehicle file gets N, N m, m in the table and the CSV; --units us overrides."""
+    import csv
+    from pathlib import Path
+
+    kestrel = Path(__file__).resolve().parent.parent / "examples" / "kestrel.toml"
+    assert main(["run", "--vehicle", str(kestrel), "--model", "corrected"]) == 0
+    si = capsys.readouterr().out
+    assert "SI units" in si and " N m" in si and " lb" not in si
+    assert main(["run", "--vehicle", str(kestrel), "--model", "corrected", "--units", "us"]) == 0
+    us = capsys.readouterr().out
+    assert "ft lb" in us
+
+    def value(text, label):
+        line = next(x for x in text.splitlines() if label in x)
+        return float(next(w for w in reversed(line.split()) if w[0].isdigit()))
+
+    ratio = value(si, "tip-off moment") / value(us, "tip-off moment")
+    assert ratio == pytest.approx(4.4482216152605 * 0.3048, rel=1e-3)   # N m per ft lb
+    out = tmp_path / "s.csv"
+    assert main(["sweep", "--vehicle", str(kestrel), "--model", "corrected", "--spin", "20,25",
+                 "--out", str(out), "--no-progress"]) == 0
+    with open(out, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert "shoe_spacing_m" in rows[0] and "tipoff_moment_peak_N_m" in rows[0]
+    assert float(rows[0]["shoe_spacing_m"]) == pytest.approx(0.30, rel=1e-12)

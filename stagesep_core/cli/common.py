@@ -17,7 +17,7 @@ from ..vehicle_io import load_vehicle
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
            "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
            "executor_for",
-           "batch_model_help", "failure_counts", "MAX_WORKERS"]
+           "batch_model_help", "output_units", "failure_counts", "MAX_WORKERS"]
 
 #: flag -> registry (and Vehicle.replace) name
 VEHICLE_FLAGS = {
@@ -56,6 +56,19 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser, multi: bool = False) 
         parser.add_argument(flag, type=num, default=None, help=reg.help_text(name))
     parser.add_argument("--model", default="exact", choices=MODELS if not multi else None,
                         help="exact | longren | corrected (default exact)")
+    parser.add_argument("--units", choices=("us", "si"), default=None,
+                        help="units of the printed table and the CSV: us (lb, ft) or si (N, m); "
+                             "default: the vehicle file's, else us (JSON keys stay in the core's "
+                             "US units; the flags above stay in the units their help states)")
+
+
+def output_units(args) -> str:
+    """"US" or "SI": ``--units``, else the vehicle file's declared units, else US."""
+    from ..units import file_system
+
+    if getattr(args, "units", None):
+        return args.units.upper()
+    return file_system(args.vehicle) if getattr(args, "vehicle", None) else "US"
 
 
 def check_vehicle_flags(args) -> None:

@@ -10,7 +10,7 @@ from ..atomicio import atomic_open
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
 from ..result import HEADLINE_UNITS
-from .common import (add_run_options, add_vehicle_arguments, check_output_path,
+from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
                      vehicle_from_args)
 
@@ -40,28 +40,31 @@ def _cmd_montecarlo(args) -> int:
                           model=args.model, executor=ex, chunk_size=args.chunk_size,
                           progress=not args.no_progress, rtol=args.rtol)
     summ = res.summary(coning_limit_deg=limit)
-    res.to_csv(args.out)
+    res.to_csv(args.out, units=output_units(args))
     if args.summary:
         with atomic_open(args.summary, "w") as fh:
             json.dump(_json_safe(summ), fh, indent=1, allow_nan=False)
-    print(format_summary(summ, args.out, failure_counts(res)))
+    print(format_summary(summ, args.out, failure_counts(res), output_units(args)))
     return 0
 
 
-def format_summary(summ, out, failures="") -> str:
-    """The statistics of :meth:`MonteCarloResult.summary` as text."""
+def format_summary(summ, out, failures="", units: str = "US") -> str:
+    """The statistics of :meth:`MonteCarloResult.summary` as text, in ``units``."""
+    from ..units import headline_unit, headline_value
+
     lines = [f"stagesep montecarlo: {summ['samples']} samples, seed {summ['seed']}, "
              f"model {summ['model']}, {summ['completed']} completed -> {out}"]
     if failures:
         lines.append("  without numbers: " + failures)
     qs = list(next(iter(summ["percentiles"].values())).keys())
-    width = max(len(HEADLINE_UNITS[k][0]) + len(HEADLINE_UNITS[k][1]) + 3 for k in summ["percentiles"])
+    width = max(len(HEADLINE_UNITS[k][0]) + len(headline_unit(k, units)) + 3
+                for k in summ["percentiles"])
     lines.append("")
     lines.append(f"  {'percentile':<{width}}" + "".join(f"{'P' + format(q, 'g'):>11}" for q in qs))
     for key, row in summ["percentiles"].items():
-        label, unit = HEADLINE_UNITS[key]
+        label, unit = HEADLINE_UNITS[key][0], headline_unit(key, units)
         lines.append(f"  {label + ' (' + unit + ')':<{width}}"
-                     + "".join(f"{row[q]:>11.4g}" for q in qs))
+                     + "".join(f"{headline_value(key, row[q], units):>11.4g}" for q in qs))
     ce = summ["coning_exceedance"]
     lines.append("")
     lines.append(f"  P(coning angle at rear release > {ce['limit']:g} deg) = {ce['p']:.4g} "

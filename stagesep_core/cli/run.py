@@ -7,19 +7,22 @@ import json
 from ..result import HEADLINE_KEYS, HEADLINE_UNITS
 from ..simulate import SeparationStalled, simulate
 from ..sweeps import untrusted
-from .common import add_vehicle_arguments, vehicle_from_args
+from .common import add_vehicle_arguments, output_units, vehicle_from_args
 from .errors import NoResult
 
 __all__ = ["register", "table"]
 
 
-def table(summary: dict, vehicle) -> str:
-    """The headline numbers as an aligned text table."""
-    lines = [f"stagesep: {vehicle.name}, model {summary['model']}", ""]
+def table(summary: dict, vehicle, units: str = "US") -> str:
+    """The headline numbers as an aligned text table, in ``units`` ("US" or "SI")."""
+    from ..units import headline_unit, headline_value
+
+    lines = [f"stagesep: {vehicle.name}, model {summary['model']}, {units} units", ""]
     width = max(len(HEADLINE_UNITS[k][0]) for k in HEADLINE_KEYS)
     for k in HEADLINE_KEYS:
-        label, unit = HEADLINE_UNITS[k]
-        lines.append(f"  {label:<{width}}  {summary[k]:>12.4f}  {unit}")
+        label = HEADLINE_UNITS[k][0]
+        value = headline_value(k, summary[k], units)
+        lines.append(f"  {label:<{width}}  {value:>12.4f}  {headline_unit(k, units)}")
     return "\n".join(lines)
 
 
@@ -38,7 +41,7 @@ def _cmd_run(args) -> int:
     if args.json:
         print(json.dumps(summary, indent=None, sort_keys=False, allow_nan=False))
     else:
-        print(table(summary, vehicle))
+        print(table(summary, vehicle, output_units(args)))
     return 0
 
 

@@ -8,7 +8,7 @@ import sys
 from ..sweeps import sweep
 from ..vehicle import InputError
 from ..vehicle_io import load_vehicle
-from .common import (add_run_options, add_vehicle_arguments, check_output_path,
+from .common import (output_units, add_run_options, add_vehicle_arguments, check_output_path,
                      check_run_options, check_vehicle_flags, executor_for, failure_counts,
                      batch_model_help)
 
@@ -58,9 +58,9 @@ def _cmd_sweep(args) -> int:
         res = sweep(vehicle, model=args.model, executor=ex, chunk_size=args.chunk_size,
                     progress=not args.no_progress, rtol=args.rtol, **multi, **fixed)
     if args.out is None:
-        res.to_csv(sys.stdout)
+        res.to_csv(sys.stdout, units=output_units(args))
         return 0
-    res.to_csv(args.out)
+    res.to_csv(args.out, units=output_units(args))
     msg = f"stagesep sweep: {len(res)} cases ({' x '.join(map(str, res.shape))}) -> {args.out}"
     n_bad = int((res.status != 0).sum())
     if n_bad:
