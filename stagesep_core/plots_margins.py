@@ -52,28 +52,38 @@ INPUT_LABELS = {
 }
 
 
-def short_label(key: str) -> str:
-    """A short label with its unit, for axes."""
+def short_label(key: str, units: str = "US") -> str:
+    """A short label with its unit (in ``units``), for axes."""
+    from .units import HEADLINE_QUANTITY, headline_unit
+
     label = SHORT.get(key) or HEADLINE_UNITS.get(key, (key, ""))[0]
-    unit = HEADLINE_UNITS.get(key, ("", key.rsplit("_", 1)[-1]))[1]
+    unit = (headline_unit(key, units) if key in HEADLINE_QUANTITY
+            else HEADLINE_UNITS.get(key, ("", key.rsplit("_", 1)[-1]))[1])
     return f"{label} ({unit})"
 
 
+def _factor(key: str, units: str) -> float:
+    from .units import HEADLINE_QUANTITY, factor
+
+    return factor(HEADLINE_QUANTITY[key], units) if key in HEADLINE_QUANTITY else 1.0
+
+
 def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="exact",
-                  probability=None) -> Figure:
+                  probability=None, units: str = "US") -> Figure:
     """Histogram and exceedance fraction (log scale, the tail a bound lives in) of each
     output of ``keys`` (completed samples).
 
     ``nominal``, ``limits`` and ``bounds`` map a key to a value drawn as a vertical
     line (nominal: solid black; limit: red dashed; statistical bound: blue dotted);
-    ``probability`` draws the exceedance level 1 − p.
+    ``probability`` draws the exceedance level 1 − p; values are shown in ``units``.
     """
     keys = list(keys)
     ok = np.asarray(mc.status) == 0
     fig = Figure(figsize=(WIDTH, 1.85 * len(keys)))
     axes = fig.subplots(len(keys), 2, squeeze=False)
     for i, key in enumerate(keys):
-        x = np.sort(mc.column(key)[ok])
+        k = _factor(key, units)
+        x = np.sort(mc.column(key)[ok]) * k
         ah, ac = axes[i]
         ah.hist(x, bins=40, color="#9ecae1", edgecolor="#4a7fb0", linewidth=0.4)
         ac.step(x, 1.0 - np.arange(x.size) / x.size, where="post", color="#1f77b4", lw=1.2,
@@ -86,20 +96,20 @@ def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="ex
                                      (limits, dict(color="#d62728", ls="--"), "limit"),
                                      (bounds, dict(color="#1f77b4", ls=":"), "bound")):
                 if src and key in src and src[key] is not None and np.isfinite(src[key]):
-                    ax.axvline(src[key], lw=1.1, label=name, **style)
+                    ax.axvline(src[key] * k, lw=1.1, label=name, **style)
         ah.set_ylabel("samples")
         ac.set_ylabel("fraction > x")
         ac.set_yscale("log")
         ac.set_ylim(0.5 / max(x.size, 1), 1.5)
-        ah.set_xlabel(short_label(key))
-        ac.set_xlabel(short_label(key))
+        ah.set_xlabel(short_label(key, units))
+        ac.set_xlabel(short_label(key, units))
         if i == 0:
             ac.legend(loc="lower left", fontsize=7, framealpha=0.9)
     fig.tight_layout(h_pad=0.6)
     return fig
 
 
-def contributions_chart(regressions: dict, keys, top: int = 6) -> Figure:
+def contributions_chart(regressions: dict, keys, top: int = 6, units: str = "US") -> Figure:
     """Ranked bars of each input's share of explained variance, one panel per output."""
     keys = list(keys)
     fig = Figure(figsize=(WIDTH, 1.9 * len(keys)))
@@ -113,7 +123,7 @@ def contributions_chart(regressions: dict, keys, top: int = 6) -> Figure:
         ax.barh(names, shares, color=colours)
         ax.set_xlim(0, 100)
         ax.set_xlabel("share of the explained variance (%)")
-        ax.set_title(f"{short_label(key)}: R² = {reg.r2:.2f} (linear fit on {reg.n} samples; "
+        ax.set_title(f"{short_label(key, units)}: R² = {reg.r2:.2f} (linear fit on {reg.n} samples; "
                      "blue raises it, red lowers it)", fontsize=8.5)
         ax.grid(axis="y", visible=False)
     fig.tight_layout(h_pad=0.8)
@@ -143,13 +153,20 @@ def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figu
     return fig
 
 
-def verdict_rows(verdict) -> list:
-    """Rows (formatted strings) of the verdict table: requirement, limit, nominal, margin,
-    bound, bound margin, result."""
+def verdict_rows(verdict, units: str = "US") -> list:
+    """Rows (formatted strings) of the verdict table in ``units``: requirement, limit,
+    nominal, margin, bound, bound margin, result."""
+    from .units import HEADLINE_QUANTITY, headline_unit, headline_value
+
     rows = []
     for r in verdict.rows:
         st = r.statistics
-        unit = HEADLINE_UNITS.get(r.key, ("", ""))[1]
+        known = r.key in HEADLINE_QUANTITY
+
+        def shown(x, r=r, known=known):       # the key's core unit -> the study's
+            return headline_value(r.key, x, units) if known and x is not None else x
+
+        unit = headline_unit(r.key, units) if known else HEADLINE_UNITS.get(r.key, ("", ""))[1]
         sign = "≤" if r.side == "max" else "≥"
         bound = "--"
         bmargin = "--"
@@ -157,9 +174,9 @@ def verdict_rows(verdict) -> list:
             if st.value is None:
                 bound = f"N too small (need ≥ {st.min_samples})"
             else:
-                bound = fmt(st.value, ".3g")
-                bmargin = fmt(st.margin, "+.3g")
-        rows.append([SHORT.get(r.key, r.key), f"{sign} {fmt(r.limit, 'g')} {unit}",
-                     fmt(r.nominal, ".3g"), fmt(r.margin, "+.3g"), bound, bmargin,
+                bound = fmt(shown(st.value), ".3g")
+                bmargin = fmt(shown(st.margin), "+.3g")
+        rows.append([SHORT.get(r.key, r.key), f"{sign} {fmt(shown(r.limit), '.3g')} {unit}",
+                     fmt(shown(r.nominal), ".3g"), fmt(shown(r.margin), "+.3g"), bound, bmargin,
                      r.outcome.upper()])
     return rows

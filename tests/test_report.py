@@ -109,8 +109,11 @@ def test_references_resolved_and_boundary_results_flagged(report):
     # Table of the rail-length fit: an edge-of-scan travel is never called a best travel
     i = flat.index("best reproduces the paper (cases 1-3")
     assert "edge of the scan" in flat[i - 400:i + 900]
-    # the release-interval row has its verdict
-    assert re.search(r"0\.13 ± 0\.005 [0-9.]+ \((yes|no)\)", flat)
+    # the release-interval row has its verdict (read in reading order: the table's cells
+    # wrap, and -layout interleaves wrapped cells of neighbouring columns)
+    plain = _squash(subprocess.run([_tool("pdftotext"), str(PDF), "-"], capture_output=True,
+                                   text=True, check=True).stdout)
+    assert re.search(r"0\.13 ± 0\.005 [0-9.]+ \((yes|no)\)", plain)
 
 
 def test_code_hidden_and_no_local_paths(report):
