@@ -69,6 +69,17 @@ class SeparationResult:
     angular_momentum : ndarray or None
         System angular momentum about its c.g., inertial axes, shape (n, 3),
         slug ft²/s (models that track it).
+    upper_angular_momentum : ndarray or None
+        The upper stage's angular momentum about its own c.g., inertial axes,
+        shape (n, 3), slug ft²/s (``exact``).
+    aft_axial, aft_excursion, aft_circle_max : ndarray or None
+        The upper stage's aft end: its centre's station forward of the lower c.g.
+        along the lower stage's geometric axis, its distance from that axis, and
+        the aft-end circle's largest distance from it, ft (``exact``; NaN without
+        the clearance geometry).
+    t_aft_end_exit : float
+        When the aft-end centre passes the lower stage's forward end, s (NaN
+        without the geometry or for the reduced models).
     """
 
     model: str
@@ -97,6 +108,11 @@ class SeparationResult:
     angular_momentum: np.ndarray | None = None
     constraint_residual: np.ndarray | None = None
     notes: list = field(default_factory=list)
+    upper_angular_momentum: np.ndarray | None = None
+    aft_axial: np.ndarray | None = None
+    aft_excursion: np.ndarray | None = None
+    aft_circle_max: np.ndarray | None = None
+    t_aft_end_exit: float = math.nan
 
     # --- derived histories -------------------------------------------------
     @property
@@ -192,6 +208,16 @@ class SeparationResult:
         ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m])
         ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m])
         ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m])
+        if self.upper_angular_momentum is not None:
+            h1, h0 = self.upper_angular_momentum[last2], self.angular_momentum[0]
+            ev[_hl.EV_POINTING] = _hl.vector_angle(*h1, *h0)
+        if self.aft_excursion is not None and math.isfinite(self.t_aft_end_exit):
+            # over [0, t_exit], phase by phase (the release samples appear twice)
+            window = [self.in_phase(k) & (self.t <= self.t_aft_end_exit) for k in (1, 2, 3)]
+            window = [w for w in window if w.any()]
+            ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w]) for w in window)
+            ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w]) for w in window)
+            ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
         row = np.empty(len(HEADLINE_KEYS))
         _hl.headline_row(ev, self._params, row)
         out = {k: float(v) for k, v in zip(HEADLINE_KEYS, row)}

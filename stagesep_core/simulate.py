@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 
 from .models import reduced as K
 from .models.exact import ExactModel
+from .models.params import check_reduced
 from .result import SeparationResult
 from .vehicle import InputError, Vehicle
 
@@ -71,6 +72,7 @@ class _Reduced:
         self.printed = printed
         self.P = K.params_from_vehicle(vehicle)
         kind = "longren" if printed else "corrected"
+        check_reduced(self.P, kind)             # axisymmetric stages on their axes only
         self.rhs1 = K.compiled(f"{kind}_phase1_rhs")
         self.rhs2 = K.compiled(f"{kind}_phase2_rhs")
         self.rhs3 = K.compiled("free_flight_rhs")
@@ -172,7 +174,10 @@ class _Exact:
                      stall=event(self.m.stall, True, -1.0))
 
     def free(self) -> Phase:
-        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3))
+        # With the clearance geometry, free flight ends when the aft end leaves the bore.
+        exit_event = (event(self.m.aft_end_exit, True, 1.0)
+                      if self.vehicle.has_clearance_geometry else None)
+        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3), release=exit_event)
 
     def phase1_to_phase2(self, y):
         return self.m.phase1_to_phase2(y)
@@ -226,7 +231,9 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     model : {"exact", "longren", "corrected"}
         Which equations to integrate (see ``docs/models.md``).
     free_flight_time : float
-        Time simulated after rear-shoe release, s (>= 0).
+        Time simulated after rear-shoe release, s (>= 0).  When the vehicle gives the
+        clearance geometry (``exact`` model), free flight runs at least until the aft
+        end leaves the lower stage's bore (``t_aft_end_exit`` of the result).
     rtol, atol : float
         Integrator tolerances (DOP853).
     max_output_step : float
@@ -273,15 +280,26 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     # Hand-off: rear shoes free.
     y = m.phase2_to_free(y)
     p3 = m.free()
-    if free_flight_time > 0.0:
-        ts, Y, t, y = _integrate(p3, t, y, t + free_flight_time, rtol, atol, max_output_step)
-        pieces.append((3, ts, p3.outputs(ts, Y)))
-    return _assemble(vehicle, model, pieces, t_front, t_rear)
+    t_exit = float("nan")
+    if p3.release is not None:
+        # Free flight until the aft-end exit (the clearance window), then the rest of
+        # free_flight_time without repeating the exit sample (nothing jumps there).
+        if p3.release(t, y) < 0.0:
+            ts, Y, t, y = _integrate(p3, t, y, t + t_max, rtol, atol, max_output_step)
+            pieces.append((3, ts, p3.outputs(ts, Y)))
+        t_exit = t
+        p3.release = None
+    if t_rear + free_flight_time > t:
+        ts, Y, t, y = _integrate(p3, t, y, t_rear + free_flight_time, rtol, atol, max_output_step)
+        keep = slice(1, None) if pieces[-1][0] == 3 else slice(None)
+        pieces.append((3, ts[keep], p3.outputs(ts[keep], Y[:, keep])))
+    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit)
 
 
-def _assemble(vehicle, model, pieces, t_front, t_rear):
+def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan")):
     """Join the phases' outputs into one :class:`SeparationResult`."""
-    optional = ("energy", "friction_work", "angular_momentum", "constraint_residual")
+    optional = ("energy", "friction_work", "angular_momentum", "constraint_residual",
+                "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max")
     keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
     cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
                                                  (len(ts),) + np.shape(out[key])[1:])
@@ -289,4 +307,5 @@ def _assemble(vehicle, model, pieces, t_front, t_rear):
     t = np.concatenate([ts for _, ts, _ in pieces])
     phase = np.concatenate([np.full(len(ts), k) for k, ts, _ in pieces])
     return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
-                            t_front_release=float(t_front), t_rear_release=float(t_rear), **cols)
+                            t_front_release=float(t_front), t_rear_release=float(t_rear),
+                            t_aft_end_exit=float(t_exit), **cols)

@@ -74,7 +74,11 @@ def _nonnegative(name: str, value, unit: str) -> float:
 
 @dataclass(frozen=True)
 class Stage:
-    """One rigid, axisymmetric stage (I_yy = I_zz, Longren's assumption 1).
+    """One rigid stage.
+
+    Longren's reduced models take the stage axisymmetric on its geometric axis
+    (I_yy = I_zz, assumption 1) with the only product of inertia I_xz of the lower
+    stage (assumption 2); the ``exact`` model takes the general fields below.
 
     Parameters
     ----------
@@ -83,10 +87,22 @@ class Stage:
     ixx : float
         Roll moment of inertia about the stage c.g., slug ft².
     iyy : float
-        Pitch (= yaw) moment of inertia about the stage c.g., slug ft².
+        Pitch moment of inertia about the stage c.g., slug ft².
     ixz : float
-        Pitch-plane product of inertia ``+∫xz dm``, slug ft² (0 for the
-        upper stage in the paper, assumption 2).
+        Product of inertia ``+∫xz dm``, slug ft² (the tensor carries ``−I_xz``, Eq. 2).
+    izz : float or None
+        Yaw moment of inertia, slug ft² (None: equal to ``iyy``).
+    ixy, iyz : float
+        Products of inertia ``+∫xy dm``, ``+∫yz dm``, slug ft².
+    cg_offset_y, cg_offset_z : float
+        The c.g. lies at (0, cg_offset_y, cg_offset_z) from the stage's geometric axis
+        (on which the shoes or the rails are), in the stage's body axes, ft.
+    aft_end, aft_radius : float or None
+        Upper stage: centre of its aft-end circle (e.g. the nozzle exit), ft behind the
+        c.g. along the geometric axis, and the circle's radius, ft (clearance geometry).
+    forward_end, bore_radius : float or None
+        Lower stage: its forward end, ft ahead of the c.g. along the geometric axis, and
+        the inner radius of its forward section around the geometric axis, ft.
     """
 
     mass: float
@@ -94,35 +110,74 @@ class Stage:
     iyy: float
     ixz: float = 0.0
     name: str = field(default="stage", compare=False)
+    izz: float | None = None
+    ixy: float = 0.0
+    iyz: float = 0.0
+    cg_offset_y: float = 0.0
+    cg_offset_z: float = 0.0
+    aft_end: float | None = None
+    aft_radius: float | None = None
+    forward_end: float | None = None
+    bore_radius: float | None = None
 
     def __post_init__(self):
         n = self.name
         object.__setattr__(self, "mass", _positive(f"{n}.mass", self.mass, "slug"))
         object.__setattr__(self, "ixx", _positive(f"{n}.ixx", self.ixx, "slug ft^2"))
         object.__setattr__(self, "iyy", _positive(f"{n}.iyy", self.iyy, "slug ft^2"))
-        object.__setattr__(self, "ixz", _finite(f"{n}.ixz", self.ixz))
-        # A real mass distribution has principal moments that satisfy the
-        # triangle inequality (each <= sum of the other two); I_yy = I_zz makes
-        # that I_xx <= 2 I_yy, and the tensor must be positive definite.
-        if self.ixx > 2.0 * self.iyy:
-            raise InputError(f"{n}.ixx", self.ixx,
-                             f"must be <= 2*iyy = {2 * self.iyy:g} slug ft^2 "
-                             "(triangle inequality of principal moments)")
+        if self.izz is not None:
+            object.__setattr__(self, "izz", _positive(f"{n}.izz", self.izz, "slug ft^2"))
+        for f in ("ixz", "ixy", "iyz", "cg_offset_y", "cg_offset_z"):
+            object.__setattr__(self, f, _finite(f"{n}.{f}", getattr(self, f)))
+        for f, check in (("aft_end", _finite), ("forward_end", _finite),
+                         ("aft_radius", _nonnegative), ("bore_radius", _positive)):
+            value = getattr(self, f)
+            if value is not None:
+                args = (f"{n}.{f}", value) if check is _finite else (f"{n}.{f}", value, "ft")
+                object.__setattr__(self, f, check(*args))
+        # A real mass distribution has moments that satisfy the triangle inequality
+        # (each <= sum of the other two: I_xx = ∫(y² + z²) dm <= I_yy + I_zz), in any
+        # axes, and a positive-definite tensor.
+        diag = {"ixx": self.ixx, "iyy": self.iyy, "izz": self.yaw_inertia}
+        for k, v in diag.items():
+            others = [o for o in diag if o != k]
+            bound = diag[others[0]] + diag[others[1]]
+            if v > bound:
+                rule = "2*iyy" if self.izz is None and k == "ixx" else " + ".join(others)
+                raise InputError(f"{n}.{k}", v, f"must be <= {rule} = {bound:g} slug ft^2 "
+                                 "(triangle inequality of principal moments)")
         lam = self.principal_moments()
+        products = [f for f in ("ixz", "ixy", "iyz") if getattr(self, f) != 0.0] or ["ixz"]
         if min(lam) <= 0.0:
-            raise InputError(f"{n}.ixz", self.ixz,
-                             f"|ixz| must be < sqrt(ixx*iyy) = {math.sqrt(self.ixx * self.iyy):g} "
-                             "slug ft^2 (positive-definite inertia)")
+            p = products[0]
+            raise InputError(f"{n}.{p}", getattr(self, p),
+                             "must keep the inertia tensor positive-definite "
+                             f"(principal moments {', '.join(f'{x:g}' for x in lam)} slug ft^2; "
+                             f"with one product |{p}| < sqrt of the two moments it couples)")
         a, b, c = lam
         if a > b + c or b > a + c or c > a + b:
-            raise InputError(f"{n}.ixz", self.ixz,
+            raise InputError(f"{n}.{products[0]}", getattr(self, products[0]),
                              "gives principal moments that violate the triangle inequality")
 
+    @property
+    def yaw_inertia(self) -> float:
+        """I_zz, slug ft²: ``izz`` if given, else ``iyy`` (axisymmetric)."""
+        return self.iyy if self.izz is None else self.izz
+
+    def inertia_tensor(self):
+        """The inertia tensor about the c.g. in body axes, Eq. (2) convention (−products
+        off the diagonal), slug ft², as a 3 × 3 numpy array."""
+        import numpy as np
+
+        return np.array([[self.ixx, -self.ixy, -self.ixz],
+                         [-self.ixy, self.iyy, -self.iyz],
+                         [-self.ixz, -self.iyz, self.yaw_inertia]])
+
     def principal_moments(self) -> tuple[float, float, float]:
-        """Principal moments of the inertia tensor, slug ft²."""
-        mean = 0.5 * (self.ixx + self.iyy)
-        half = math.hypot(0.5 * (self.ixx - self.iyy), self.ixz)
-        return (mean - half, self.iyy, mean + half)
+        """Principal moments of the inertia tensor, ascending, slug ft²."""
+        import numpy as np
+
+        return tuple(float(x) for x in np.linalg.eigvalsh(self.inertia_tensor()))
 
 
 @dataclass(frozen=True)
@@ -240,10 +295,35 @@ class Vehicle:
     name: str = "vehicle"
 
     def __post_init__(self):
-        if self.upper.ixz != 0.0:
-            raise InputError("upper.ixz", self.upper.ixz,
-                             "must be 0 (Longren's assumption 2: the upper stage has no "
-                             "product of inertia)")
+        # Clearance geometry: the upper stage's aft end and the lower stage's bore,
+        # all four or none.  (The reduced models' limits on the mass properties are
+        # checked where those models run: models.params.check_reduced.)
+        for stage, own, other in ((self.upper, ("aft_end", "aft_radius"), ("forward_end", "bore_radius")),
+                                  (self.lower, ("forward_end", "bore_radius"), ("aft_end", "aft_radius"))):
+            for f in other:
+                if getattr(stage, f) is not None:
+                    raise InputError(f"{stage.name}.{f}", getattr(stage, f),
+                                     f"belongs to the {'lower' if stage is self.upper else 'upper'} stage")
+        given = {f"upper.{f}": self.upper.__dict__[f] for f in ("aft_end", "aft_radius")}
+        given.update({f"lower.{f}": self.lower.__dict__[f] for f in ("forward_end", "bore_radius")})
+        missing = [k for k, v in given.items() if v is None]
+        if missing and len(missing) < 4:
+            raise InputError(missing[0], None, "clearance geometry needs all of "
+                             + ", ".join(given) + " (or none)")
+        if not missing:
+            # The aft end must still be inside the bore when the rear shoes come free
+            # (the rails end on the lower stage): the clearance window ends in free flight.
+            need = self.guide.rail_end + max(0.0, self.guide.l1 - self.upper.aft_end)
+            if self.lower.forward_end < need:
+                raise InputError("lower.forward_end", self.lower.forward_end,
+                                 f"must be >= rail end + max(0, l1 - upper.aft_end) = {need:g} ft "
+                                 "(the rails end on the lower stage and the aft end is inside "
+                                 "the bore at rear-shoe release)")
+
+    @property
+    def has_clearance_geometry(self) -> bool:
+        """True when the aft end and the bore are given (clearance outputs are computed)."""
+        return self.upper.aft_end is not None
 
     @property
     def reduced_mass(self) -> float:

@@ -68,7 +68,7 @@ def _t_obs2(t, y, P, out):
     out[0] = y[0]       # x: amplitude of the phase-2 oscillation
 
 
-def _t_headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+def _t_headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     out[0] = t1
     out[1] = t2
     out[2] = y2e[0]
@@ -307,9 +307,10 @@ def test_corrected_batch_outputs_unchanged():
     vehicles = [scanner(r["inputs"]["case"], **{k: v for k, v in r["inputs"].items() if k != "case"})
                 for r in rows]
     out = batch.simulate_batch(vehicles, model="corrected", rtol=ref["rtol"])
-    assert out.columns == tuple(ref["columns"])
+    # the stored columns come first; columns added since (issue 10) follow them
+    assert out.columns[:len(ref["columns"])] == tuple(ref["columns"])
     for i, r in enumerate(rows):
         assert out.status[i] == r["status"], r["inputs"]
-        for j, key in enumerate(out.columns):
+        for j, key in enumerate(ref["columns"]):
             assert out.data[i, j] == r["values"][key], (r["inputs"], key, out.data[i, j],
                                                         r["values"][key])

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
-from .model import BatchModel, never_stall, noop_obs
+from .model import BatchModel, never_stall, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
            "DEFAULT_T_MAX"]
@@ -61,7 +61,7 @@ class BatchOutput:
     status : ndarray of int, shape (n_cases,)
         0 = ok, else a code of :data:`stagesep_core.engine.STATUS_TEXT`.
     n_steps : ndarray of int, shape (n_cases,)
-        Accepted integration steps, both phases.
+        Accepted integration steps, all phases.
     """
 
     columns: tuple
@@ -100,7 +100,8 @@ def fingerprint(model: BatchModel) -> str:
     # settings frozen into the machine code as constants
     h.update(repr((model.n_phase1, model.n_phase2, model.n_obs1, model.n_obs2,
                    model.n_switch1, model.n_switch2, model.first_step,
-                   tuple(model.columns))).encode())
+                   tuple(model.columns), model.n_phase3, model.n_obs3,
+                   model.n_switch3)).encode())
     return h.hexdigest()[:12]
 
 
@@ -135,11 +136,18 @@ def namespace(model: BatchModel, compiled: bool = True) -> tuple[dict, str]:
         obs1=bind(model.obs1, noop_obs), obs2=bind(model.obs2, noop_obs),
         stall1=bind(model.stall1, never_stall), stall2=bind(model.stall2, never_stall),
         switch1=bind(model.switch1, noop_obs), switch2=bind(model.switch2, noop_obs),
+        # phase 3 (optional): the defaults make an empty phase that is never run
+        to3=bind(model.to3, noop_handoff), rhs3=bind(model.rhs3, noop_obs),
+        event3=bind(model.event3, never_stall), obs3=bind(model.obs3, noop_obs),
+        stall3=bind(model.stall3, never_stall), switch3=bind(model.switch3, noop_obs),
         N_SWITCH1=int(model.n_switch1 if model.switch1 is not None else 0),
         N_SWITCH2=int(model.n_switch2 if model.switch2 is not None else 0),
+        N_SWITCH3=int(model.n_switch3 if model.switch3 is not None else 0),
         N_PHASE1=int(model.n_phase1), N_PHASE2=int(model.n_phase2),
+        N_PHASE3=int(model.n_phase3 if model.rhs3 is not None else 0),
         N_OBS1=int(model.n_obs1 if model.obs1 is not None else 0),
         N_OBS2=int(model.n_obs2 if model.obs2 is not None else 0),
+        N_OBS3=int(model.n_obs3 if model.obs3 is not None else 0),
         N_OUT=len(model.columns),
         FIRST_STEP=float(model.first_step or 0.0),
     )
@@ -245,6 +253,8 @@ class BatchEngine:
             P = P[:, None]
         if P.ndim != 2:
             raise InputError("P", P.shape, "must be (n_params, n_cases)")
+        if self.model.check_params is not None:
+            self.model.check_params(P)
         if rtol is None:
             rtol = self.model.default_rtol or DEFAULT_RTOL
         npar = len(self.model.param_names)

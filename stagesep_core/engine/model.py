@@ -14,7 +14,7 @@ from typing import Callable
 
 @dataclass(frozen=True)
 class BatchModel:
-    """A two-phase separation model as an engine plug-in (the slots of :mod:`.plugin`).
+    """A two- or three-phase separation model as an engine plug-in (the slots of :mod:`.plugin`).
 
     All functions must be numba-compilable (plain functions are compiled with
     ``numba.njit``); states and parameters are 1-D float64 arrays.
@@ -57,8 +57,18 @@ class BatchModel:
     n_obs1, n_obs2 : int
         Number of observables of each phase.
     headline : callable
-        ``headline(t1, y1_end, y2_start, t2, y2_end, peaks1, peaks2, P, out)``
-        fills one output row (``len(columns)`` values).
+        ``headline(t1, y1_end, y2_start, t2, y2_end, t3, y3_end, peaks1, peaks2, peaks3,
+        P, out)`` fills one output row (``len(columns)`` values); without phase 3,
+        t3 = t2 and ``y3_end``, ``peaks3`` are unused.
+    n_phase3 : int
+        Number of states of the optional phase 3 (0: no phase 3, the default).
+    to3, rhs3, event3, obs3, n_obs3, stall3, switch3, n_switch3 :
+        Phase 3's hand-off ``to3(t, y2, P, y3)`` and the same slots as phases 1-2;
+        the phase runs from phase 2's event to ``event3``'s rising sign change
+        (an event already >= 0 at its start makes it empty).
+    check_params : callable or None
+        ``check_params(P)`` (plain Python) raises ``InputError`` for a parameter
+        array the model cannot represent; called by :meth:`BatchEngine.solve`.
     sources : tuple of str
         Files whose content the compiled engine depends on (fingerprinted).
     param_names : tuple of str
@@ -90,10 +100,24 @@ class BatchModel:
     default_rtol: float | None = None
     sources: tuple = ()
     param_names: tuple = ()
+    n_phase3: int = 0
+    to3: Callable | None = None
+    rhs3: Callable | None = None
+    event3: Callable | None = None
+    obs3: Callable | None = None
+    n_obs3: int = 0
+    stall3: Callable | None = None
+    switch3: Callable | None = None
+    n_switch3: int = 0
+    check_params: Callable | None = None
 
 
 def noop_obs(t, y, P, out):
     """Default of an unused ``obs``/``switch`` slot."""
+
+
+def noop_handoff(t, y_from, P, y_to):
+    """Default of an unused hand-off slot (``to3``)."""
 
 
 def never_stall(t, y, P):

@@ -15,12 +15,12 @@ from .control import accepted_step
 from .dense import dense_stages
 from .events import locate_event
 from .peaks import close_brackets, new_brackets, refine_peaks, track_peaks
-from .plugin import FIRST_STEP, N_OBS1, N_OBS2, N_SWITCH1, N_SWITCH2, model_event, model_obs, \
-    model_rhs, model_stall, model_switch
+from .plugin import FIRST_STEP, model_event, model_obs, model_rhs, model_sizes, model_stall, \
+    model_switch
 from .step import initial_step
 from .tableau import MAX_STEPS, N_STAGES
 
-#: Status codes of a phase (the case loop adds 10 for phase 2).
+#: Status codes of a phase (the case loop adds 10 for phase 2, 20 for phase 3).
 PHASE_OK, PHASE_NO_EVENT, PHASE_STEP_UNDERFLOW, PHASE_STALLED, PHASE_STEP_LIMIT = 0, 1, 2, 3, 4
 
 
@@ -30,8 +30,7 @@ def run_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     Returns (t_event, n_steps, status), status one of ``PHASE_*``.
     """
     n = y0.shape[0]
-    nobs = N_OBS1 if phase == 1 else N_OBS2
-    nsw = N_SWITCH1 if phase == 1 else N_SWITCH2
+    nobs, nsw = model_sizes(phase)
     sw = np.empty(max(nsw, 1))
     swn = np.empty(max(nsw, 1))
     swa = np.empty(max(nsw, 1))

@@ -39,6 +39,9 @@ STATUS_TEXT = {
     12: "phase 2: step size underflow",
     13: "phase 2: separation stalled (binding): sliding stopped before rear release",
     14: "phase 2: step limit reached",
+    21: "phase 3: no event (aft-end exit) before t_max",
+    22: "phase 3: step size underflow",
+    24: "phase 3: step limit reached",
 }
 #: Status codes that mean a binding separation (friction stopped the sliding).
 STALLED = (3, 13)

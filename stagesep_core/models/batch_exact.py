@@ -5,7 +5,12 @@ path integrates (:mod:`.exact`: ``phase1_deriv``, ``phase2_deriv``,
 ``front_release``, ``rear_release``, ``stall``, ``phase1_to_phase2``); the
 adaptor adds what the engine watches (shoe forces as kink switches; friction,
 upper lateral rate and tip-off moment as peak observables) and the event
-values of :func:`~stagesep_core.models.headline.headline_row`.
+values of :func:`~stagesep_core.models.headline.headline_row`.  Phase 3 is the
+free flight until the aft end leaves the lower stage's bore (``free_deriv``,
+``aft_end_exit``; empty when the vehicle gives no clearance geometry), with the
+aft end's radial excursion and the aft-end circle's largest distance from the
+lower stage's axis as peak observables (as in phase 2; in phase 1 the axes
+coincide exactly, so they are 0 and ``aft_radius``).
 """
 
 from __future__ import annotations
@@ -18,14 +23,17 @@ import numpy as np
 from . import exact as _exact_module
 from . import headline as _hl_module
 from . import params as _params_module
-from .exact import (DS, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_SHOE, W_TAU, W_W1,
-                    front_release, initial_state, kane, phase1_deriv, phase1_to_phase2,
-                    phase2_deriv, rear_release, stall)
-from .headline import (EV_DX_REAR, EV_FRICTION1, EV_FRICTION2, EV_LAT_PEAK, EV_P1_REAR,
-                       EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR, EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR,
-                       EV_REL_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_T_FRONT, EV_T_REAR, EV_TIPOFF,
-                       HEADLINE_KEYS, event_values, headline_row, lateral_rate, tipoff_moment)
-from .params import PARAM_NAMES
+from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_I1, W_SHOE,
+                    W_TAU, W_W1, aft_end_exit, aft_end_free, aft_end_phase2, free_deriv,
+                    front_release, initial_momentum, initial_state, kane, phase1_deriv,
+                    phase1_to_phase2, phase2_deriv, phase2_to_free_state, rear_release, stall,
+                    _rotate)
+from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
+                       EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
+                       EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR, EV_REL_REAR, EV_ROLL_FRONT,
+                       EV_ROLL_REAR, EV_T_EXIT, EV_T_FRONT, EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
+                       event_values, headline_row, lateral_rate, tipoff_moment, vector_angle)
+from .params import AFT_END, AFT_RADIUS, PARAM_NAMES
 
 __all__ = ["exact_model"]
 
@@ -73,16 +81,49 @@ def obs1(t, y, P, out):
 
 
 def obs2(t, y, P, out):
-    # upper lateral rate (upper-stage axes), friction (Eq. 26), tip-off moment (Eq. 61)
+    # upper lateral rate (upper-stage axes), friction (Eq. 26), tip-off moment (Eq. 61),
+    # aft end's radial excursion and the aft-end circle's largest distance (0 without geometry)
     wk = np.empty(KANE_WORK)
     kane(y, 2, P, wk)
     p1, q1, r1 = _upper_body_rates(wk)
     out[0] = lateral_rate(q1, r1)
     out[1] = wk[W_TAU]
     out[2] = tipoff_moment(wk[W_SHOE], wk[W_SHOE + 2], P)
+    out[3] = 0.0
+    out[4] = 0.0
+    if P[AFT_END] == P[AFT_END]:
+        axial, excursion, far = aft_end_phase2(wk, y[10], P)
+        out[3] = excursion
+        out[4] = far
 
 
-def headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+def to3(t, y2, P, y3):
+    phase2_to_free_state(t, y2, P, y3)
+
+
+def obs3(t, y, P, out):
+    # aft end's radial excursion, the aft-end circle's largest distance (0 without geometry)
+    out[0] = 0.0
+    out[1] = 0.0
+    if P[AFT_END] == P[AFT_END]:
+        axial, excursion, far = aft_end_free(y, P)
+        out[0] = excursion
+        out[1] = far
+
+
+def _pointing(wk, y2e, P):
+    """Angle between the upper stage's angular momentum about its c.g. at rear release
+    (inertial axes: C2 I1 ω1) and the whole vehicle's about the system c.g. at t = 0."""
+    i, w = W_I1, W_W1
+    hx = wk[i] * wk[w] + wk[i + 1] * wk[w + 1] + wk[i + 2] * wk[w + 2]
+    hy = wk[i + 3] * wk[w] + wk[i + 4] * wk[w + 1] + wk[i + 5] * wk[w + 2]
+    hz = wk[i + 6] * wk[w] + wk[i + 7] * wk[w + 1] + wk[i + 8] * wk[w + 2]
+    h1 = _rotate(y2e, 0, hx, hy, hz)
+    h0 = initial_momentum(P)
+    return vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
+
+
+def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     wk = np.empty(KANE_WORK)
     ev = event_values()
     kane(y2s, 2, P, wk)
@@ -106,10 +147,17 @@ def headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
     ev[EV_FRICTION1] = pk1[0]
     ev[EV_FRICTION2] = pk2[1]
     ev[EV_TIPOFF] = pk2[2]
+    ev[EV_POINTING] = _pointing(wk, y2e, P)
+    if P[AFT_END] == P[AFT_END]:
+        # phase 1: the geometric axes coincide, excursion 0, the circle at aft_radius
+        ev[EV_EXCURSION] = max(0.0, pk2[3], pk3[0])
+        ev[EV_CIRCLE] = max(P[AFT_RADIUS], pk2[4], pk3[1])
+        ev[EV_T_EXIT] = t3
     headline_row(ev, P, out)
 
 
-_ADAPTORS = ("_upper_body_rates", "init1", "switch1", "switch2", "obs1", "obs2", "headline")
+_ADAPTORS = ("_upper_body_rates", "_pointing", "init1", "switch1", "switch2", "obs1", "obs2",
+             "to3", "obs3", "headline")
 
 
 def exact_model():
@@ -122,14 +170,16 @@ def exact_model():
     from .compiled import kernel
 
     kernels = {k: kernel(k) for k in ("headline_row", "event_values", "lateral_rate",
-                                      "tipoff_moment")}
+                                      "tipoff_moment", "vector_angle")}
     fn = bind_module(sys.modules[__name__], kernels, _ADAPTORS)
     fn.pop("_upper_body_rates")
+    fn.pop("_pointing")
     return BatchModel(
         name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
-        n_obs1=1, n_obs2=3, n_switch1=4, n_switch2=2,
+        n_obs1=1, n_obs2=5, n_switch1=4, n_switch2=2,
+        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=aft_end_exit, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
                                                    _hl_module, _params_module)),

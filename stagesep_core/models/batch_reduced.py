@@ -20,7 +20,7 @@ from .headline import (EV_DX_REAR, EV_FRICTION1, EV_FRICTION2, EV_LAT_PEAK, EV_P
                        EV_REL_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_T_FRONT, EV_T_REAR, EV_TIPOFF,
                        HEADLINE_KEYS, event_values, friction_force, headline_row, lateral_rate,
                        relative_angle, tipoff_moment)
-from .params import DX0, MU, P0, PARAM_NAMES, Q0, R0
+from .params import DX0, MU, P0, PARAM_NAMES, Q0, R0, check_reduced
 from .reduced import (PHASE1_STATES, PHASE2_STATES, combined_body_rates, corrected_phase1_forces,
                       corrected_phase1_rhs, corrected_phase2_forces, corrected_phase2_rhs,
                       front_release, phase1_to_phase2, rear_release)
@@ -109,7 +109,7 @@ def obs2(t, y, P, out):
     out[2] = tipoff_moment(f1, g1, P)                   # Eq. (61)
 
 
-def headline(t1, y1e, y2s, t2, y2e, pk1, pk2, P, out):
+def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev = event_values()
     ev[EV_T_FRONT] = t1
     ev[EV_T_REAR] = t2
@@ -139,6 +139,10 @@ _KERNELS = ("corrected_phase1_rhs", "corrected_phase2_rhs", "front_release", "re
             "relative_angle", "headline_row", "event_values")
 
 
+def _check_corrected(P):
+    check_reduced(P, "corrected")
+
+
 def corrected_model():
     """The ``corrected`` reduced model as a :class:`~stagesep_core.engine.BatchModel`.
 
@@ -154,7 +158,7 @@ def corrected_model():
     return BatchModel(
         name="corrected", n_phase1=len(PHASE1_STATES), n_phase2=len(PHASE2_STATES),
         columns=tuple(HEADLINE_KEYS), n_obs1=1, n_obs2=3, n_switch1=4, n_switch2=2,
-        first_step=FIRST_STEP, param_names=tuple(PARAM_NAMES),
+        first_step=FIRST_STEP, param_names=tuple(PARAM_NAMES), check_params=_check_corrected,
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _reduced_module,
                                                    _hl_module, _params_module)),
         **fn)

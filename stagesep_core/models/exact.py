@@ -18,7 +18,11 @@ Derived from first principles, not from Longren's reduced equations:
   opposite to the sliding; its only generalized force is in the ṡ equation.
   The shoe forces depend on the accelerations and the accelerations on the
   friction: the resulting piecewise-linear scalar equation is solved exactly;
-* free flight: each stage torque-free.
+* free flight: each stage torque-free;
+* general mass properties: each stage's c.g. may sit off its geometric axis
+  (the shoes and rails are on the axes) and each stage has a full inertia tensor
+  (Eq. 2 convention, −products off the diagonal); the upper stage's tensor is
+  rotated into the lower-stage axes, C I1 Cᵀ.
 
 Units slug, ft, s, lb, rad.  Axes: x forward, y, z right-handed body axes.
 """
@@ -34,8 +38,9 @@ from .._jit import njit
 __all__ = ["ExactModel"]
 
 from .params import (  # the one parameter layout
-    DX0, IXX1, IXX2, IXZ2, IYY1, IYY2, L1, L30, M1, M2, MU, P0, Q0, R0, SPACING, TRAVEL, U1,
-    params_from_vehicle,
+    AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2, IXY1, IXY2, IXZ1,
+    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, P0, Q0, R0, SPACING, TRAVEL,
+    U1, params_from_vehicle,
 )
 
 # State layouts (indices).
@@ -50,7 +55,8 @@ FREE_SIZE = 25            # q1(4), v1(3), ω1(3), q2(4), v2(3), ω2(3), R1 − R
 #: Output columns of :func:`_outputs`.
 OUT_NAMES = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2", "friction",
              "dx", "l3", "relative_angle", "roll", "energy", "friction_work",
-             "hx", "hy", "hz", "constraint_residual")
+             "hx", "hy", "hz", "constraint_residual",
+             "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max")
 
 
 @njit
@@ -70,48 +76,18 @@ def quat_to_matrix(q):
         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def matrix_to_quat(c):
-    """Unit quaternion ``[w, x, y, z]`` of a rotation matrix (Shepperd's method)."""
-    tr = np.trace(c)
-    k = int(np.argmax([tr, c[0, 0], c[1, 1], c[2, 2]]))
-    if k == 0:
-        w = 0.5 * math.sqrt(1 + tr)
-        q = [w, (c[2, 1] - c[1, 2]) / (4 * w), (c[0, 2] - c[2, 0]) / (4 * w), (c[1, 0] - c[0, 1]) / (4 * w)]
-    elif k == 1:
-        x = 0.5 * math.sqrt(1 + 2 * c[0, 0] - tr)
-        q = [(c[2, 1] - c[1, 2]) / (4 * x), x, (c[0, 1] + c[1, 0]) / (4 * x), (c[0, 2] + c[2, 0]) / (4 * x)]
-    elif k == 2:
-        y = 0.5 * math.sqrt(1 + 2 * c[1, 1] - tr)
-        q = [(c[0, 2] - c[2, 0]) / (4 * y), (c[0, 1] + c[1, 0]) / (4 * y), y, (c[1, 2] + c[2, 1]) / (4 * y)]
-    else:
-        z = 0.5 * math.sqrt(1 + 2 * c[2, 2] - tr)
-        q = [(c[1, 0] - c[0, 1]) / (4 * z), (c[0, 2] + c[2, 0]) / (4 * z), (c[1, 2] + c[2, 1]) / (4 * z), z]
-    q = np.array(q)
-    return q / math.sqrt(q @ q)
-
-
 @njit
-def quat_rate(q, w):
-    """q̇ = ½ q ⊗ (0, ω), ω in body axes."""
-    a, b, c, d = q[0], q[1], q[2], q[3]
-    x, y, z = w[0], w[1], w[2]
-    return 0.5 * np.array([-b * x - c * y - d * z, a * x + c * z - d * y,
-                           a * y - b * z + d * x, a * z + b * y - c * x])
-
-
-@njit
-def cardan(beta, gamma):
-    """C_rel = R_y(β) R_z(γ) (upper-stage axes to lower-stage axes) and n = R_y(β) ẑ."""
-    cb, sb, cg, sg = math.cos(beta), math.sin(beta), math.cos(gamma), math.sin(gamma)
-    c = np.array([[cb * cg, -cb * sg, sb], [sg, cg, 0.0], [-sb * cg, sb * sg, cb]])
-    return c, np.array([sb, 0.0, cb])
+def _inertia1(prm):
+    """Upper-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
+    return np.array([[prm[IXX1], -prm[IXY1], -prm[IXZ1]], [-prm[IXY1], prm[IYY1], -prm[IYZ1]],
+                     [-prm[IXZ1], -prm[IYZ1], prm[IZZ1]]])
 
 
 @njit
 def _inertia2(prm):
-    """Lower-stage inertia matrix, Eq. (2) convention (−I_xz off the diagonal)."""
-    return np.array([[prm[IXX2], 0.0, -prm[IXZ2]], [0.0, prm[IYY2], 0.0],
-                     [-prm[IXZ2], 0.0, prm[IYY2]]])
+    """Lower-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
+    return np.array([[prm[IXX2], -prm[IXY2], -prm[IXZ2]], [-prm[IXY2], prm[IYY2], -prm[IYZ2]],
+                     [-prm[IXZ2], -prm[IYZ2], prm[IZZ2]]])
 
 
 # Scratch layout of :func:`kane` (one float array of :data:`KANE_WORK` slots).
@@ -176,6 +152,126 @@ def _cholesky_solve(wk, n):
 
 
 @njit
+def _upper_inertia(wk, P):
+    """I1 in lower-stage axes, C I1 Cᵀ (C = C_rel from the scratch), into wk[W_I1].
+
+    With x1, y1, z1 the columns of C (the upper stage's axes): C I1 Cᵀ = I_yy1 1
+    + (I_xx1 − I_yy1) x1 x1ᵀ + (I_zz1 − I_yy1) z1 z1ᵀ − I_xy1 (x1 y1ᵀ + y1 x1ᵀ)
+    − I_xz1 (x1 z1ᵀ + z1 x1ᵀ) − I_yz1 (y1 z1ᵀ + z1 y1ᵀ) (Eq. 2 convention); the
+    axisymmetric terms come first, so that an axisymmetric stage without products
+    gives the same bits as the axisymmetric formula.
+    """
+    c = W_C
+    dxx, dzz = P[IXX1] - P[IYY1], P[IZZ1] - P[IYY1]
+    ixy, ixz, iyz = P[IXY1], P[IXZ1], P[IYZ1]
+    for i in range(3):
+        xi, yi, zi = wk[c + 3 * i], wk[c + 3 * i + 1], wk[c + 3 * i + 2]
+        for j in range(i, 3):
+            xj, yj, zj = wk[c + 3 * j], wk[c + 3 * j + 1], wk[c + 3 * j + 2]
+            v = dxx * xi * xj + (P[IYY1] if i == j else 0.0)
+            v = v + dzz * zi * zj - ixy * (xi * yj + yi * xj) - ixz * (xi * zj + zi * xj) \
+                - iyz * (yi * zj + zi * yj)
+            wk[W_I1 + 3 * i + j] = v
+            wk[W_I1 + 3 * j + i] = v
+
+
+@njit
+def _friction(s0, sq, mu, ds):
+    """Friction's generalized force Q_s = −μ sgn(ṡ) Σ|N_k| (Eq. 26) with the shoe forces
+    N_k = s0_k + Q_s sq_k linear in it: fixed point (contraction μ Σ|sq| ≪ 1), then the
+    exact solution for the sign pattern it lands on."""
+    q_s = 0.0
+    if mu > 0.0:
+        sigma = 1.0 if ds >= 0.0 else -1.0
+        for _ in range(3):
+            acc = 0.0
+            for k in range(4):
+                acc += abs(s0[k] + q_s * sq[k])
+            q_s = -mu * sigma * acc
+        num, den = 0.0, 0.0
+        for k in range(4):
+            sgn = np.sign(s0[k] + q_s * sq[k])
+            num += sgn * s0[k]
+            den += sgn * sq[k]
+        q_s = -mu * sigma * num / (1.0 + mu * sigma * den)
+    return q_s
+
+
+@njit
+def _jacobians(wk, rx, ry, rz, hx, hy, hz, nx, nz):
+    """Reduced partial velocities: columns ω2 (e_k × ρ), ṡ (x̂), β̇ (ŷ × h), γ̇ (n × h);
+    partial angular velocities: ω2 (e_k), β̇ (ŷ), γ̇ (n)."""
+    jv, jw = _W_JV, _W_JW
+    for k in range(36):
+        wk[jv + k] = 0.0
+    wk[jv + 1], wk[jv + 2] = -rz, ry
+    wk[jv + 3], wk[jv + 5] = rz, -rx
+    wk[jv + 6], wk[jv + 7] = -ry, rx
+    wk[jv + 9] = 1.0
+    cbh = _cross3(0.0, 1.0, 0.0, hx, hy, hz)
+    cnh = _cross3(nx, 0.0, nz, hx, hy, hz)
+    wk[jv + 12], wk[jv + 13], wk[jv + 14] = cbh[0], cbh[1], cbh[2]
+    wk[jv + 15], wk[jv + 16], wk[jv + 17] = cnh[0], cnh[1], cnh[2]
+    wk[jw + 0], wk[jw + 4], wk[jw + 8] = 1.0, 1.0, 1.0
+    wk[jw + 13] = 1.0
+    wk[jw + 15], wk[jw + 17] = nx, nz
+
+
+@njit
+def _mass_matrix(wk, nr, m12, dbx, dby, dbz, g1x, g1y, g1z, g2, P):
+    """Reduced mass matrix and right-hand sides (forces; unit friction) into the scratch.
+
+    (m12 J_vᵀ J_v + J_ωᵀ I1 J_ω + I2) and −m12 J_vᵀ (b_a1 − b_a2) − J_ωᵀ G1 − G2, with
+    the full lower-stage tensor I2 (Eq. 2 convention) in the ω2 block.
+    """
+    jv, jw = _W_JV, _W_JW
+    for a in range(nr):
+        oa = 3 * a
+        ia = _i1_times(wk, wk[jw + oa], wk[jw + oa + 1], wk[jw + oa + 2])
+        for b in range(a, nr):
+            ob = 3 * b
+            mab = (m12 * (wk[jv + oa] * wk[jv + ob] + wk[jv + oa + 1] * wk[jv + ob + 1]
+                          + wk[jv + oa + 2] * wk[jv + ob + 2])
+                   + ia[0] * wk[jw + ob] + ia[1] * wk[jw + ob + 1] + ia[2] * wk[jw + ob + 2])
+            wk[_W_M + 6 * a + b] = mab
+            wk[_W_M + 6 * b + a] = mab
+        wk[_W_R + a] = -(m12 * (wk[jv + oa] * dbx + wk[jv + oa + 1] * dby + wk[jv + oa + 2] * dbz)
+                         + wk[jw + oa] * g1x + wk[jw + oa + 1] * g1y + wk[jw + oa + 2] * g1z)
+        wk[_W_R + 6 + a] = 1.0 if a == 3 else 0.0
+    wk[_W_M + 0] += P[IXX2]
+    wk[_W_M + 7] += P[IYY2]
+    wk[_W_M + 14] += P[IZZ2]
+    wk[_W_M + 1] -= P[IXY2]
+    wk[_W_M + 6] -= P[IXY2]
+    wk[_W_M + 2] -= P[IXZ2]
+    wk[_W_M + 12] -= P[IXZ2]
+    wk[_W_M + 8] -= P[IYZ2]
+    wk[_W_M + 13] -= P[IYZ2]
+    wk[_W_R + 0] -= g2[0]
+    wk[_W_R + 1] -= g2[1]
+    wk[_W_R + 2] -= g2[2]
+
+
+@njit
+def _shoe_forces(phase, fy0, fz0, fyq, fzq, my0, mz0, myq, mzq, P):
+    """Rail-normal shoe forces (f1, f2, g1, g2) = s0 + Q_s sq from the upper stage's wrench.
+
+    Phase 2: the rear shoe takes the whole lateral force.  Phase 1: split by the
+    moments about the upper c.g. of forces at the shoes r_k = −l_k x̂ − e1 (e1 the
+    c.g. offset, C_rel = 1): M_y = l1 f1 + l2 f2 − e_z1 Q_s, M_z = −l1 g1 − l2 g2 + e_y1 Q_s
+    (Eqs. 9, 17, plus the friction force's moment about an offset c.g.).
+    """
+    if phase == 2:
+        return (fz0, 0.0, fy0, 0.0), (fzq, 0.0, fyq, 0.0)
+    l1, l2 = P[L1], P[L1] - P[SPACING]
+    f10 = (my0 - l2 * fz0) / (l1 - l2)
+    g10 = (-mz0 - l2 * fy0) / (l1 - l2)
+    f1q = (myq - l2 * fzq + P[EZ1]) / (l1 - l2)
+    g1q = (-mzq - l2 * fyq + P[EY1]) / (l1 - l2)
+    return (f10, fz0 - f10, g10, fy0 - g10), (f1q, fzq - f1q, g1q, fyq - g1q)
+
+
+@njit
 def kane(y, phase, P, wk):
     """Kane's equations at state ``y``; fills the scratch ``wk`` (layout ``W_*``).
 
@@ -186,13 +282,13 @@ def kane(y, phase, P, wk):
     −m12 J_vᵀ (b_a1 − b_a2) − J_ωᵀ G1 − G2 + Q, m12 = m1 m2 / (m1 + m2).
     Friction: Q_s = −μ sgn(ṡ) Σ(|f| + |g|) (Eq. 26), with the shoe forces
     linear in Q_s; the scalar equation is solved exactly for its sign pattern.
+    Upper c.g. from the lower one: ρ = (l30 + s) x̂ − e2 + C_rel (l1 x̂ + e1), the
+    shoes on the geometric axes, e1, e2 the c.g. offsets (0, e_y, e_z) in each stage's axes.
     """
     m1, m2 = P[M1], P[M2]
     mt = m1 + m2
     m12 = m1 * m2 / mt
-    l1, l2 = P[L1], P[L1] - P[SPACING]
-    ixx1, iyy1 = P[IXX1], P[IYY1]
-    ixx2, iyy2, ixz2 = P[IXX2], P[IYY2], P[IXZ2]
+    l1, ey1, ez1 = P[L1], P[EY1], P[EZ1]
     v2x, v2y, v2z = y[4], y[5], y[6]
     px, py, pz = y[7], y[8], y[9]          # ω2, lower-stage body rates
     s, ds = y[10], y[11]
@@ -210,11 +306,12 @@ def kane(y, phase, P, wk):
     wk[c + 3], wk[c + 4], wk[c + 5] = sg, cg, 0.0
     wk[c + 6], wk[c + 7], wk[c + 8] = -sb * cg, sb * sg, cb
     nx, nz = sb, cb
-    x1x, x1y, x1z = cb * cg, sg, -sb * cg
-    # Upper c.g. ρ = (l30 + s) x̂ + h, h = l1 x1; ω_rel = β̇ ŷ + γ̇ n.
-    hx, hy, hz = l1 * x1x, l1 * x1y, l1 * x1z
-    rx, ry, rz = P[L30] + s + hx, hy, hz
-    wrx, wry, wrz = dg * nx, db, dg * nz
+    # h = C_rel (l1, e_y1, e_z1): the upper c.g. from the rear shoe (joint).
+    hx = l1 * wk[c + 0] + ey1 * wk[c + 1] + ez1 * wk[c + 2]
+    hy = l1 * wk[c + 3] + ey1 * wk[c + 4] + ez1 * wk[c + 5]
+    hz = l1 * wk[c + 6] + ey1 * wk[c + 7] + ez1 * wk[c + 8]
+    rx, ry, rz = P[L30] + s + hx, hy - P[EY2], hz - P[EZ2]
+    wrx, wry, wrz = dg * nx, db, dg * nz               # ω_rel = β̇ ŷ + γ̇ n
     hdx, hdy, hdz = _cross3(wrx, wry, wrz, hx, hy, hz)
     rdx, rdy, rdz = ds + hdx, hdy, hdz                 # ρ̇ relative to the lower stage
     ndx, ndz = db * cb, -db * sb                       # ṅ = β̇ ŷ × n
@@ -234,58 +331,22 @@ def kane(y, phase, P, wk):
     bal1x, bal1y, bal1z = dg * ndx + bw[0], bw[1], dg * ndz + bw[2]
     ba2 = _cross3(px, py, pz, v2x, v2y, v2z)
     dbx, dby, dbz = ba1x - ba2[0], ba1y - ba2[1], ba1z - ba2[2]
-    # I1 in lower axes: axisymmetric upper stage, I_yy1 1 + (I_xx1 − I_yy1) x1 x1ᵀ.
-    x1 = (x1x, x1y, x1z)
-    for i in range(3):
-        for j in range(3):
-            wk[W_I1 + 3 * i + j] = (ixx1 - iyy1) * x1[i] * x1[j] + (iyy1 if i == j else 0.0)
+    _upper_inertia(wk, P)
     i1w = _i1_times(wk, w1x, w1y, w1z)
     gyro = _cross3(w1x, w1y, w1z, i1w[0], i1w[1], i1w[2])
     i1b = _i1_times(wk, bal1x, bal1y, bal1z)
-    g1x, g1y, g1z = i1b[0] + gyro[0], i1b[1] + gyro[1], i1b[2] + gyro[2]
-    # Lower stage, Eq. (2) convention: I2 = [[Ixx, 0, −Ixz], [0, Iyy, 0], [−Ixz, 0, Iyy]].
-    i2w = (ixx2 * px - ixz2 * pz, iyy2 * py, -ixz2 * px + iyy2 * pz)
+    # Lower stage, Eq. (2): I2 ω2 with the full tensor (−products off the diagonal).
+    i2w = (P[IXX2] * px - P[IXY2] * py - P[IXZ2] * pz,
+           -P[IXY2] * px + P[IYY2] * py - P[IYZ2] * pz,
+           -P[IXZ2] * px - P[IYZ2] * py + P[IZZ2] * pz)
     g2 = _cross3(px, py, pz, i2w[0], i2w[1], i2w[2])
-    # Reduced partial velocities: columns ω2 (e_k × ρ), ṡ (x̂), β̇ (ŷ × h), γ̇ (n × h).
-    jv, jw = _W_JV, _W_JW
-    for k in range(36):
-        wk[jv + k] = 0.0
-    wk[jv + 1], wk[jv + 2] = -rz, ry
-    wk[jv + 3], wk[jv + 5] = rz, -rx
-    wk[jv + 6], wk[jv + 7] = -ry, rx
-    wk[jv + 9] = 1.0
-    cbh = _cross3(0.0, 1.0, 0.0, hx, hy, hz)
-    cnh = _cross3(nx, 0.0, nz, hx, hy, hz)
-    wk[jv + 12], wk[jv + 13], wk[jv + 14] = cbh[0], cbh[1], cbh[2]
-    wk[jv + 15], wk[jv + 16], wk[jv + 17] = cnh[0], cnh[1], cnh[2]
-    wk[jw + 0], wk[jw + 4], wk[jw + 8] = 1.0, 1.0, 1.0
-    wk[jw + 13] = 1.0
-    wk[jw + 15], wk[jw + 17] = nx, nz
-    # Reduced mass matrix and right-hand sides.
-    for a in range(nr):
-        oa = 3 * a
-        ia = _i1_times(wk, wk[jw + oa], wk[jw + oa + 1], wk[jw + oa + 2])
-        for b in range(a, nr):
-            ob = 3 * b
-            mab = (m12 * (wk[jv + oa] * wk[jv + ob] + wk[jv + oa + 1] * wk[jv + ob + 1]
-                          + wk[jv + oa + 2] * wk[jv + ob + 2])
-                   + ia[0] * wk[jw + ob] + ia[1] * wk[jw + ob + 1] + ia[2] * wk[jw + ob + 2])
-            wk[_W_M + 6 * a + b] = mab
-            wk[_W_M + 6 * b + a] = mab
-        wk[_W_R + a] = -(m12 * (wk[jv + oa] * dbx + wk[jv + oa + 1] * dby + wk[jv + oa + 2] * dbz)
-                         + wk[jw + oa] * g1x + wk[jw + oa + 1] * g1y + wk[jw + oa + 2] * g1z)
-        wk[_W_R + 6 + a] = 1.0 if a == 3 else 0.0
-    wk[_W_M + 0] += ixx2
-    wk[_W_M + 2] -= ixz2
-    wk[_W_M + 7] += iyy2
-    wk[_W_M + 12] -= ixz2
-    wk[_W_M + 14] += iyy2
-    wk[_W_R + 0] -= g2[0]
-    wk[_W_R + 1] -= g2[1]
-    wk[_W_R + 2] -= g2[2]
+    _jacobians(wk, rx, ry, rz, hx, hy, hz, nx, nz)
+    _mass_matrix(wk, nr, m12, dbx, dby, dbz, i1b[0] + gyro[0], i1b[1] + gyro[1],
+                 i1b[2] + gyro[2], g2, P)
     _cholesky_solve(wk, nr)
     # Upper-stage acceleration a1 = v̇2 + J_v ṙ + b_a1 with v̇2 from momentum:
     # m_t v̇2 = −(m1 b_a1 + m2 b_a2) − m1 J_v ṙ; per unit Q_s the upper c.g. moves (m2/m_t) J_v w.
+    jv, jw = _W_JV, _W_JW
     jr0, jr1, jr2, jq0, jq1, jq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     al0, al1, al2, aq0, aq1, aq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for a in range(nr):
@@ -308,43 +369,14 @@ def kane(y, phase, P, wk):
     vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt
     fq = m2 / mt
     # Upper-stage wrench: force m1 a1, moment I1 α1 + ω1 × I1 ω1 about its c.g.
-    fy0, fz0 = m1 * (vd1 + jr1 + ba1y), m1 * (vd2 + jr2 + ba1z)
-    fyq, fzq = m1 * fq * jq1, m1 * fq * jq2
     mo0 = _i1_times(wk, al0 + bal1x, al1 + bal1y, al2 + bal1z)
     moq = _i1_times(wk, aq0, aq1, aq2)
-    my0, mz0 = mo0[1] + gyro[1], mo0[2] + gyro[2]
-    myq, mzq = moq[1], moq[2]
-    sh = W_SHOE
-    if phase == 2:
-        s0 = (fz0, 0.0, fy0, 0.0)
-        sq = (fzq, 0.0, fyq, 0.0)
-    else:
-        # Eq. (9): M = f1 l1 + f2 l2; Eq. (17): N = −g1 l1 − g2 l2.
-        f10 = (my0 - l2 * fz0) / (l1 - l2)
-        g10 = (-mz0 - l2 * fy0) / (l1 - l2)
-        f1q = (myq - l2 * fzq) / (l1 - l2)
-        g1q = (-mzq - l2 * fyq) / (l1 - l2)
-        s0 = (f10, fz0 - f10, g10, fy0 - g10)
-        sq = (f1q, fzq - f1q, g1q, fyq - g1q)
-    q_s = 0.0
-    mu = P[MU]
-    if mu > 0.0:
-        sigma = 1.0 if ds >= 0.0 else -1.0
-        # Fixed point (contraction μ Σ|dN| ≪ 1), then the exact solution
-        # for the sign pattern it lands on.
-        for _ in range(3):
-            acc = 0.0
-            for k in range(4):
-                acc += abs(s0[k] + q_s * sq[k])
-            q_s = -mu * sigma * acc
-        num, den = 0.0, 0.0
-        for k in range(4):
-            sgn = np.sign(s0[k] + q_s * sq[k])
-            num += sgn * s0[k]
-            den += sgn * sq[k]
-        q_s = -mu * sigma * num / (1.0 + mu * sigma * den)
+    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y), m1 * (vd2 + jr2 + ba1z),
+                          m1 * fq * jq1, m1 * fq * jq2, mo0[1] + gyro[1], mo0[2] + gyro[2],
+                          moq[1], moq[2], P)
+    q_s = _friction(s0, sq, P[MU], ds)
     for k in range(4):
-        wk[sh + k] = s0[k] + q_s * sq[k]
+        wk[W_SHOE + k] = s0[k] + q_s * sq[k]
     wk[W_TAU] = abs(q_s)
     wk[W_UDOT + 0] = vd0 - q_s * (m1 / mt) * jq0
     wk[W_UDOT + 1] = vd1 - q_s * (m1 / mt) * jq1
@@ -356,18 +388,6 @@ def kane(y, phase, P, wk):
     wk[W_RHO], wk[W_RHO + 1], wk[W_RHO + 2] = rx, ry, rz
     wk[W_V1], wk[W_V1 + 1], wk[W_V1 + 2] = v1x, v1y, v1z
     wk[W_W1], wk[W_W1 + 1], wk[W_W1 + 2] = w1x, w1y, w1z
-
-
-@njit
-def _solve(y, phase, prm):
-    """Kane's equations at ``y`` as arrays: u̇, shoe forces, friction, C_rel, ρ, v1, ω1, I1
-    (lower-stage axes); for outputs, not for the integration (see :func:`kane`)."""
-    wk = np.empty(KANE_WORK)
-    kane(y, phase, prm, wk)
-    return (wk[W_UDOT:W_UDOT + 9].copy(), wk[W_SHOE:W_SHOE + 4].copy(), wk[W_TAU],
-            wk[W_C:W_C + 9].copy().reshape((3, 3)), wk[W_RHO:W_RHO + 3].copy(),
-            wk[W_V1:W_V1 + 3].copy(), wk[W_W1:W_W1 + 3].copy(),
-            wk[W_I1:W_I1 + 9].copy().reshape((3, 3)))
 
 
 @njit
@@ -425,32 +445,190 @@ def phase2_rhs(y, prm):
 
 
 @njit
-def _torque_free_rates(w, ixx, iyy, ixz):
-    """ω̇ of a torque-free body with I = [[ixx, 0, −ixz], [0, iyy, 0], [−ixz, 0, iyy]] (Eq. 2)."""
-    p, q, r = w[0], w[1], w[2]
-    rx = ixz * p * q                                  # −(ω × I ω), x
-    ry = (iyy - ixx) * p * r - ixz * (p * p - r * r)  # y
-    rz = (ixx - iyy) * p * q - ixz * q * r            # z
-    det = ixx * iyy - ixz * ixz
-    return np.array([(iyy * rx + ixz * rz) / det, ry / iyy, (ixz * rx + ixx * rz) / det])
+def _torque_free_rates(ixx, iyy, izz, ixy, ixz, iyz, p, q, r):
+    """ω̇ = I⁻¹ (−ω × I ω) of a torque-free body, Eq. (2) with the full tensor
+    I = [[ixx, −ixy, −ixz], [−ixy, iyy, −iyz], [−ixz, −iyz, izz]] (Cramer's rule)."""
+    a, b, c = ixx, -ixy, -ixz
+    d, e, f = iyy, -iyz, izz
+    hx, hy, hz = a * p + b * q + c * r, b * p + d * q + e * r, c * p + e * q + f * r
+    bx, by, bz = _cross3(hx, hy, hz, p, q, r)          # −ω × Iω = (Iω) × ω
+    # symmetric [[a, b, c], [b, d, e], [c, e, f]]: adjugate / determinant
+    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
+    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
+    det = a * A00 + b * A01 + c * A02
+    return ((A00 * bx + A01 * by + A02 * bz) / det, (A01 * bx + A11 * by + A12 * bz) / det,
+            (A02 * bx + A12 * by + A22 * bz) / det)
+
+
+@njit
+def _rotate(q, o, x, y, z):
+    """C(q) (x, y, z), C the body-to-inertial matrix of the quaternion q[o:o+4] (normalized)."""
+    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
+    nrm = math.sqrt(w * w + a * a + b * b + c * c)
+    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
+    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b - w * c) * y + 2 * (a * c + w * b) * z,
+            2 * (a * b + w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c - w * a) * z,
+            2 * (a * c - w * b) * x + 2 * (b * c + w * a) * y + (1 - 2 * (a * a + b * b)) * z)
+
+
+@njit
+def _rotate_t(q, o, x, y, z):
+    """C(q)ᵀ (x, y, z): inertial components into body axes."""
+    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
+    nrm = math.sqrt(w * w + a * a + b * b + c * c)
+    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
+    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b + w * c) * y + 2 * (a * c - w * b) * z,
+            2 * (a * b - w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c + w * a) * z,
+            2 * (a * c + w * b) * x + 2 * (b * c - w * a) * y + (1 - 2 * (a * a + b * b)) * z)
+
+
+@njit
+def free_deriv(t, z, P, dz):
+    """Free flight, torque-free rigid bodies (Eqs. 1-2 applied to each stage): fills ``dz``."""
+    for k in range(2):
+        o = 10 * k
+        x, yy, zz = z[o + 7], z[o + 8], z[o + 9]
+        a, b, c, d = z[o], z[o + 1], z[o + 2], z[o + 3]
+        dz[o] = 0.5 * (-b * x - c * yy - d * zz)        # q̇ = ½ q ⊗ (0, ω)
+        dz[o + 1] = 0.5 * (a * x + c * zz - d * yy)
+        dz[o + 2] = 0.5 * (a * yy - b * zz + d * x)
+        dz[o + 3] = 0.5 * (a * zz + b * yy - c * x)
+        vx, vy, vz = _cross3(x, yy, zz, z[o + 4], z[o + 5], z[o + 6])
+        dz[o + 4], dz[o + 5], dz[o + 6] = -vx, -vy, -vz   # Eq. (1), no force
+        if k == 0:
+            w = _torque_free_rates(P[IXX1], P[IYY1], P[IZZ1], P[IXY1], P[IXZ1], P[IYZ1], x, yy, zz)
+        else:
+            w = _torque_free_rates(P[IXX2], P[IYY2], P[IZZ2], P[IXY2], P[IXZ2], P[IYZ2], x, yy, zz)
+        dz[o + 7], dz[o + 8], dz[o + 9] = w[0], w[1], w[2]
+    u = _rotate(z, 0, z[4], z[5], z[6])
+    v = _rotate(z, 10, z[14], z[15], z[16])
+    dz[20], dz[21], dz[22] = u[0] - v[0], u[1] - v[1], u[2] - v[2]
+    dz[23] = z[7]
+    dz[24] = 0.0
 
 
 @njit
 def free_rhs(z, prm):
-    """Torque-free rigid bodies (Eqs. 1-2 applied to each stage)."""
-    dz = np.zeros(FREE_SIZE)
-    for k in range(2):
-        o = 10 * k
-        w = z[o + 7:o + 10].copy()
-        dz[o:o + 4] = quat_rate(z[o:o + 4], w)
-        dz[o + 4:o + 7] = -_cross(w, z[o + 4:o + 7].copy())      # Eq. (1), no force
-        if k == 0:
-            dz[7:10] = _torque_free_rates(w, prm[IXX1], prm[IYY1], 0.0)
-        else:
-            dz[17:20] = _torque_free_rates(w, prm[IXX2], prm[IYY2], prm[IXZ2])
-    dz[20:23] = quat_to_matrix(z[0:4]) @ z[4:7] - quat_to_matrix(z[10:14]) @ z[14:17]
-    dz[23] = z[7]
+    """Free flight: derivatives of the free-flight state (new array)."""
+    dz = np.empty(FREE_SIZE)
+    free_deriv(0.0, z, prm, dz)
     return dz
+
+
+@njit
+def phase2_to_free_state(t, y, P, z):
+    """Rear-shoe release: each stage keeps its position, attitude and velocity; fills the
+    free-flight state ``z`` (upper attitude q1 = q2 ⊗ q_rel, q_rel of R_y(β) R_z(γ))."""
+    wk = np.empty(KANE_WORK)
+    kane(y, 2, P, wk)
+    cb, sb = math.cos(0.5 * y[BETA]), math.sin(0.5 * y[BETA])
+    cg, sg = math.cos(0.5 * y[GAMMA]), math.sin(0.5 * y[GAMMA])
+    r0, r1, r2, r3 = cb * cg, sb * sg, sb * cg, cb * sg
+    a, b, c, d = y[0], y[1], y[2], y[3]
+    z[0] = a * r0 - b * r1 - c * r2 - d * r3
+    z[1] = a * r1 + b * r0 + c * r3 - d * r2
+    z[2] = a * r2 - b * r3 + c * r0 + d * r1
+    z[3] = a * r3 + b * r2 - c * r1 + d * r0
+    cc = W_C
+    for i in range(3):                                  # v1, ω1 in upper axes: C_relᵀ (.)
+        z[4 + i] = (wk[cc + i] * wk[W_V1] + wk[cc + 3 + i] * wk[W_V1 + 1]
+                    + wk[cc + 6 + i] * wk[W_V1 + 2])
+        z[7 + i] = (wk[cc + i] * wk[W_W1] + wk[cc + 3 + i] * wk[W_W1 + 1]
+                    + wk[cc + 6 + i] * wk[W_W1 + 2])
+    for i in range(10):
+        z[10 + i] = y[i]
+    rho = _rotate(y, 0, wk[W_RHO], wk[W_RHO + 1], wk[W_RHO + 2])
+    z[20], z[21], z[22] = rho[0], rho[1], rho[2]
+    z[23], z[24] = y[ROLL2], y[WORK2]
+
+
+# ------------------------------------------------------- pointing and clearance
+@njit
+def initial_momentum(P):
+    """Angular momentum of the whole vehicle about the system c.g. at t = 0, inertial axes
+    (= the lower-stage axes at t = 0), slug ft²/s: (I1 + I2) ω0 + m12 ρ0 × (ω0 × ρ0 + Δẋ0 x̂)."""
+    p, q, r = P[P0], P[Q0], P[R0]
+    rx, ry, rz = P[L30] + P[L1], P[EY1] - P[EY2], P[EZ1] - P[EZ2]
+    m12 = P[M1] * P[M2] / (P[M1] + P[M2])
+    wr = _cross3(p, q, r, rx, ry, rz)
+    hr = _cross3(rx, ry, rz, wr[0] + P[DX0], wr[1], wr[2])
+    ixx, iyy, izz = P[IXX1] + P[IXX2], P[IYY1] + P[IYY2], P[IZZ1] + P[IZZ2]
+    ixy, ixz, iyz = P[IXY1] + P[IXY2], P[IXZ1] + P[IXZ2], P[IYZ1] + P[IYZ2]
+    return (ixx * p - ixy * q - ixz * r + m12 * hr[0], -ixy * p + iyy * q - iyz * r + m12 * hr[1],
+            -ixz * p - iyz * q + izz * r + m12 * hr[2])
+
+
+@njit
+def circle_max_distance(cy, cz, yy, yz, zy, zz, a):
+    """Largest distance from the lower stage's geometric axis of the circle c + a (cos φ y1
+    + sin φ z1), ft: c the aft-end centre from that axis, y1, z1 the upper stage's y, z axes
+    (their lateral components in lower axes).  f(φ) = |·|² is a trigonometric polynomial
+    of degree 2: the best of 8 samples, then Newton's method on f'(φ) = 0."""
+    A, B = cy * yy + cz * yz, cy * zy + cz * zz
+    YY, ZZ, YZ = yy * yy + yz * yz, zy * zy + zz * zz, yy * zy + yz * zz
+    cc = cy * cy + cz * cz
+    best, phi = -1.0, 0.0
+    for k in range(8):
+        ph = 0.25 * math.pi * k
+        cs, sn = math.cos(ph), math.sin(ph)
+        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
+        if f > best:
+            best, phi = f, ph
+    for _ in range(8):
+        cs, sn = math.cos(phi), math.sin(phi)
+        d1 = 2.0 * a * (B * cs - A * sn) + a * a * (2.0 * (ZZ - YY) * sn * cs + 2.0 * YZ * (cs * cs - sn * sn))
+        d2 = (-2.0 * a * (A * cs + B * sn)
+              + a * a * (2.0 * (ZZ - YY) * (cs * cs - sn * sn) - 8.0 * YZ * sn * cs))
+        if not d2 < 0.0:
+            break
+        phi -= d1 / d2
+        cs, sn = math.cos(phi), math.sin(phi)
+        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
+        if f > best:
+            best = f
+        if abs(d1 / d2) < 1e-13:
+            break
+    return math.sqrt(max(best, 0.0))
+
+
+@njit
+def aft_end_phase2(wk, s, P):
+    """(axial station, radial excursion, circle's largest distance) of the upper stage's aft
+    end with the rear shoe on the rail (phases 1-2), from a :func:`kane` scratch; ft.
+
+    The aft-end centre and the rear shoe are on the upper stage's axis, the rail on the
+    lower stage's: from the lower axis the centre is (l30 + s) x̂ + (l1 − aft_end) x1.
+    """
+    c, arm = W_C, P[L1] - P[AFT_END]
+    axial = P[L30] + s + arm * wk[c]
+    cy, cz = arm * wk[c + 3], arm * wk[c + 6]
+    far = circle_max_distance(cy, cz, wk[c + 4], wk[c + 7], wk[c + 5], wk[c + 8], P[AFT_RADIUS])
+    return axial, math.sqrt(cy * cy + cz * cz), far
+
+
+@njit
+def aft_end_free(z, P):
+    """(axial station, radial excursion, circle's largest distance) of the aft end in free
+    flight, from the free-flight state; ft, relative to the lower stage's geometric axis."""
+    ae = P[AFT_END]
+    u = _rotate(z, 0, -ae, -P[EY1], -P[EZ1])          # aft-end centre from the upper c.g.
+    d = _rotate_t(z, 10, z[20] + u[0], z[21] + u[1], z[22] + u[2])
+    cy, cz = d[1] + P[EY2], d[2] + P[EZ2]             # from the lower geometric axis
+    y1 = _rotate(z, 0, 0.0, 1.0, 0.0)
+    z1 = _rotate(z, 0, 0.0, 0.0, 1.0)
+    y1 = _rotate_t(z, 10, y1[0], y1[1], y1[2])
+    z1 = _rotate_t(z, 10, z1[0], z1[1], z1[2])
+    far = circle_max_distance(cy, cz, y1[1], y1[2], z1[1], z1[2], P[AFT_RADIUS])
+    return d[0], math.sqrt(cy * cy + cz * cz), far
+
+
+@njit
+def aft_end_exit(t, z, P):
+    """Free-flight event: the aft-end centre passes the lower stage's forward end (rising);
+    +1 (already there: the phase is empty) when no clearance geometry is given."""
+    if not P[FORWARD_END] == P[FORWARD_END]:
+        return 1.0
+    return aft_end_free(z, P)[0] - P[FORWARD_END]
 
 
 @njit
@@ -469,8 +647,12 @@ def _outputs(Y, phase, prm):
     n = Y.shape[1]
     out = np.zeros((len(OUT_NAMES), n))
     ex = np.array([1.0, 0.0, 0.0])
-    i2 = _inertia2(prm)
+    i1b, i2 = _inertia1(prm), _inertia2(prm)
     m1, m2 = prm[M1], prm[M2]
+    e1 = np.array([0.0, prm[EY1], prm[EZ1]])
+    e2 = np.array([0.0, prm[EY2], prm[EZ2]])
+    geometry = prm[AFT_END] == prm[AFT_END]
+    wk = np.empty(KANE_WORK)
     for j in range(n):
         y = Y[:, j].copy()
         if phase == 3:
@@ -478,12 +660,12 @@ def _outputs(Y, phase, prm):
             w1b, w2b = y[7:10], y[17:20]
             v1i, v2i = c1 @ y[4:7], c2 @ y[14:17]
             w1i, w2i = c1 @ w1b, c2 @ w2b
-            i1i = c1 @ np.diag(np.array([prm[IXX1], prm[IYY1], prm[IYY1]])) @ c1.T
+            i1i = c1 @ i1b @ c1.T
             e, h = _energy_h(v1i, w1i, i1i, v2i, w2i, c2 @ i2 @ c2.T, y[20:23].copy(), m1, m2)
             # Rear-shoe station along, and speed relative to, the lower stage's axis.
-            arm = c1 @ (prm[L1] * ex)
-            d = c2.T @ (y[20:23] - arm)
-            dv = c2.T @ (v1i + _cross(w1i, -arm) - v2i) - _cross(w2b.copy(), d)
+            arm = c1 @ (prm[L1] * ex + e1)
+            d = c2.T @ (y[20:23] - arm) + e2
+            dv = c2.T @ (v1i + _cross(w1i, -arm) - v2i) - _cross(w2b.copy(), d - e2)
             cosang = min(1.0, max(-1.0, c1[0, 0] * c2[0, 0] + c1[1, 0] * c2[1, 0] + c1[2, 0] * c2[2, 0]))
             out[0:3, j] = w1b
             out[3:6, j] = w2b
@@ -491,20 +673,27 @@ def _outputs(Y, phase, prm):
             out[13, j] = math.acos(cosang)
             out[14, j], out[15, j], out[16, j] = y[23], e, y[24]
             out[17:20, j] = h
+            out[21:24, j] = i1i @ w1i
+            if geometry:
+                out[24, j], out[25, j], out[26, j] = aft_end_free(y, prm)
             continue
-        udot, shoe, tau, c, rho, v1, w1, i1 = _solve(y, phase, prm)
+        kane(y, phase, prm, wk)
+        shoe, tau = wk[W_SHOE:W_SHOE + 4], wk[W_TAU]
+        c = wk[W_C:W_C + 9].copy().reshape((3, 3))
+        rho, v1, w1 = wk[W_RHO:W_RHO + 3].copy(), wk[W_V1:W_V1 + 3].copy(), wk[W_W1:W_W1 + 3].copy()
+        i1 = wk[W_I1:W_I1 + 9].copy().reshape((3, 3))
         v2, w2, s, ds = y[4:7].copy(), y[7:10].copy(), y[10], y[11]
         c2 = quat_to_matrix(y[0:4])
         w1b = c.T @ w1
         e, h = _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2)
         # Residual: lateral velocity of each shoe in contact relative to its rail
-        # point, from the bodies' own velocities.
-        rail_v = v2 + _cross(w2, (prm[L30] + s) * ex) + ds * ex
-        shoe_v = v1 + _cross(w1, -prm[L1] * c[:, 0].copy())
+        # point, from the bodies' own velocities (shoes and rails on the geometric axes).
+        rail_v = v2 + _cross(w2, (prm[L30] + s) * ex - e2) + ds * ex
+        shoe_v = v1 + _cross(w1, -(c @ (prm[L1] * ex + e1)))
         resid = max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2]))
         if phase == 1:
-            rail_v = v2 + _cross(w2, (prm[L30] + prm[SPACING] + s) * ex) + ds * ex
-            shoe_v = v1 + _cross(w1, -(prm[L1] - prm[SPACING]) * c[:, 0].copy())
+            rail_v = v2 + _cross(w2, (prm[L30] + prm[SPACING] + s) * ex - e2) + ds * ex
+            shoe_v = v1 + _cross(w1, -(c @ ((prm[L1] - prm[SPACING]) * ex + e1)))
             resid = max(resid, max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2])))
             rel, roll, work = 0.0, y[12], y[13]
         else:
@@ -516,6 +705,9 @@ def _outputs(Y, phase, prm):
         out[13, j], out[14, j], out[15, j], out[16, j] = rel, roll, e, work
         out[17:20, j] = c2 @ h
         out[20, j] = resid
+        out[21:24, j] = c2 @ (i1 @ w1)
+        if geometry:
+            out[24, j], out[25, j], out[26, j] = aft_end_phase2(wk, s, prm)
     return out
 
 
@@ -523,18 +715,22 @@ def _outputs(Y, phase, prm):
 def initial_state(P, y):
     """t = 0 (phase-1 layout): one rigid body, axes aligned, body rates (p0, q0, r0).
 
-    Δẋ0 is split between the stages by momentum conservation: the upper
-    stage's c.g. moves forward at u1, the lower one's at u1 − Δẋ0, and the
-    system c.g. has no lateral velocity (ω × ρ is purely lateral).
+    The geometric axes coincide, so the upper c.g. sits at ρ0 = (l30 + l1) x̂ + e1 − e2
+    from the lower one; the stages turn together (v1 − v2 = ω0 × ρ0 + Δẋ0 x̂, the
+    sliding along the rails).  By momentum the system c.g. moves at
+    (u1 − (m2/m_t) Δẋ0) x̂, i.e. v2 = (u1 − Δẋ0) x̂ − (m1/m_t) ω0 × ρ0: the upper c.g.
+    moves forward at u1 (plus its share of ω0 × ρ0), and the system c.g. has no
+    lateral velocity.
     """
-    lever = P[L1] + P[L30]
     share = P[M1] / (P[M1] + P[M2])
+    rx, ry, rz = P[L1] + P[L30], P[EY1] - P[EY2], P[EZ1] - P[EZ2]
     for i in range(PHASE1_SIZE):
         y[i] = 0.0
     y[0] = 1.0
-    y[4] = P[U1] - P[DX0]
-    y[5] = -share * P[R0] * lever           # −(m1/m_t) (ω × ρ)_y
-    y[6] = share * P[Q0] * lever            # −(m1/m_t) (ω × ρ)_z
+    # −(m1/m_t) ω × ρ0, written so that zero offsets give the on-axis formula's bits
+    y[4] = P[U1] - P[DX0] - share * P[Q0] * rz + share * P[R0] * ry
+    y[5] = -share * P[R0] * rx + share * P[P0] * rz
+    y[6] = share * P[Q0] * rx - share * P[P0] * ry
     y[7], y[8], y[9] = P[P0], P[Q0], P[R0]
     y[DS] = P[DX0]
 
@@ -600,17 +796,14 @@ class ExactModel:
         return z
 
     def phase2_to_free(self, y):
-        """Rear-shoe release: each stage keeps its position, attitude and velocity."""
-        c, rho, v1, w1 = _solve(np.ascontiguousarray(y, dtype=float), 2, self.prm)[3:7]
-        c2 = quat_to_matrix(y[Q2])
-        z = np.zeros(FREE_SIZE)
-        z[0:4] = matrix_to_quat(c2 @ c)
-        z[4:7] = c.T @ v1
-        z[7:10] = c.T @ w1
-        z[10:20] = y[0:10]
-        z[20:23] = c2 @ rho
-        z[23], z[24] = y[ROLL2], y[WORK2]
+        """Rear-shoe release: see :func:`phase2_to_free_state`."""
+        z = np.empty(FREE_SIZE)
+        phase2_to_free_state(0.0, np.ascontiguousarray(y, dtype=float), self.prm, z)
         return z
+
+    def aft_end_exit(self, t, z):
+        """Free-flight event: the aft end passes the lower stage's forward end (rising)."""
+        return aft_end_exit(t, z, self.prm)
 
     # ----------------------------------------------------------------- events
     def front_release(self, t, y):
@@ -629,9 +822,16 @@ class ExactModel:
     def outputs(self, Y, phase):
         """Histories at the samples (columns) of ``Y``: dict of arrays.
 
-        ``angular_momentum`` is about the system c.g. in inertial axes, shape (n, 3).
+        ``angular_momentum`` is about the system c.g. in inertial axes, shape (n, 3);
+        ``upper_angular_momentum`` the upper stage's about its own c.g., inertial axes;
+        ``aft_*`` the aft end's axial station, radial excursion and the aft-end circle's
+        largest distance from the lower stage's geometric axis (NaN without the geometry).
         """
         out = _outputs(np.ascontiguousarray(Y, dtype=float), phase, self.prm)
         d = {name: out[i] for i, name in enumerate(OUT_NAMES)}
         d["angular_momentum"] = np.stack([d.pop("hx"), d.pop("hy"), d.pop("hz")], axis=1)
+        d["upper_angular_momentum"] = np.stack([d.pop("h1x"), d.pop("h1y"), d.pop("h1z")], axis=1)
+        if not self.vehicle.has_clearance_geometry:
+            for k in ("aft_axial", "aft_excursion", "aft_circle_max"):
+                d[k] = np.full(out.shape[1], np.nan)
         return d

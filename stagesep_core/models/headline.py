@@ -16,10 +16,11 @@ import math
 
 import numpy as np
 
-from .params import DX0, IXX1, IYY1, L1
+from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1
 
 __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EVENT_VALUES", "headline_row", "event_values",
-           "friction_force", "lateral_rate", "coning_angle", "tipoff_moment",
+           "friction_force", "lateral_rate", "coning_angle", "coning_half_angle", "vector_angle",
+           "tipoff_moment",
            "relative_angle", "printed_relative_angle"]
 
 #: Keys of ``summary()``, of ``stagesep run --json`` and of the batch engine's columns, in order.
@@ -37,6 +38,11 @@ HEADLINE_KEYS = (
     "friction_peak_phase2_lb",
     "tipoff_moment_peak_ft_lb",
     "coning_angle_at_rear_release_deg",
+    "upper_momentum_pointing_deg",
+    "upper_coning_half_angle_deg",
+    "aft_end_radial_excursion_max_ft",
+    "clearance_min_ft",
+    "t_aft_end_exit_s",
 )
 
 #: Human-readable label and unit of each headline key.
@@ -54,6 +60,11 @@ HEADLINE_UNITS = {
     "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
     "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
     "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
+    "upper_momentum_pointing_deg": ("upper-stage momentum pointing error", "deg"),
+    "upper_coning_half_angle_deg": ("upper-stage coning half-angle at rear release", "deg"),
+    "aft_end_radial_excursion_max_ft": ("aft-end radial excursion, max", "ft"),
+    "clearance_min_ft": ("aft-end clearance, min", "ft"),
+    "t_aft_end_exit_s": ("aft-end exit time", "s"),
 }
 
 #: What :func:`headline_row` needs, in core units, in this order.
@@ -68,10 +79,16 @@ EVENT_VALUES = (
     "dx_rear",                           # separation velocity at rear release, ft/s
     "friction_peak1", "friction_peak2",  # peaks of Eq. (26), lb
     "tipoff_peak",                       # peak of Eq. (61) over phase 2, ft lb
+    # NaN unless the model computes them (the reduced models do not):
+    "pointing",                          # angle(H1 after rear release, H of the vehicle at t = 0), rad
+    "excursion_max",                     # aft-end centre from the lower axis, max over [0, t_exit], ft
+    "aft_circle_max",                    # aft-end circle's largest distance from it, same window, ft
+    "t_exit",                            # aft-end centre passes the lower stage's forward end, s
 )
 (EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
  EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
- EV_FRICTION1, EV_FRICTION2, EV_TIPOFF) = range(len(EVENT_VALUES))
+ EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT
+ ) = range(len(EVENT_VALUES))
 
 DEG = 180.0 / math.pi
 
@@ -89,6 +106,25 @@ def lateral_rate(q, r):
 def coning_angle(p, q1, r1, P):
     """Eq. (60): atan[(I_yy1/I_xx1)(q1² + r1²)^½ / p], rad."""
     return np.arctan(P[IYY1] / P[IXX1] * lateral_rate(q1, r1) / p)  # Eq. (60)
+
+
+def coning_half_angle(p, q, r, P):
+    """Angle between the upper stage's x axis and its angular momentum about its c.g., rad.
+
+    H1 = I1 ω1 in upper-stage axes with the full tensor (Eq. 2 convention); the angle is
+    atan2((H_y² + H_z²)^½, H_x).  For I_zz1 = I_yy1 and no products H1 = (I_xx p, I_yy q,
+    I_yy r) and this is Eq. (60).
+    """
+    hx = P[IXX1] * p - P[IXY1] * q - P[IXZ1] * r
+    hy = -P[IXY1] * p + P[IYY1] * q - P[IYZ1] * r
+    hz = -P[IXZ1] * p - P[IYZ1] * q + P[IZZ1] * r
+    return np.arctan2(np.sqrt(hy * hy + hz * hz), hx)
+
+
+def vector_angle(ax, ay, az, bx, by, bz):
+    """Angle between two vectors, rad: atan2(|a × b|, a · b) (accurate near 0 and π)."""
+    cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
 
 
 def tipoff_moment(f1, g1, P):
@@ -122,8 +158,17 @@ def headline_row(ev, P, out):
     out[10] = ev[EV_FRICTION2]
     out[11] = ev[EV_TIPOFF]
     out[12] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG   # Eq. (60)
+    out[13] = ev[EV_POINTING] * DEG
+    out[14] = coning_half_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG
+    out[15] = ev[EV_EXCURSION]
+    out[16] = P[BORE_RADIUS] - ev[EV_CIRCLE]
+    out[17] = ev[EV_T_EXIT]
 
 
 def event_values():
-    """An empty event-value vector (layout :data:`EVENT_VALUES`)."""
-    return np.zeros(len(EVENT_VALUES))
+    """An empty event-value vector (layout :data:`EVENT_VALUES`): zeros, and NaN for the
+    values a model need not compute (pointing and clearance)."""
+    ev = np.zeros(len(EVENT_VALUES))
+    for k in range(EV_POINTING, len(EVENT_VALUES)):
+        ev[k] = np.nan
+    return ev

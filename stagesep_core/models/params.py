@@ -13,11 +13,13 @@ it as ``P[NAME]`` after ``from .params import NAME``.
 
 from __future__ import annotations
 
+import math
 import operator
 
 import numpy as np
 
-__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index"]
+__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
+           "check_reduced"]
 
 #: (slot, vehicle attribute) in slot order.
 PARAM_SOURCES = (
@@ -38,10 +40,29 @@ PARAM_SOURCES = (
     ("p0", "conditions.spin"),
     ("q0", "conditions.q0"),
     ("r0", "conditions.r0"),
+    # mass-property generality (exact model; issue 10 item 1)
+    ("ey1", "upper.cg_offset_y"),      # upper c.g. from its geometric axis, upper axes, ft
+    ("ez1", "upper.cg_offset_z"),
+    ("ey2", "lower.cg_offset_y"),      # lower c.g. from its geometric axis, lower axes, ft
+    ("ez2", "lower.cg_offset_z"),
+    ("izz1", "upper.yaw_inertia"),     # I_zz1 (= I_yy1 unless given)
+    ("ixy1", "upper.ixy"),             # products +∫xy dm etc. (Eq. 2 writes −I_xy)
+    ("ixz1", "upper.ixz"),
+    ("iyz1", "upper.iyz"),
+    ("izz2", "lower.yaw_inertia"),
+    ("ixy2", "lower.ixy"),
+    ("iyz2", "lower.iyz"),
+    # clearance geometry (NaN = not given)
+    ("aft_end", "upper.aft_end"),      # aft-end centre, ft behind the upper c.g. on its axis
+    ("aft_radius", "upper.aft_radius"),
+    ("forward_end", "lower.forward_end"),  # forward end, ft ahead of the lower c.g. on its axis
+    ("bore_radius", "lower.bore_radius"),
 )
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
 (M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
- L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0) = range(len(PARAM_NAMES))
+ L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0,
+ EY1, EZ1, EY2, EZ2, IZZ1, IXY1, IXZ1, IYZ1, IZZ2, IXY2, IYZ2,
+ AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS) = range(len(PARAM_NAMES))
 _GETTERS = tuple(operator.attrgetter(attr) for _, attr in PARAM_SOURCES)
 
 
@@ -54,8 +75,15 @@ def index(name: str) -> int:
 
 
 def params_from_vehicle(vehicle) -> np.ndarray:
-    """Parameter vector (layout :data:`PARAM_NAMES`) of a :class:`~stagesep_core.Vehicle`."""
-    return np.array([get(vehicle) for get in _GETTERS], dtype=float)
+    """Parameter vector (layout :data:`PARAM_NAMES`) of a :class:`~stagesep_core.Vehicle`.
+
+    An optional value that is not given (``None``: the clearance geometry) becomes NaN.
+    """
+    return np.array([_value(get(vehicle)) for get in _GETTERS], dtype=float)
+
+
+def _value(x):
+    return math.nan if x is None else x
 
 
 def params_batch(vehicles) -> np.ndarray:
@@ -64,3 +92,34 @@ def params_batch(vehicles) -> np.ndarray:
     if not vehicles:
         return np.zeros((len(PARAM_NAMES), 0))
     return np.stack([params_from_vehicle(v) for v in vehicles], axis=1)
+
+
+#: Slots the reduced models (``longren``, ``corrected``) cannot represent: they
+#: must be 0 (c.g. offsets, products other than I_xz2) ...
+_REDUCED_ZERO = ("ey1", "ez1", "ey2", "ez2", "ixy1", "ixz1", "iyz1", "ixy2", "iyz2")
+#: ... or equal to another slot (axisymmetric stages, Longren's assumption 1).
+_REDUCED_EQUAL = (("izz1", "iyy1"), ("izz2", "iyy2"))
+
+
+def check_reduced(P, model: str) -> None:
+    """Raise InputError if parameters ``P`` (one vector or (n_params, n_cases)) use mass
+    properties a reduced model cannot represent (Longren's assumptions 1-2: axisymmetric
+    stages on their geometric axes, the only product of inertia I_xz2)."""
+    from ..vehicle import InputError
+
+    P = np.asarray(P, dtype=float)
+    P = P[:, None] if P.ndim == 1 else P
+    why = (f"must be 0 for model {model!r} (Longren's reduced equations have axisymmetric "
+           "stages on their axes, the only product of inertia lower.ixz); use model='exact'")
+    for slot in _REDUCED_ZERO:
+        bad = np.flatnonzero(P[index(slot)] != 0.0)
+        if bad.size:
+            raise InputError(PARAM_SOURCES[index(slot)][1], float(P[index(slot), bad[0]]), why)
+    for slot, other in _REDUCED_EQUAL:
+        bad = np.flatnonzero(P[index(slot)] != P[index(other)])
+        if bad.size:
+            raise InputError(PARAM_SOURCES[index(slot)][1].replace("yaw_inertia", "izz"),
+                             float(P[index(slot), bad[0]]),
+                             f"must equal {PARAM_SOURCES[index(other)][1]} = "
+                             f"{float(P[index(other), bad[0]]):g} for model {model!r} "
+                             "(axisymmetric stages, Longren's assumption 1); use model='exact'")
