@@ -39,8 +39,16 @@ the models is symmetric about the roll axis except friction, Eq. (26)
 ψ a multiple of 90° or μ = 0, and for other ψ it moves the rails by −ψ
 relative to the product of inertia (checked in ``tests/test_montecarlo.py``:
 ψ = 180° against the one-case path, any ψ on the torque-free lower stage).
-So each sample integrates the pitch-plane model with ``|I_xz2|`` and
-the rates rotated by −ψ.
+So each sample of a reduced model integrates the pitch-plane model with
+``|I_xz2|`` and the rates rotated by −ψ.  The ``exact`` model has the full
+tensor: its samples integrate the body-axis products themselves,
+``(I_xy2, I_xz2) = |I_xz2| (−sin ψ, cos ψ)``, and the body-axis rates, so ψ
+moves the product relative to the rails as it does on a real vehicle.
+
+Mass-property slots appended for the exact model (issue 10): the c.g. offsets
+of both stages (``[upper]``/``[lower]`` ``cg_offset_y``, ``cg_offset_z``, ft)
+and the upper stage's products of inertia (``[upper]`` ``ixy``, ``ixz``,
+``iyz``, slug ft²).  The reduced models refuse samples that use them.
 """
 
 from __future__ import annotations
@@ -51,7 +59,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import reduced as _kn
 from .result import HEADLINE_KEYS
 from .sweeps import BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_model, _chunk_slices, run_chunks
 from .vehicle import EQ63_CENTER_R, InputError, Vehicle, scanner
@@ -77,6 +84,9 @@ SLOTS = (
     "guide.l1", "guide.shoe_spacing", "guide.l30", "guide.phase1_travel",
     "conditions.spin", "conditions.dx0", "conditions.mu", "conditions.u1",
     "rates.phase_deg", "rates.radius", "rates.center_q", "rates.center_r",
+    # appended (existing draws unchanged): exact-model mass properties
+    "upper.cg_offset_y", "upper.cg_offset_z", "lower.cg_offset_y", "lower.cg_offset_z",
+    "upper.ixy", "upper.ixz", "upper.iyz",
 )
 
 #: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
@@ -89,8 +99,13 @@ INPUT_COLUMNS = (
     "spin_rad_s", "dx0_ft_s", "mu", "u1_ft_s",
     "rate_phase_deg", "rate_radius_rad_s",
     "q0_rad_s", "r0_rad_s",                  # body axes
-    "q0_model_rad_s", "r0_model_rad_s",      # rotated by -psi: what the model integrates
+    "q0_model_rad_s", "r0_model_rad_s",      # rotated by -psi: what the reduced models integrate
+    "upper_cg_offset_y_ft", "upper_cg_offset_z_ft", "lower_cg_offset_y_ft", "lower_cg_offset_z_ft",
+    "upper_ixy_slug_ft2", "upper_ixz_slug_ft2", "upper_iyz_slug_ft2",
+    "lower_ixy_body_slug_ft2", "lower_ixz_body_slug_ft2",   # |I_xz2| at psi: what exact integrates
 )
+#: The appended mass-property slots and their input columns.
+_MASS_SLOTS = SLOTS[20:]
 
 #: Default limit of the coning angle at rear release (Eq. 60) for the
 #: exceedance probability, deg.  The paper gives none; 10 deg is a round
@@ -260,7 +275,9 @@ def _nominals(vehicle: Vehicle) -> dict:
     return {
         "upper.mass": up.mass, "upper.ixx": up.ixx, "upper.iyy": up.iyy,
         "lower.mass": lo.mass, "lower.ixx": lo.ixx, "lower.iyy": lo.iyy,
-        "lower.ixz": abs(lo.ixz), "lower.ixz_direction_deg": 0.0 if lo.ixz >= 0 else 180.0,
+        # (I_xy2, I_xz2) = |I| (−sin ψ, cos ψ)
+        "lower.ixz": math.hypot(lo.ixy, lo.ixz),
+        "lower.ixz_direction_deg": math.degrees(math.atan2(-lo.ixy, lo.ixz)) % 360.0,
         "guide.l1": g.l1, "guide.shoe_spacing": g.shoe_spacing, "guide.l30": g.l30,
         "guide.phase1_travel": g.phase1_travel,
         "conditions.spin": c.spin, "conditions.dx0": c.dx0, "conditions.mu": c.mu,
@@ -268,6 +285,9 @@ def _nominals(vehicle: Vehicle) -> dict:
         "rates.phase_deg": math.degrees(math.atan2(dq, dr)) % 360.0,
         "rates.radius": math.hypot(dq, dr),
         "rates.center_q": 0.0, "rates.center_r": EQ63_CENTER_R,
+        "upper.cg_offset_y": up.cg_offset_y, "upper.cg_offset_z": up.cg_offset_z,
+        "lower.cg_offset_y": lo.cg_offset_y, "lower.cg_offset_z": lo.cg_offset_z,
+        "upper.ixy": up.ixy, "upper.ixz": up.ixz, "upper.iyz": up.iyz,
     }
 
 
@@ -298,6 +318,8 @@ def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehic
     cols = [np.arange(k0, k1, dtype=float)]
     cols += [vals[s] for s in SLOTS[:16]]
     cols += [vals["rates.phase_deg"], vals["rates.radius"], q0, r0, qm, rm]
+    cols += [vals[s] for s in _MASS_SLOTS]
+    cols += [-vals["lower.ixz"] * np.sin(psi), vals["lower.ixz"] * np.cos(psi)]
     return np.stack(cols, axis=1)
 
 
@@ -316,38 +338,84 @@ def _validity(X: np.ndarray) -> np.ndarray:
     ok &= c["lower_ixx_slug_ft2"] <= 2 * c["lower_iyy_slug_ft2"]
     ok &= c["lower_ixz_slug_ft2"] ** 2 < c["lower_ixx_slug_ft2"] * c["lower_iyy_slug_ft2"]
     ok &= np.all(np.isfinite(X), axis=1)
+    for st, products in (("upper", ("upper_ixy_slug_ft2", "upper_ixz_slug_ft2", "upper_iyz_slug_ft2")),
+                         ("lower", ("lower_ixy_body_slug_ft2", "lower_ixz_body_slug_ft2", None))):
+        ixx, iyy = c[f"{st}_ixx_slug_ft2"], c[f"{st}_iyy_slug_ft2"]
+        prod = [c[k] if k else np.zeros_like(ixx) for k in products]
+        ok &= _tensor_ok(ixx, iyy, iyy, *prod)
     return np.where(ok, 0, 90).astype(np.int64)
 
 
-def _params(X: np.ndarray) -> np.ndarray:
-    """Kernel parameter array (n_params, n) of sample rows."""
+def _tensor_ok(ixx, iyy, izz, ixy, ixz, iyz) -> np.ndarray:
+    """Positive-definite tensors whose principal moments satisfy the triangle inequality."""
+    t = np.empty(ixx.shape + (3, 3))
+    t[..., 0, 0], t[..., 1, 1], t[..., 2, 2] = ixx, iyy, izz
+    t[..., 0, 1] = t[..., 1, 0] = -ixy
+    t[..., 0, 2] = t[..., 2, 0] = -ixz
+    t[..., 1, 2] = t[..., 2, 1] = -iyz
+    t = np.where(np.isfinite(t), t, 1.0)
+    lam = np.linalg.eigvalsh(t)
+    return (lam[..., 0] > 0) & (lam[..., 2] <= lam[..., 0] + lam[..., 1])
+
+
+def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.ndarray:
+    """Kernel parameter array (n_params, n) of sample rows (slots the dispersions do not
+    reach keep the template's values; I_zz = I_yy of the sample unless the template
+    gives I_zz)."""
+    from .models.params import PARAM_NAMES, params_from_vehicle
+
     c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
-    P = np.empty((len(_kn.PARAM_NAMES), X.shape[0]))
+    exact = model == "exact"
     rows = {
         "m1": "upper_mass_slug", "m2": "lower_mass_slug", "ixx1": "upper_ixx_slug_ft2",
         "iyy1": "upper_iyy_slug_ft2", "ixx2": "lower_ixx_slug_ft2", "iyy2": "lower_iyy_slug_ft2",
-        "ixz2": "lower_ixz_slug_ft2", "l1": "l1_ft", "spacing": "shoe_spacing_ft", "l30": "l30_ft",
+        "ixz2": "lower_ixz_body_slug_ft2" if exact else "lower_ixz_slug_ft2",
+        "l1": "l1_ft", "spacing": "shoe_spacing_ft", "l30": "l30_ft",
         "travel": "phase1_travel_ft", "mu": "mu", "u1": "u1_ft_s", "dx0": "dx0_ft_s",
-        "p0": "spin_rad_s", "q0": "q0_model_rad_s", "r0": "r0_model_rad_s",
+        "p0": "spin_rad_s", "q0": "q0_rad_s" if exact else "q0_model_rad_s",
+        "r0": "r0_rad_s" if exact else "r0_model_rad_s",
+        "ey1": "upper_cg_offset_y_ft", "ez1": "upper_cg_offset_z_ft",
+        "ey2": "lower_cg_offset_y_ft", "ez2": "lower_cg_offset_z_ft",
+        "ixy1": "upper_ixy_slug_ft2", "ixz1": "upper_ixz_slug_ft2", "iyz1": "upper_iyz_slug_ft2",
     }
-    for i, name in enumerate(_kn.PARAM_NAMES):
-        P[i] = c[rows[name]]
+    if exact:
+        rows["ixy2"] = "lower_ixy_body_slug_ft2"
+    if template.upper.izz is None:
+        rows["izz1"] = "upper_iyy_slug_ft2"
+    if template.lower.izz is None:
+        rows["izz2"] = "lower_iyy_slug_ft2"
+    nominal = params_from_vehicle(template)
+    P = np.empty((len(PARAM_NAMES), X.shape[0]))
+    for i, name in enumerate(PARAM_NAMES):
+        P[i] = c[rows[name]] if name in rows else nominal[i]
+    if not exact:
+        P[PARAM_NAMES.index("ixy2")] = 0.0          # the product lies in the pitch plane
     return P
 
 
-def sample_vehicle(row: np.ndarray, template: Vehicle) -> Vehicle:
-    """The vehicle (pitch-plane I_xz2, rotated rates) that sample ``row`` integrates."""
+def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> Vehicle:
+    """The vehicle that sample ``row`` integrates: for ``exact`` the body-axis products
+    and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates."""
     import dataclasses
 
     c = dict(zip(INPUT_COLUMNS, row.tolist()))
+    exact = model == "exact"
     up = dataclasses.replace(template.upper, mass=c["upper_mass_slug"], ixx=c["upper_ixx_slug_ft2"],
-                             iyy=c["upper_iyy_slug_ft2"])
-    lo = dataclasses.replace(template.lower, mass=c["lower_mass_slug"], ixx=c["lower_ixx_slug_ft2"],
-                             iyy=c["lower_iyy_slug_ft2"], ixz=c["lower_ixz_slug_ft2"])
+                             iyy=c["upper_iyy_slug_ft2"], ixy=c["upper_ixy_slug_ft2"],
+                             ixz=c["upper_ixz_slug_ft2"], iyz=c["upper_iyz_slug_ft2"],
+                             cg_offset_y=c["upper_cg_offset_y_ft"],
+                             cg_offset_z=c["upper_cg_offset_z_ft"])
+    lo = dataclasses.replace(
+        template.lower, mass=c["lower_mass_slug"], ixx=c["lower_ixx_slug_ft2"],
+        iyy=c["lower_iyy_slug_ft2"],
+        ixz=c["lower_ixz_body_slug_ft2"] if exact else c["lower_ixz_slug_ft2"],
+        ixy=c["lower_ixy_body_slug_ft2"] if exact else 0.0,
+        cg_offset_y=c["lower_cg_offset_y_ft"], cg_offset_z=c["lower_cg_offset_z_ft"])
+    rates = ("q0_rad_s", "r0_rad_s") if exact else ("q0_model_rad_s", "r0_model_rad_s")
     return template.replace(
         upper=up, lower=lo, l1=c["l1_ft"], shoe_spacing=c["shoe_spacing_ft"], l30=c["l30_ft"],
         phase1_travel=c["phase1_travel_ft"], spin=c["spin_rad_s"], dx0=c["dx0_ft_s"],
-        mu=c["mu"], u1=c["u1_ft_s"], q0=c["q0_model_rad_s"], r0=c["r0_model_rad_s"],
+        mu=c["mu"], u1=c["u1_ft_s"], q0=c[rates[0]], r0=c[rates[1]],
         name=f"Monte Carlo sample {int(c['sample'])}")
 
 
@@ -361,9 +429,11 @@ def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
     good = np.flatnonzero(status == 0)
     if good.size:
         if model in BATCH_MODELS:
-            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good])), model, options)
+            d, s = _batch_chunk(np.ascontiguousarray(_params(X[good], vehicle, model)), model,
+                                options)
         else:
-            d, s = _simulate_chunk([sample_vehicle(X[i], vehicle) for i in good], model, options)
+            d, s = _simulate_chunk([sample_vehicle(X[i], vehicle, model) for i in good], model,
+                                   options)
         data[good] = d
         status[good] = s
     return X, data, status

@@ -10,12 +10,17 @@ core's slug-ft-s system.  Example (Scanner, case 1)::
     mass = 28.53
     ixx = 9.22
     iyy = 193.8
+    # optional (exact model): izz (default iyy), products ixy, ixz, iyz (+∫xy dm ...),
+    # c.g. offsets cg_offset_y, cg_offset_z from the geometric axis (ft, stage axes),
+    # clearance geometry aft_end (ft behind the c.g.), aft_radius (ft)
 
     [lower]
     mass = 26.05
     ixx = 22.73
     iyy = 1344.0
     ixz = 3.4
+    # optional: izz, ixy, iyz, cg_offset_y, cg_offset_z as for [upper];
+    # clearance geometry forward_end (ft ahead of the c.g.), bore_radius (ft)
 
     [guide]                 # ft
     l1 = 2.966
@@ -48,16 +53,20 @@ SLUGFT2_KGM2 = SLUG_KG * FT_M**2
 # Field -> SI-to-core factor (divide the SI value by it).
 _SI_FACTOR = {
     "mass": SLUG_KG, "ixx": SLUGFT2_KGM2, "iyy": SLUGFT2_KGM2, "ixz": SLUGFT2_KGM2,
+    "izz": SLUGFT2_KGM2, "ixy": SLUGFT2_KGM2, "iyz": SLUGFT2_KGM2,
+    "cg_offset_y": FT_M, "cg_offset_z": FT_M, "aft_end": FT_M, "aft_radius": FT_M,
+    "forward_end": FT_M, "bore_radius": FT_M,
     "l1": FT_M, "shoe_spacing": FT_M, "l30": FT_M, "phase1_travel": FT_M,
     "spin": 1.0, "q0": 1.0, "r0": 1.0, "dx0": FT_M, "u1": FT_M, "mu": 1.0,
 }
+_MASS_EXTRA = ("izz", "ixy", "iyz", "cg_offset_y", "cg_offset_z")
 _SECTIONS = {
-    "upper": ("mass", "ixx", "iyy", "ixz"),
-    "lower": ("mass", "ixx", "iyy", "ixz"),
+    "upper": ("mass", "ixx", "iyy", "ixz") + _MASS_EXTRA + ("aft_end", "aft_radius"),
+    "lower": ("mass", "ixx", "iyy", "ixz") + _MASS_EXTRA + ("forward_end", "bore_radius"),
     "guide": ("l1", "shoe_spacing", "l30", "phase1_travel"),
     "conditions": ("spin", "q0", "r0", "dx0", "u1", "mu"),
 }
-_OPTIONAL = {("upper", "ixz"), ("lower", "ixz")}
+_OPTIONAL = {(sec, f) for sec in ("upper", "lower") for f in _SECTIONS[sec][3:]}
 
 
 def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:

@@ -187,6 +187,8 @@ AGREEMENT_CASES = [
 
 
 def _rel(a, b, floor=1e-9):
+    if math.isnan(a) or math.isnan(b):          # outputs a model does not compute
+        return 0.0 if math.isnan(a) and math.isnan(b) else math.inf
     return abs(a - b) / max(abs(b), floor)
 
 

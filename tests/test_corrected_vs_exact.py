@@ -7,7 +7,10 @@ in phase 2, so its error grows like θ² (θ ≈ 0.9° nominal, up to ~2.5° bel
 
 import pytest
 
+import math
+
 from stagesep_core import HEADLINE_KEYS, scanner, simulate
+from stagesep_core.models.headline import EXACT_ONLY_KEYS
 
 FLOOR = {"_s": 1e-6, "_deg": 0.005, "_deg_s": 0.01, "_pct": 0.002, "_lb": 0.05, "_ft_lb": 0.05}
 
@@ -23,6 +26,9 @@ def check(vehicle, rel):
     e = simulate(vehicle, model="exact").summary()
     c = simulate(vehicle, model="corrected").summary()
     for key in HEADLINE_KEYS:
+        if key in EXACT_ONLY_KEYS:
+            assert math.isnan(c[key]), f"the corrected model does not compute {key}"
+            continue
         tol = rel * abs(e[key]) + floor(key)
         assert abs(c[key] - e[key]) <= tol, (
             f"{vehicle.name}: {key} corrected {c[key]:.6g} vs exact {e[key]:.6g} "

@@ -47,6 +47,9 @@ def test_no_dependence_on_forward_speed(u1):
     ref = simulate(scanner(1), model="exact", **TIGHT).summary()
     got = simulate(scanner(1, u1=u1), model="exact", **TIGHT).summary()
     for key in HEADLINE_KEYS:
+        if np.isnan(ref[key]):                 # clearance: no geometry given
+            assert np.isnan(got[key]), key
+            continue
         rel = abs(got[key] - ref[key]) / max(abs(ref[key]), 1e-9)
         assert rel <= 1e-7, f"{key} changes by {rel:.1e} (relative) when u1 goes 7433 -> {u1:g} ft/s"
 
@@ -54,7 +57,7 @@ def test_no_dependence_on_forward_speed(u1):
 def test_corrected_has_no_forward_speed():
     ref = simulate(scanner(1), model="corrected").summary()
     got = simulate(scanner(1, u1=0.0), model="corrected").summary()
-    assert all(got[k] == ref[k] for k in HEADLINE_KEYS)
+    np.testing.assert_array_equal([got[k] for k in HEADLINE_KEYS], [ref[k] for k in HEADLINE_KEYS])
 
 
 def test_constraint_residuals_at_round_off(frictionless):

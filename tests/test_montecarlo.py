@@ -171,7 +171,7 @@ def test_psi_180_on_the_one_case_path(model):
     a = simulate(flipped, model=model, free_flight_time=0.0).summary()
     b = simulate(rotated, model=model, free_flight_time=0.0).summary()
     for key in HEADLINE_KEYS:
-        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12), key
+        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12, nan_ok=True), key
 
 
 def test_samples_agree_with_one_case_path(run40):
@@ -181,7 +181,7 @@ def test_samples_agree_with_one_case_path(run40):
         v = mc.sample_vehicle(row[:N_IN], template)
         ref = simulate(v, model="exact", free_flight_time=0.0).summary()
         for j, key in enumerate(HEADLINE_KEYS):
-            assert row[N_IN + j] == pytest.approx(ref[key], rel=1e-3), (i, key)
+            assert row[N_IN + j] == pytest.approx(ref[key], rel=1e-3, nan_ok=True), (i, key)
 
 
 # --------------------------------------------------------------- statistics

@@ -97,7 +97,7 @@ def test_sweep_agrees_with_one_case_path(small_sweep):
         c, spin, spacing = res.data[i, 0], res.data[i, 1], res.data[i, 2]
         ref = simulate(scanner(int(c), spin=spin, shoe_spacing=spacing), model="exact").summary()
         for j, key in enumerate(HEADLINE_KEYS):
-            assert res.data[i, 5 + j] == pytest.approx(ref[key], rel=1e-3), key
+            assert res.data[i, 5 + j] == pytest.approx(ref[key], rel=1e-3, nan_ok=True), key
 
 
 def test_fixed_overrides_and_phase_deg():

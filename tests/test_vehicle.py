@@ -69,11 +69,18 @@ def test_impossible_inertia_rejected(kw, fragment):
         Stage(name="x", **kw)
 
 
-def test_upper_stage_product_of_inertia_rejected():
+def test_upper_stage_product_of_inertia_only_for_the_exact_model():
+    """Longren's assumption 2 binds the reduced models, not the vehicle: the exact model
+    takes an upper-stage product of inertia, the reduced ones refuse it by name."""
     import dataclasses
+
+    from stagesep_core import simulate
     v = scanner(1)
-    with pytest.raises(InputError, match="upper.ixz"):
-        v.replace(upper=dataclasses.replace(v.upper, ixz=1.0))
+    w = v.replace(upper=dataclasses.replace(v.upper, ixz=1.0))
+    assert w.upper.ixz == 1.0
+    for model in ("longren", "corrected"):
+        with pytest.raises(InputError, match=f"upper.ixz.*{model}"):
+            simulate(w, model=model)
 
 
 def test_toml_us_matches_preset():

@@ -18,7 +18,7 @@ import numpy as np
 
 from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1
 
-__all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EVENT_VALUES", "headline_row", "event_values",
+__all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "headline_row", "event_values",
            "friction_force", "lateral_rate", "coning_angle", "coning_half_angle", "vector_angle",
            "tipoff_moment",
            "relative_angle", "printed_relative_angle"]
@@ -44,6 +44,12 @@ HEADLINE_KEYS = (
     "clearance_min_ft",
     "t_aft_end_exit_s",
 )
+
+#: Keys only the ``exact`` model computes (NaN from the reduced models, which do not
+#: track the stages' absolute attitudes); the last three also need the vehicle's
+#: clearance geometry (NaN without it).
+EXACT_ONLY_KEYS = ("upper_momentum_pointing_deg", "aft_end_radial_excursion_max_ft",
+                   "clearance_min_ft", "t_aft_end_exit_s")
 
 #: Human-readable label and unit of each headline key.
 HEADLINE_UNITS = {
