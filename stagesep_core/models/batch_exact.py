@@ -82,15 +82,16 @@ def obs1(t, y, P, out):
 
 def obs2(t, y, P, out):
     # upper lateral rate (upper-stage axes), friction (Eq. 26), tip-off moment (Eq. 61),
-    # aft end's radial excursion and the aft-end circle's largest distance (0 without geometry)
+    # aft end's radial excursion and the aft-end circle's largest distance (without the
+    # geometry -inf: never a peak candidate, so nothing is refined for them)
     wk = np.empty(KANE_WORK)
     kane(y, 2, P, wk)
     p1, q1, r1 = _upper_body_rates(wk)
     out[0] = lateral_rate(q1, r1)
     out[1] = wk[W_TAU]
     out[2] = tipoff_moment(wk[W_SHOE], wk[W_SHOE + 2], P)
-    out[3] = 0.0
-    out[4] = 0.0
+    out[3] = -np.inf
+    out[4] = -np.inf
     if P[AFT_END] == P[AFT_END]:
         axial, excursion, far = aft_end_phase2(wk, y[10], P)
         out[3] = excursion
@@ -102,9 +103,9 @@ def to3(t, y2, P, y3):
 
 
 def obs3(t, y, P, out):
-    # aft end's radial excursion, the aft-end circle's largest distance (0 without geometry)
-    out[0] = 0.0
-    out[1] = 0.0
+    # aft end's radial excursion, the aft-end circle's largest distance (-inf without geometry)
+    out[0] = -np.inf
+    out[1] = -np.inf
     if P[AFT_END] == P[AFT_END]:
         axial, excursion, far = aft_end_free(y, P)
         out[0] = excursion

@@ -164,13 +164,15 @@ def _upper_inertia(wk, P):
     c = W_C
     dxx, dzz = P[IXX1] - P[IYY1], P[IZZ1] - P[IYY1]
     ixy, ixz, iyz = P[IXY1], P[IXZ1], P[IYZ1]
+    general = dzz != 0.0 or ixy != 0.0 or ixz != 0.0 or iyz != 0.0
     for i in range(3):
         xi, yi, zi = wk[c + 3 * i], wk[c + 3 * i + 1], wk[c + 3 * i + 2]
         for j in range(i, 3):
             xj, yj, zj = wk[c + 3 * j], wk[c + 3 * j + 1], wk[c + 3 * j + 2]
             v = dxx * xi * xj + (P[IYY1] if i == j else 0.0)
-            v = v + dzz * zi * zj - ixy * (xi * yj + yi * xj) - ixz * (xi * zj + zi * xj) \
-                - iyz * (yi * zj + zi * yj)
+            if general:           # (skipped for the axisymmetric stage: speed only)
+                v = v + dzz * zi * zj - ixy * (xi * yj + yi * xj) - ixz * (xi * zj + zi * xj) \
+                    - iyz * (yi * zj + zi * yj)
             wk[W_I1 + 3 * i + j] = v
             wk[W_I1 + 3 * j + i] = v
 
