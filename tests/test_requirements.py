@@ -60,11 +60,11 @@ confidence = 0.95
 
 def test_issue_10_keys_are_known_but_can_be_restricted():
     for key in FUTURE_OUTPUT_KEYS:
-        assert key in KNOWN_OUTPUT_KEYS
+        assert key in KNOWN_OUTPUT_KEYS and key in HEADLINE_KEYS      # the models produce them now
         req = parse_requirements({"limits": {key: {"max": 1.0}}})
         assert req.keys == (key,)
         with pytest.raises(InputError, match=f"limits.{key}.*unknown output key"):
-            parse_requirements({"limits": {key: {"max": 1.0}}}, known_keys=HEADLINE_KEYS)
+            parse_requirements({"limits": {key: {"max": 1.0}}}, known_keys=HEADLINE_KEYS[:13])
 
 
 BAD = [

@@ -196,6 +196,11 @@ def test_check_rejects_bad_options(tmp_path):
 
 
 def test_every_headline_key_can_be_required():
-    nominal = simulate(scanner(1), model="corrected").summary()
+    # the exact model with the clearance geometry computes every headline key
+    import dataclasses
+    v = scanner(1)
+    v = v.replace(upper=dataclasses.replace(v.upper, aft_end=4.0, aft_radius=0.4),
+                  lower=dataclasses.replace(v.lower, forward_end=18.5, bore_radius=0.7))
+    nominal = simulate(v, model="exact").summary()
     req = parse_requirements({"limits": {k: {"max": 1e9} for k in HEADLINE_KEYS}})
     assert evaluate(req, nominal).passed

@@ -66,10 +66,10 @@ HEADLINE_UNITS = {
     "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
     "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
     "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
-    "upper_momentum_pointing_deg": ("upper-stage momentum pointing error", "deg"),
-    "upper_coning_half_angle_deg": ("upper-stage coning half-angle at rear release", "deg"),
-    "aft_end_radial_excursion_max_ft": ("aft-end radial excursion, max", "ft"),
-    "clearance_min_ft": ("aft-end clearance, min", "ft"),
+    "upper_momentum_pointing_deg": ("upper momentum pointing", "deg"),
+    "upper_coning_half_angle_deg": ("upper coning half-angle at rear release", "deg"),
+    "aft_end_radial_excursion_max_ft": ("aft-end radial excursion max", "ft"),
+    "clearance_min_ft": ("clearance min", "ft"),
     "t_aft_end_exit_s": ("aft-end exit time", "s"),
 }
 
