@@ -274,6 +274,31 @@ def _shoe_forces(phase, fy0, fz0, fyq, fzq, my0, mz0, myq, mzq, P):
 
 
 @njit
+def _relative_accelerations(wk, nr):
+    """J_v ṙ, J_v w, J_ω ṙ, J_ω w (w: ṙ per unit Q_s) from the solved scratch: the upper
+    c.g.'s and the upper stage's accelerations relative to the lower stage, 12 scalars."""
+    jv, jw = _W_JV, _W_JW
+    jr0, jr1, jr2, jq0, jq1, jq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    al0, al1, al2, aq0, aq1, aq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for a in range(nr):
+        oa = 3 * a
+        u0, uq = wk[_W_R + a], wk[_W_R + 6 + a]
+        jr0 += wk[jv + oa] * u0
+        jr1 += wk[jv + oa + 1] * u0
+        jr2 += wk[jv + oa + 2] * u0
+        jq0 += wk[jv + oa] * uq
+        jq1 += wk[jv + oa + 1] * uq
+        jq2 += wk[jv + oa + 2] * uq
+        al0 += wk[jw + oa] * u0
+        al1 += wk[jw + oa + 1] * u0
+        al2 += wk[jw + oa + 2] * u0
+        aq0 += wk[jw + oa] * uq
+        aq1 += wk[jw + oa + 1] * uq
+        aq2 += wk[jw + oa + 2] * uq
+    return jr0, jr1, jr2, jq0, jq1, jq2, al0, al1, al2, aq0, aq1, aq2
+
+
+@njit
 def kane(y, phase, P, wk):
     """Kane's equations at state ``y``; fills the scratch ``wk`` (layout ``W_*``).
 
@@ -348,24 +373,7 @@ def kane(y, phase, P, wk):
     _cholesky_solve(wk, nr)
     # Upper-stage acceleration a1 = v̇2 + J_v ṙ + b_a1 with v̇2 from momentum:
     # m_t v̇2 = −(m1 b_a1 + m2 b_a2) − m1 J_v ṙ; per unit Q_s the upper c.g. moves (m2/m_t) J_v w.
-    jv, jw = _W_JV, _W_JW
-    jr0, jr1, jr2, jq0, jq1, jq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    al0, al1, al2, aq0, aq1, aq2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    for a in range(nr):
-        oa = 3 * a
-        u0, uq = wk[_W_R + a], wk[_W_R + 6 + a]
-        jr0 += wk[jv + oa] * u0
-        jr1 += wk[jv + oa + 1] * u0
-        jr2 += wk[jv + oa + 2] * u0
-        jq0 += wk[jv + oa] * uq
-        jq1 += wk[jv + oa + 1] * uq
-        jq2 += wk[jv + oa + 2] * uq
-        al0 += wk[jw + oa] * u0
-        al1 += wk[jw + oa + 1] * u0
-        al2 += wk[jw + oa + 2] * u0
-        aq0 += wk[jw + oa] * uq
-        aq1 += wk[jw + oa + 1] * uq
-        aq2 += wk[jw + oa + 2] * uq
+    jr0, jr1, jr2, jq0, jq1, jq2, al0, al1, al2, aq0, aq1, aq2 = _relative_accelerations(wk, nr)
     vd0 = (-(m1 * ba1x + m2 * ba2[0]) - m1 * jr0) / mt
     vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt
     vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt
