@@ -322,3 +322,45 @@ def test_reduced_models_leave_exact_only_outputs_nan():
     assert all(math.isnan(s[k]) for k in EXACT_ONLY_KEYS)
     b = engine.simulate_batch([with_geometry(scanner(1))], model="corrected")
     assert all(math.isnan(b.column(k)[0]) for k in EXACT_ONLY_KEYS)
+
+
+def test_toml_keys_us_and_si(tmp_path):
+    """The new [upper]/[lower] keys, in US units and in SI (m, kg m^2) give the same vehicle."""
+    from stagesep_core.vehicle_io import FT_M, SLUG_KG, load_vehicle
+
+    base = (Path(__file__).parent / "data" / "scanner_us.toml").read_text()
+    base = base.replace("ixz = 0.0", "ixz = -0.2", 1)           # the upper stage's
+    extra_up = dict(cg_offset_y=0.01, cg_offset_z=-0.02, izz=190.0, ixy=0.3, iyz=0.1,
+                    aft_end=4.0, aft_radius=0.5)
+    extra_lo = dict(cg_offset_y=-0.01, izz=1340.0, ixy=0.4, iyz=-0.3, forward_end=18.5,
+                    bore_radius=0.7)
+    us = base.replace("[lower]", "\n".join(f"{k} = {v}" for k, v in extra_up.items()) + "\n[lower]", 1)
+    us = us.replace("[guide]", "\n".join(f"{k} = {v}" for k, v in extra_lo.items()) + "\n[guide]", 1)
+    (tmp_path / "us.toml").write_text(us)
+    v = load_vehicle(tmp_path / "us.toml")
+    for k, val in extra_up.items():
+        assert getattr(v.upper, k) == val, k
+    for k, val in extra_lo.items():
+        assert getattr(v.lower, k) == val, k
+    si = us.replace('units = "US"', 'units = "SI"')
+    ft, i = FT_M, SLUG_KG * FT_M ** 2
+    factor = dict(mass=SLUG_KG, ixx=i, iyy=i, izz=i, ixy=i, ixz=i, iyz=i, cg_offset_y=ft,
+                  cg_offset_z=ft, aft_end=ft, aft_radius=ft, forward_end=ft, bore_radius=ft,
+                  l1=ft, shoe_spacing=ft, l30=ft, phase1_travel=ft, dx0=ft, u1=ft)
+    lines = []
+    for line in si.splitlines():
+        key = line.split("=")[0].strip()
+        if "=" in line and key in factor:
+            value = float(line.split("=")[1].split("#")[0])
+            line = f"{key} = {value * factor[key]!r}"
+        lines.append(line)
+    (tmp_path / "si.toml").write_text("\n".join(lines))
+    w = load_vehicle(tmp_path / "si.toml")
+    assert v.upper.ixz == -0.2
+    for k in list(extra_up) + ["mass", "ixx", "iyy", "ixz"]:
+        assert getattr(w.upper, k) == pytest.approx(getattr(v.upper, k), rel=1e-12), k
+    for k in extra_lo:
+        assert getattr(w.lower, k) == pytest.approx(getattr(v.lower, k), rel=1e-12), k
+    with pytest.raises(InputError, match="upper.bore_radius"):
+        (tmp_path / "bad.toml").write_text(base.replace("[lower]", "bore_radius = 1.0\n[lower]", 1))
+        load_vehicle(tmp_path / "bad.toml")
