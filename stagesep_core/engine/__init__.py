@@ -12,7 +12,8 @@ an executor: the compiled code releases the GIL).  Its parts, one module each:
 * :mod:`.events` -- event location on the dense output, kink aiming;
 * :mod:`.control` -- step-size control (one accepted step);
 * :mod:`.peaks` -- maxima of observables of the continuous solution;
-* :mod:`.phase` -- the phase loop; :mod:`.solve` -- the case loop;
+* :mod:`.phase` -- the phase loop; :mod:`.solve` -- the case loop (phases 1, 2 and an
+  optional phase 3: ``exact`` flies free until the aft end leaves the lower stage's bore);
 * :mod:`.plugin` -- the slots a model fills; :mod:`.model` -- :class:`BatchModel`;
 * :mod:`.build` -- binding a model, numba compile and cache, :class:`BatchEngine`;
 * :mod:`.registry` -- the built-in models (``exact``, ``corrected``) and their engines.

@@ -1,5 +1,8 @@
 """The case loop: every column of a parameter array through phase 1, the hand-off,
-phase 2, (optionally) the hand-off and phase 3, and the headline row."""
+phase 2, (optionally) the hand-off and phase 3, and the headline row.
+
+Status codes: 0, a phase-1 code, 10 + a phase-2 code, 20 + a phase-3 code
+(:data:`stagesep_core.engine.STATUS_TEXT`)."""
 
 from __future__ import annotations
 
