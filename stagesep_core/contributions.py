@@ -27,6 +27,7 @@ import numpy as np
 
 from .models import reduced as _kn
 from . import montecarlo as _mc
+from .models.headline import EXACT_ONLY_KEYS
 from .result import HEADLINE_KEYS
 from .sweeps import sweep_cases
 from .vehicle import InputError, Vehicle, scanner
@@ -166,7 +167,11 @@ def regression_contributions(samples, outputs=None, inputs=None) -> dict:
     InputError
         Unknown columns, or fewer usable samples than inputs + 2.
     """
-    outputs = [k for k in HEADLINE_KEYS if k in samples.columns] if outputs is None else list(outputs)
+    if outputs is None:       # every headline output the samples hold numbers for
+        ok = np.asarray(samples.status) == 0
+        outputs = [k for k in HEADLINE_KEYS if k in samples.columns
+                   and np.isfinite(samples.column(k)[ok]).any()]
+    outputs = list(outputs)
     inputs = _default_inputs(samples) if inputs is None else list(inputs)
     for name in list(outputs) + list(inputs):
         if name not in samples.columns:
@@ -291,7 +296,7 @@ class OneAtATime:
         return _text_table(head, ("dispersion", "1 sigma", "at -1 sigma", "at +1 sigma"), body)
 
 
-def _oat_cases(vehicle: Vehicle, dispersions: dict):
+def _oat_cases(vehicle: Vehicle, dispersions: dict, model: str = "exact"):
     """Nominal + (-σ, +σ) vehicles per dispersion -> (slots, specs, vehicles, valid)."""
     nominals = _mc._nominals(vehicle)
     slots, specs, skipped = [], [], []
@@ -313,7 +318,7 @@ def _oat_cases(vehicle: Vehicle, dispersions: dict):
         good = int(_mc._validity(row, vehicle)[0][0]) == 0
         valid.append(good)
         if good:
-            vehicles.append(_mc.sample_vehicle(row[0], vehicle))
+            vehicles.append(_mc.sample_vehicle(row[0], vehicle, model))
     return slots, specs, skipped, vehicles, np.array(valid)
 
 
@@ -344,19 +349,23 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
         dispersions = _mc.default_dispersions()
     elif not isinstance(dispersions, dict):
         dispersions = _mc.load_dispersions(dispersions)
+    default_outputs = outputs is None
     outputs = list(HEADLINE_KEYS) if outputs is None else list(outputs)
     for key in outputs:
         if key not in HEADLINE_KEYS:
             raise InputError("output", key, "must be a headline key: " + ", ".join(HEADLINE_KEYS))
-    slots, specs, skipped, vehicles, valid = _oat_cases(vehicle, dispersions)
+    slots, specs, skipped, vehicles, valid = _oat_cases(vehicle, dispersions, model)
     if not valid[0]:
         raise InputError("vehicle", vehicle.name, "nominal vehicle is not a valid case")
     params = np.stack([_kn.params_from_vehicle(v) for v in vehicles], axis=1)
     data_ok, status, _ = sweep_cases(params, vehicles, model, executor=executor, progress=progress)
     data = np.full((valid.size, len(HEADLINE_KEYS)), np.nan)
     data[valid] = np.where((status == 0)[:, None], data_ok, np.nan)
-    if not np.all(np.isfinite(data[0])):
+    required = [j for j, k in enumerate(HEADLINE_KEYS) if k not in EXACT_ONLY_KEYS]
+    if not np.all(np.isfinite(data[0, required])):
         raise InputError("vehicle", vehicle.name, f"nominal case did not complete with {model}")
+    if default_outputs:      # the outputs this model and vehicle give numbers for
+        outputs = [k for k in outputs if np.isfinite(data[0, HEADLINE_KEYS.index(k)])]
     out = {}
     for key in outputs:
         y = data[:, HEADLINE_KEYS.index(key)]

@@ -100,6 +100,8 @@ class Parameter:
         One line: what the number is physically.
     required : bool
         Must be given in a vehicle file (else the default is taken).
+    nullable : bool
+        May be None: not given (``izz`` then equals ``iyy``; no clearance geometry).
     """
 
     name: str
@@ -114,6 +116,7 @@ class Parameter:
     low_open: bool = False
     high_open: bool = False
     required: bool = True
+    nullable: bool = False
 
     @property
     def group(self) -> str:
@@ -158,20 +161,65 @@ class Parameter:
         return f"{said} (allowed {self.range_text()})"
 
 
+#: Ceiling of a moment of inertia, slug ft^2: far above any rocket stage (a large launch
+#: vehicle stage is ~1e8); it catches unit mistakes and 1e300s, and leaves room for the
+#: "infinitely stiff" limit cases the tests use.
+INERTIA_MAX = 1e12
+
+
 def _stage(group: str, which: str, mass, ixx, iyy, ixz) -> list:
     g = group
-    return [
+    inertia = dict(unit="slug ft^2", si_unit="kg m^2", si_factor=SLUGFT2_KGM2)
+    length = dict(unit="ft", si_unit="m", si_factor=FT_M)
+    out = [
         Parameter(f"{g}.mass", f"{g}_mass", "slug", "kg", SLUG_KG, 1e-3, 1e6, mass,
                   f"mass of the {which} stage"),
-        Parameter(f"{g}.ixx", f"{g}_ixx", "slug ft^2", "kg m^2", SLUGFT2_KGM2, 1e-3, 1e9, ixx,
-                  f"roll moment of inertia of the {which} stage about its c.g."),
-        Parameter(f"{g}.iyy", f"{g}_iyy", "slug ft^2", "kg m^2", SLUGFT2_KGM2, 1e-3, 1e9, iyy,
-                  f"pitch (= yaw) moment of inertia of the {which} stage about its c.g."),
-        Parameter(f"{g}.ixz", f"{g}_ixz", "slug ft^2", "kg m^2", SLUGFT2_KGM2, -1e9, 1e9, ixz,
-                  f"pitch-plane product of inertia +int(xz dm) of the {which} stage"
-                  + (" (0: Longren's assumption 2)" if g == "upper" else ""),
+        Parameter(f"{g}.ixx", f"{g}_ixx", low=1e-3, high=INERTIA_MAX, default=ixx, **inertia,
+                  meaning=f"roll moment of inertia of the {which} stage about its c.g."),
+        Parameter(f"{g}.iyy", f"{g}_iyy", low=1e-3, high=INERTIA_MAX, default=iyy, **inertia,
+                  meaning=f"pitch moment of inertia of the {which} stage about its c.g."),
+        Parameter(f"{g}.ixz", f"{g}_ixz", low=-INERTIA_MAX, high=INERTIA_MAX, default=ixz, **inertia,
+                  meaning=f"product of inertia +int(xz dm) of the {which} stage (Eq. 2 "
+                          "writes -I_xz)" + (" (0: Longren's assumption 2)" if g == "upper"
+                                             else ""), required=False),
+        # issue "design": general mass properties (the exact model; the reduced models
+        # refuse them, models.params.check_reduced)
+        Parameter(f"{g}.izz", f"{g}_izz", low=1e-3, high=INERTIA_MAX, default=None, **inertia,
+                  meaning=f"yaw moment of inertia of the {which} stage (default: = iyy)",
+                  required=False, nullable=True),
+        Parameter(f"{g}.ixy", f"{g}_ixy", low=-INERTIA_MAX, high=INERTIA_MAX, default=0.0, **inertia,
+                  meaning=f"product of inertia +int(xy dm) of the {which} stage",
                   required=False),
+        Parameter(f"{g}.iyz", f"{g}_iyz", low=-INERTIA_MAX, high=INERTIA_MAX, default=0.0, **inertia,
+                  meaning=f"product of inertia +int(yz dm) of the {which} stage",
+                  required=False),
+        Parameter(f"{g}.cg_offset_y", f"{g}_cg_offset_y", low=-10.0, high=10.0, default=0.0,
+                  **length, meaning=f"lateral c.g. offset of the {which} stage from its "
+                                    "geometric axis, body y", required=False),
+        Parameter(f"{g}.cg_offset_z", f"{g}_cg_offset_z", low=-10.0, high=10.0, default=0.0,
+                  **length, meaning=f"lateral c.g. offset of the {which} stage from its "
+                                    "geometric axis, body z", required=False),
     ]
+    if g == "upper":        # clearance geometry (all four or none; Vehicle checks)
+        out += [
+            Parameter("upper.aft_end", "upper_aft_end", low=0.0, high=1000.0, default=None,
+                      **length, meaning="aft end (e.g. nozzle exit plane), distance behind "
+                      "the upper c.g. along the geometric axis", required=False, nullable=True),
+            Parameter("upper.aft_radius", "upper_aft_radius", low=0.0, high=100.0,
+                      default=None, **length, meaning="radius of the aft-end circle (e.g. "
+                      "the nozzle exit)", required=False, nullable=True),
+        ]
+    else:
+        out += [
+            Parameter("lower.forward_end", "lower_forward_end", low=0.0, high=1000.0,
+                      default=None, **length, meaning="forward end of the lower stage's "
+                      "bore, distance ahead of the lower c.g.", required=False, nullable=True),
+            Parameter("lower.bore_radius", "lower_bore_radius", low=0.0, high=100.0,
+                      default=None, **length, meaning="inner radius of the lower stage's "
+                      "forward section around the aft end", required=False, nullable=True,
+                      low_open=True),
+        ]
+    return out
 
 
 #: The registry, in TOML order.  Defaults: Scanner, Table 1 (labels as corrected
@@ -253,6 +301,8 @@ def check(name: str, value, label: str | None = None) -> float:
     """
     p = get(name)
     label = label or p.label
+    if value is None and p.nullable:
+        return None
     x = as_number(label, value)
     if not bool(p.contains(x)):
         raise InputError(label, value, p.violation(x))
@@ -260,41 +310,57 @@ def check(name: str, value, label: str | None = None) -> float:
 
 
 # ---------------------------------------------------------------- cross rules
+def _tensor(c, g):
+    """Inertia tensors of stage ``g`` from columns ``c`` (arrays or scalars), Eq. (2)
+    convention (-products off the diagonal); I_zz = I_yy where not given (NaN/None)."""
+    ixx, iyy = np.asarray(c[f"{g}.ixx"], float), np.asarray(c[f"{g}.iyy"], float)
+    izz = c.get(f"{g}.izz")
+    izz = iyy if izz is None else np.where(np.isnan(np.asarray(izz, float)), iyy, izz)
+    prod = [np.asarray(c.get(f"{g}.{k}", 0.0), float) + 0.0 * ixx for k in ("ixy", "ixz", "iyz")]
+    t = np.empty(np.shape(ixx) + (3, 3))
+    t[..., 0, 0], t[..., 1, 1], t[..., 2, 2] = ixx, iyy, izz
+    t[..., 0, 1] = t[..., 1, 0] = -prod[0]
+    t[..., 0, 2] = t[..., 2, 0] = -prod[1]
+    t[..., 1, 2] = t[..., 2, 1] = -prod[2]
+    return np.where(np.isfinite(t), t, 1.0)
+
+
 def _stage_rules(g: str) -> list:
-    """Rules of one stage's inertia tensor (I_yy = I_zz; I_xz enters as -I_xz, Eq. 2)."""
-    ixx, iyy, ixz = f"{g}.ixx", f"{g}.iyy", f"{g}.ixz"
+    """Rules of one stage's inertia tensor: a real mass distribution has moments that
+    satisfy the triangle inequality (I_xx = int(y^2 + z^2) dm <= I_yy + I_zz, in any
+    axes) and a positive-definite tensor."""
+    ixx, iyy = f"{g}.ixx", f"{g}.iyy"
 
     def triangle(c):
-        # principal moments of a real body satisfy the triangle inequality:
-        # with I_yy = I_zz that is I_xx <= 2 I_yy
-        return c[ixx] <= 2.0 * c[iyy]
+        t = _tensor(c, g)
+        d = np.stack([t[..., 0, 0], t[..., 1, 1], t[..., 2, 2]], axis=-1)
+        return np.all(d <= d.sum(axis=-1, keepdims=True) - d, axis=-1)
 
     def definite(c):
-        return c[ixz] ** 2 < c[ixx] * c[iyy]
+        return np.linalg.eigvalsh(_tensor(c, g))[..., 0] > 0.0
 
-    def triangle_tilted(c):
-        mean = 0.5 * (c[ixx] + c[iyy])
-        half = np.hypot(0.5 * (c[ixx] - c[iyy]), c[ixz])
-        a, b, cc = mean - half, c[iyy], mean + half
-        return (a <= b + cc) & (b <= a + cc) & (cc <= a + b)
+    def triangle_principal(c):
+        lam = np.linalg.eigvalsh(_tensor(c, g))
+        return lam[..., 2] <= lam[..., 0] + lam[..., 1]
+
+    def izz_text(c):
+        izz = c.get(f"{g}.izz")
+        return "2*iyy" if izz is None or np.isnan(izz) else "iyy + izz"
 
     return [
         (ixx, (ixx, iyy), triangle,
-         lambda c: f"must be <= 2*iyy = {2 * c[iyy]:g} slug ft^2 "
-                   "(triangle inequality of principal moments)"),
-        (ixz, (ixx, iyy, ixz), definite,
-         lambda c: f"|ixz| must be < sqrt(ixx*iyy) = {math.sqrt(c[ixx] * c[iyy]):g} "
-                   "slug ft^2 (positive-definite inertia)"),
-        (ixz, (ixx, iyy, ixz), triangle_tilted,
+         lambda c: f"must be <= {izz_text(c)} (each moment <= the sum of the other two: "
+                   "triangle inequality of principal moments), slug ft^2"),
+        (f"{g}.ixz", (ixx, iyy), definite,
+         lambda c: "must keep the inertia tensor positive-definite (with the other products "
+                   "0: |ixz| < sqrt(ixx*izz))"),
+        (f"{g}.ixz", (ixx, iyy), triangle_principal,
          lambda c: "gives principal moments that violate the triangle inequality"),
     ]
 
 
 #: Rules between parameters: (reported name, names used, ok(cols), message(cols)).
-CROSS_RULES = _stage_rules("upper") + _stage_rules("lower") + [
-    ("upper.ixz", ("upper.ixz",), lambda c: c["upper.ixz"] == 0.0,
-     lambda c: "must be 0 (Longren's assumption 2: the upper stage has no product of inertia)"),
-]
+CROSS_RULES = _stage_rules("upper") + _stage_rules("lower")
 
 
 def check_cross(values: dict, groups=("upper", "lower"), label_prefix: dict | None = None) -> None:
@@ -308,7 +374,7 @@ def check_cross(values: dict, groups=("upper", "lower"), label_prefix: dict | No
         if not bool(ok(values)):
             g, f = reported.split(".")
             label = f"{(label_prefix or {}).get(g, g)}.{f}"
-            raise InputError(label, values[reported], message(values))
+            raise InputError(label, values.get(reported, 0.0), message(values))
 
 
 def check_arrays(columns: dict) -> tuple:
@@ -339,14 +405,18 @@ def check_arrays(columns: dict) -> tuple:
 
     for name, x in cols.items():
         p = get(name)
-        flag(~p.contains(x), lambda i, p=p, x=x: f"{p.name} = {x[i]:.6g}: {p.violation(x[i])}")
+        bad = ~p.contains(x)
+        if p.nullable:
+            bad &= ~np.isnan(x)                                   # NaN: "not given"
+        flag(bad, lambda i, p=p, x=x: f"{p.name} = {x[i]:.6g}: {p.violation(x[i])}")
     for reported, used, rule, message in CROSS_RULES:
         if not all(u in cols for u in used):
             continue
         with np.errstate(invalid="ignore"):
             good = rule(cols)
         flag(~good, lambda i, r=reported, m=message: (
-            f"{r} = {cols[r][i]:.6g}: {m({k: float(v[i]) for k, v in cols.items()})}"))
+            f"{r} = {cols[r][i] if r in cols else 0.0:.6g}: "
+            f"{m({k: float(v[i]) for k, v in cols.items()})}"))
     return ok, reasons
 
 
@@ -387,14 +457,16 @@ def help_text(name: str) -> str:
     """CLI help of a parameter: meaning, unit and range."""
     p = get(name)
     unit = "" if p.unit == "-" else f", {p.unit}"
-    return f"{p.meaning}{unit}; allowed {p.range_text()} (Scanner {p.default:g})"
+    dflt = "not given" if p.default is None else f"{p.default:g}"
+    return f"{p.meaning}{unit}; allowed {p.range_text()} (Scanner {dflt})"
 
 
 def reference_table() -> str:
     """The Markdown reference table of every parameter (``docs/parameters.md``)."""
     head = ("| key | `replace()` name | US unit | SI unit | default (US) | allowed range (US) "
             "| allowed range (SI) | meaning |\n|---|---|---|---|---|---|---|---|")
-    rows = [f"| `{p.name}` | `{p.flat}` | {p.unit} | {p.si_unit} | {p.default:g} | "
+    rows = [f"| `{p.name}` | `{p.flat}` | {p.unit} | {p.si_unit} | "
+            f"{'--' if p.default is None else format(p.default, 'g')} | "
             f"{p.range_text()} | {p.range_text(si=True)} | "
             f"{p.meaning}{'' if p.required else ' (optional)'} |" for p in PARAMETERS]
     return "\n".join([head, *rows])

@@ -39,6 +39,7 @@ import numpy as np
 
 from .engine.registry import BATCH_MODELS, DEFAULT_MODEL  # longren goes case by case
 from .models import reduced as _kn
+from .models.headline import EXACT_ONLY_KEYS
 from .result import HEADLINE_KEYS
 from .parameters import as_number, check_tolerances
 from .parameters import get as _param
@@ -201,20 +202,23 @@ def _status_text(code: int) -> str:
 
 
 _CONING = HEADLINE_KEYS.index("coning_angle_at_rear_release_deg")
+#: Columns every completed case must give as finite numbers (the exact-only and
+#: clearance keys are NaN by design where a model or a vehicle does not give them).
+_REQUIRED = np.array([k not in EXACT_ONLY_KEYS for k in HEADLINE_KEYS])
 
 
 def distrust(data: np.ndarray, status: np.ndarray) -> None:
     """Flag completed rows whose numbers cannot be trusted; blank their outputs (in place).
 
     A row of headline numbers (columns :data:`HEADLINE_KEYS`) with status 0
-    gets :data:`STATUS_NONFINITE` if any number is not finite, and
+    gets :data:`STATUS_NONFINITE` if any required number is not finite, and
     :data:`STATUS_SPIN_REVERSED` if its coning angle is negative: Eq. (60),
     atan[(I_yy1/I_xx1)(q1^2 + r1^2)^(1/2) / p1], is negative exactly when the
     spin p1 at rear release is.
     """
     done = status == STATUS_OK
     with np.errstate(invalid="ignore"):
-        nonfinite = done & ~np.all(np.isfinite(data), axis=1)
+        nonfinite = done & ~np.all(np.isfinite(data[:, :len(HEADLINE_KEYS)][:, _REQUIRED]), axis=1)
         reversed_ = done & ~nonfinite & (data[:, _CONING] < 0.0)
     status[nonfinite] = STATUS_NONFINITE
     status[reversed_] = STATUS_SPIN_REVERSED
@@ -559,7 +563,7 @@ def untrusted(result, summary: dict) -> tuple:
     if not p1 > 0.0:
         return STATUS_SPIN_REVERSED, (f"no result: spin at rear release p1 = {p1:.4g} rad/s is not "
                                       "positive (the coning angle of Eq. (60) is undefined)")
-    bad = [k for k in HEADLINE_KEYS if not math.isfinite(summary[k])]
+    bad = [k for k in HEADLINE_KEYS if k not in EXACT_ONLY_KEYS and not math.isfinite(summary[k])]
     if bad:
         return STATUS_NONFINITE, f"no result: {', '.join(bad)} not finite"
     return STATUS_OK, ""

@@ -61,6 +61,11 @@ HEADLINE_QUANTITY = {
     "friction_peak_phase2_lb": "force",
     "tipoff_moment_peak_ft_lb": "moment",
     "coning_angle_at_rear_release_deg": "angle",
+    "upper_momentum_pointing_deg": "angle",
+    "upper_coning_half_angle_deg": "angle",
+    "aft_end_radial_excursion_max_ft": "length",
+    "clearance_min_ft": "length",
+    "t_aft_end_exit_s": "time",
 }
 
 

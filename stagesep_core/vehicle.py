@@ -48,6 +48,12 @@ def _finite(name: str, value) -> float:
     return x
 
 
+#: Inertia-tensor fields of a stage (the registry's cross rules use them).
+_TENSOR = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+#: Clearance fields that belong to the *other* stage's group.
+_CLEARANCE = {"upper": ("forward_end", "bore_radius"), "lower": ("aft_end", "aft_radius")}
+
+
 def _checked(obj, group: str, label_group: str | None = None) -> None:
     """Validate and store (as floats) the registry fields of ``obj``'s dataclass."""
     for f in _reg.GROUPS[group]:
@@ -58,7 +64,11 @@ def _checked(obj, group: str, label_group: str | None = None) -> None:
 
 @dataclass(frozen=True)
 class Stage:
-    """One rigid, axisymmetric stage (I_yy = I_zz, Longren's assumption 1).
+    """One rigid stage.
+
+    Longren's reduced models take the stage axisymmetric on its geometric axis
+    (I_yy = I_zz, assumption 1) with the only product of inertia I_xz of the lower
+    stage (assumption 2); the ``exact`` model takes the general fields below.
 
     Parameters
     ----------
@@ -67,10 +77,22 @@ class Stage:
     ixx : float
         Roll moment of inertia about the stage c.g., slug ft².
     iyy : float
-        Pitch (= yaw) moment of inertia about the stage c.g., slug ft².
+        Pitch moment of inertia about the stage c.g., slug ft².
     ixz : float
-        Pitch-plane product of inertia ``+∫xz dm``, slug ft² (0 for the
-        upper stage in the paper, assumption 2).
+        Product of inertia ``+∫xz dm``, slug ft² (the tensor carries ``−I_xz``, Eq. 2).
+    izz : float or None
+        Yaw moment of inertia, slug ft² (None: equal to ``iyy``).
+    ixy, iyz : float
+        Products of inertia ``+∫xy dm``, ``+∫yz dm``, slug ft².
+    cg_offset_y, cg_offset_z : float
+        The c.g. lies at (0, cg_offset_y, cg_offset_z) from the stage's geometric axis
+        (on which the shoes or the rails are), in the stage's body axes, ft.
+    aft_end, aft_radius : float or None
+        Upper stage: centre of its aft-end circle (e.g. the nozzle exit), ft behind the
+        c.g. along the geometric axis, and the circle's radius, ft (clearance geometry).
+    forward_end, bore_radius : float or None
+        Lower stage: its forward end, ft ahead of the c.g. along the geometric axis, and
+        the inner radius of its forward section around the geometric axis, ft.
     """
 
     mass: float
@@ -78,21 +100,49 @@ class Stage:
     iyy: float
     ixz: float = 0.0
     name: str = field(default="stage", compare=False)
+    izz: float | None = None
+    ixy: float = 0.0
+    iyz: float = 0.0
+    cg_offset_y: float = 0.0
+    cg_offset_z: float = 0.0
+    aft_end: float | None = None
+    aft_radius: float | None = None
+    forward_end: float | None = None
+    bore_radius: float | None = None
 
     def __post_init__(self):
-        # Ranges and the inertia-tensor rules (triangle inequality of the
-        # principal moments, positive definite) come from the registry.
+        # Ranges and the inertia-tensor rules (triangle inequality of the moments,
+        # positive definite) come from the registry; a stage named "upper" has the
+        # aft-end geometry fields, any other the lower stage's (bore).
         if not isinstance(self.name, str):
             raise InputError("Stage.name", self.name, "must be a string")
-        _checked(self, "lower", label_group=self.name)
-        _reg.check_cross({f"lower.{f}": getattr(self, f) for f in ("ixx", "iyy", "ixz")},
-                         groups=("lower",), label_prefix={"lower": self.name})
+        group = "upper" if self.name == "upper" else "lower"
+        _checked(self, group, label_group=self.name)
+        for f in _CLEARANCE[group]:          # the other stage's geometry: refused by Vehicle
+            if getattr(self, f) is not None:
+                object.__setattr__(self, f, _finite(f"{self.name}.{f}", getattr(self, f)))
+        _reg.check_cross({f"{group}.{f}": getattr(self, f) for f in _TENSOR},
+                         groups=(group,), label_prefix={group: self.name})
+
+    @property
+    def yaw_inertia(self) -> float:
+        """I_zz, slug ft²: ``izz`` if given, else ``iyy`` (axisymmetric)."""
+        return self.iyy if self.izz is None else self.izz
+
+    def inertia_tensor(self):
+        """The inertia tensor about the c.g. in body axes, Eq. (2) convention (−products
+        off the diagonal), slug ft², as a 3 × 3 numpy array."""
+        import numpy as np
+
+        return np.array([[self.ixx, -self.ixy, -self.ixz],
+                         [-self.ixy, self.iyy, -self.iyz],
+                         [-self.ixz, -self.iyz, self.yaw_inertia]])
 
     def principal_moments(self) -> tuple[float, float, float]:
-        """Principal moments of the inertia tensor, slug ft²."""
-        mean = 0.5 * (self.ixx + self.iyy)
-        half = math.hypot(0.5 * (self.ixx - self.iyy), self.ixz)
-        return (mean - half, self.iyy, mean + half)
+        """Principal moments of the inertia tensor, ascending, slug ft²."""
+        import numpy as np
+
+        return tuple(float(x) for x in np.linalg.eigvalsh(self.inertia_tensor()))
 
 
 @dataclass(frozen=True)
@@ -199,7 +249,35 @@ class Vehicle:
                 raise InputError(part, getattr(self, part), f"must be a {kind.__name__}")
         if not isinstance(self.name, str):
             raise InputError("name", self.name, "must be a string")
-        _reg.check_cross({"upper.ixz": self.upper.ixz}, groups=("upper",))
+        # Clearance geometry: the upper stage's aft end and the lower stage's bore,
+        # all four or none.  (The reduced models' limits on the mass properties are
+        # checked where those models run: models.params.check_reduced.)
+        for stage, own, other in ((self.upper, ("aft_end", "aft_radius"), ("forward_end", "bore_radius")),
+                                  (self.lower, ("forward_end", "bore_radius"), ("aft_end", "aft_radius"))):
+            for f in other:
+                if getattr(stage, f) is not None:
+                    raise InputError(f"{stage.name}.{f}", getattr(stage, f),
+                                     f"belongs to the {'lower' if stage is self.upper else 'upper'} stage")
+        given = {f"upper.{f}": self.upper.__dict__[f] for f in ("aft_end", "aft_radius")}
+        given.update({f"lower.{f}": self.lower.__dict__[f] for f in ("forward_end", "bore_radius")})
+        missing = [k for k, v in given.items() if v is None]
+        if missing and len(missing) < 4:
+            raise InputError(missing[0], None, "clearance geometry needs all of "
+                             + ", ".join(given) + " (or none)")
+        if not missing:
+            # The aft end must still be inside the bore when the rear shoes come free
+            # (the rails end on the lower stage): the clearance window ends in free flight.
+            need = self.guide.rail_end + max(0.0, self.guide.l1 - self.upper.aft_end)
+            if self.lower.forward_end < need:
+                raise InputError("lower.forward_end", self.lower.forward_end,
+                                 f"must be >= rail end + max(0, l1 - upper.aft_end) = {need:g} ft "
+                                 "(the rails end on the lower stage and the aft end is inside "
+                                 "the bore at rear-shoe release)")
+
+    @property
+    def has_clearance_geometry(self) -> bool:
+        """True when the aft end and the bore are given (clearance outputs are computed)."""
+        return self.upper.aft_end is not None
 
     @property
     def reduced_mass(self) -> float:

@@ -10,12 +10,17 @@ core's slug-ft-s system.  Example (Scanner, case 1)::
     mass = 28.53
     ixx = 9.22
     iyy = 193.8
+    # optional (exact model): izz (default iyy), products ixy, ixz, iyz (+∫xy dm ...),
+    # c.g. offsets cg_offset_y, cg_offset_z from the geometric axis (ft, stage axes),
+    # clearance geometry aft_end (ft behind the c.g.), aft_radius (ft)
 
     [lower]
     mass = 26.05
     ixx = 22.73
     iyy = 1344.0
     ixz = 3.4
+    # optional: izz, ixy, iyz, cg_offset_y, cg_offset_z as for [upper];
+    # clearance geometry forward_end (ft ahead of the c.g.), bore_radius (ft)
 
     [guide]                 # ft
     l1 = 2.966
@@ -166,12 +171,14 @@ def template(units: str = "US") -> str:
         lines += ["", f"[{group}]  # {_TABLE_NOTES.get(group, group)}"]
         for field in _reg.GROUPS[group]:
             p = _reg.get(f"{group}.{field}")
-            value = p.default * (p.si_factor if si else 1.0)
             unit = p.si_unit if si else p.unit
             unit = "" if unit == "-" else f"{unit}; "
             opt = "optional; " if not p.required else ""
-            lines.append(f"{field} = {value:.10g}".ljust(28)
-                         + f"# {opt}{unit}{p.range_text(si)}: {p.meaning}")
+            if p.default is None:       # not given by default: shown commented out
+                entry = f"# {field} = "
+            else:
+                entry = f"{field} = {p.default * (p.si_factor if si else 1.0):.10g}"
+            lines.append(entry.ljust(28) + f"# {opt}{unit}{p.range_text(si)}: {p.meaning}")
     return "\n".join(lines) + "\n"
 
 

@@ -369,6 +369,12 @@ def test_api_dispersions_dict_with_valid_entries_runs():
     assert np.all(res.column("spin_rad_s") == 25.0) and np.all(res.ok)
 
 
-def test_upper_stage_product_of_inertia_stays_refused():
-    with pytest.raises(InputError, match="upper.ixz"):
-        Vehicle(dataclasses.replace(V.upper, ixz=1.0), V.lower, V.guide, V.conditions)
+def test_upper_stage_product_of_inertia_refused_by_the_reduced_models():
+    # issue "design": the exact model takes full inertia tensors; Longren's reduced
+    # equations assume none on the upper stage (assumption 2) and say so, naming it
+    from stagesep_core import simulate
+
+    v = Vehicle(dataclasses.replace(V.upper, ixz=1.0), V.lower, V.guide, V.conditions)
+    for model in ("corrected", "longren"):
+        with pytest.raises(InputError, match="upper.ixz"):
+            simulate(v, model=model)

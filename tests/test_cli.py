@@ -24,7 +24,13 @@ def test_json_has_exactly_the_headline_keys(capsys):
     assert main(["run", "--case", "2", "--model", "longren", "--json", "--spin", "25"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert list(data)[:len(HEADLINE_KEYS)] == list(HEADLINE_KEYS)
-    assert data["model"] == "longren" and all(isinstance(data[k], float) for k in HEADLINE_KEYS)
+    assert data["model"] == "longren"
+    # numbers, or null where the model does not compute a key (pointing, clearance: exact
+    # only; clearance needs the vehicle's geometry)
+    from stagesep_core.models.headline import EXACT_ONLY_KEYS
+
+    assert all(isinstance(data[k], float) for k in HEADLINE_KEYS if k not in EXACT_ONLY_KEYS)
+    assert all(data[k] is None for k in EXACT_ONLY_KEYS)
 
 
 def test_flags_reach_the_vehicle(capsys):

@@ -15,7 +15,7 @@ def test_template_is_a_valid_scanner_file(units, tmp_path, capsys):
     assert text.count("#") > 20, "every key carries a comment"
     v = load_vehicle(out)
     ref = params_from_vehicle(scanner(1))
-    assert params_from_vehicle(v) == pytest.approx(ref, rel=1e-9)
+    assert params_from_vehicle(v) == pytest.approx(ref, rel=1e-9, nan_ok=True)
     assert main(["vehicle", "--check", str(out)]) == 0
     assert "ok" in capsys.readouterr().out
 

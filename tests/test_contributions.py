@@ -74,7 +74,9 @@ def test_regression_on_monte_carlo_samples():
     fric = res["friction_peak_phase1_lb"]
     assert {r.input for r in fric.rows} == {"mu", "spin_rad_s", "u1_ft_s"}   # only what varies
     assert fric.rows[0].input == "mu" and fric.r2 > 0.99
-    assert len(res) == 13
+    from stagesep_core.models.headline import EXACT_ONLY_KEYS, HEADLINE_KEYS
+
+    assert set(res) == set(HEADLINE_KEYS) - set(EXACT_ONLY_KEYS)   # what corrected computes
     for key, r in res.items():
         u1 = next(x for x in r.rows if x.input == "u1_ft_s")
         assert r.r2 > 0.9 and u1.share < 0.01, key

@@ -27,11 +27,16 @@ def _value(vehicle, p):
 
 
 def test_registry_covers_every_dataclass_field_once():
-    fields = {"upper": Stage, "lower": Stage, "guide": GuideGeometry,
-              "conditions": SeparationConditions}
+    fields = {"guide": GuideGeometry, "conditions": SeparationConditions}
     for group, cls in fields.items():
         own = tuple(f.name for f in dataclasses.fields(cls) if f.name != "name")
         assert reg.GROUPS[group] == own
+    # a Stage carries both stages' fields; each group has the shared ones and its own
+    # clearance geometry (aft end: upper; bore: lower)
+    stage = [f.name for f in dataclasses.fields(Stage) if f.name != "name"]
+    assert set(reg.GROUPS["upper"]) | set(reg.GROUPS["lower"]) == set(stage)
+    assert set(reg.GROUPS["upper"]) ^ set(reg.GROUPS["lower"]) == {
+        "aft_end", "aft_radius", "forward_end", "bore_radius"}
     assert len(set(reg.names())) == len(reg.names()) == len(set(reg.names(flat=True)))
 
 
@@ -49,8 +54,8 @@ def test_docs_table_is_the_registry():
 
 @pytest.mark.parametrize("p", reg.PARAMETERS, ids=lambda p: p.name)
 def test_every_flat_name_reaches_the_vehicle_and_its_range_is_enforced(p):
-    if p.name == "upper.ixz":
-        pytest.skip("must be 0 (assumption 2): tested in test_vehicle")
+    if p.name in ("upper.aft_end", "upper.aft_radius", "lower.forward_end", "lower.bore_radius"):
+        pytest.skip("clearance geometry: all four or none (tests/test_mass_properties.py)")
     inside = p.low if not p.low_open else (p.low + min(1.0, p.high)) / 2
     inside = min(inside, p.high)
     if p.name == "lower.ixz":
@@ -101,10 +106,14 @@ def test_tolerance_rule(rtol, atol, ok):
 def test_toml_si_reading_uses_the_registry_factors():
     doc = {"units": "SI", "name": "si"}
     for p in reg.PARAMETERS:
-        doc.setdefault(p.group, {})[p.field] = p.default * p.si_factor
+        if p.default is not None:          # optional "not given" entries stay out
+            doc.setdefault(p.group, {})[p.field] = p.default * p.si_factor
     v = vehicle_from_dict(doc)
     for p in reg.PARAMETERS:
-        assert math.isclose(_value(v, p), p.default, rel_tol=1e-12, abs_tol=1e-15), p.name
+        if p.default is None:
+            assert _value(v, p) is None, p.name
+        else:
+            assert math.isclose(_value(v, p), p.default, rel_tol=1e-12, abs_tol=1e-15), p.name
     doc["conditions"]["spinn"] = 1.0
     with pytest.raises(InputError, match="conditions.spinn = 1.0: unknown field"):
         vehicle_from_dict(doc)
@@ -115,9 +124,10 @@ def test_toml_si_reading_uses_the_registry_factors():
 def _random_columns(n, rng):
     """Scanner samples with one or two parameters moved, often beyond their range
     (or against an inertia rule)."""
-    cols = {p.name: np.full(n, p.default) for p in reg.PARAMETERS}
+    plain = [p for p in reg.PARAMETERS if not p.nullable]     # "not given" ones stay out
+    cols = {p.name: np.full(n, p.default) for p in plain}
     for i in range(n):
-        for p in rng.choice(reg.PARAMETERS, size=rng.integers(1, 3), replace=False):
+        for p in rng.choice(plain, size=rng.integers(1, 3), replace=False):
             scale = max(abs(p.default), 1.0)
             x = p.default + scale * rng.normal() * rng.choice([0.5, 3.0, 1e3])
             if p.name == "upper.ixz":

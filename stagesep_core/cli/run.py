@@ -22,7 +22,11 @@ def table(summary: dict, vehicle, units: str = "US") -> str:
     for k in HEADLINE_KEYS:
         label = HEADLINE_UNITS[k][0]
         value = headline_value(k, summary[k], units)
-        lines.append(f"  {label:<{width}}  {value:>12.4f}  {headline_unit(k, units)}")
+        shown = f"{value:>12.4f}" if value == value else f"{'--':>12}"   # NaN: not computed
+        lines.append(f"  {label:<{width}}  {shown}  {headline_unit(k, units)}")
+    if any(summary[k] != summary[k] for k in HEADLINE_KEYS):
+        lines.append("  (--: not computed: pointing needs the exact model, clearance the vehicle's "
+                     "aft-end and bore geometry)")
     return "\n".join(lines)
 
 
@@ -39,7 +43,8 @@ def _cmd_run(args) -> int:
     if code:
         raise NoResult(why.removeprefix("no result: "))
     if args.json:
-        print(json.dumps(summary, indent=None, sort_keys=False, allow_nan=False))
+        clean = {k: (None if isinstance(v, float) and v != v else v) for k, v in summary.items()}
+        print(json.dumps(clean, indent=None, sort_keys=False, allow_nan=False))   # NaN -> null
     else:
         print(table(summary, vehicle, output_units(args)))
     return 0
