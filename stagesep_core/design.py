@@ -146,3 +146,74 @@ def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int
                         angle_bound=out["ab"], angle_median=out["am"], failed=failed,
                         samples=int(samples), probability=float(probability),
                         confidence=float(confidence), scatter=tuple(scatter))
+
+
+@dataclass
+class ExcursionChart:
+    """Largest radial excursion of the upper stage's aft-end centre from the lower stage's
+    axis, from t = 0 until the aft end leaves the bore, over the aft end's overhang and the
+    depth of the bore beyond the rails.
+
+    The excursion does not depend on the radii; the bore must leave at least
+    ``aft_radius + excursion`` (plus a margin) around the axis: a design chart for a
+    vehicle whose aft-end and bore geometry is not fixed yet (Scanner's is not in the paper).
+
+    Attributes
+    ----------
+    overhang : ndarray
+        ``upper.aft_end``: aft end behind the upper c.g., ft.
+    depth : ndarray
+        Bore depth beyond the aft end's position at rear-shoe release, ft
+        (``lower.forward_end`` minus its smallest allowed value).
+    excursion : ndarray, shape (len(depth), len(overhang))
+        ``aft_end_radial_excursion_max_ft``, ft (NaN where the case failed).
+    t_exit : ndarray, same shape
+        ``t_aft_end_exit_s``, s.
+    """
+
+    overhang: np.ndarray
+    depth: np.ndarray
+    excursion: np.ndarray
+    t_exit: np.ndarray
+
+
+def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact",
+                    executor=None) -> ExcursionChart:
+    """:class:`ExcursionChart` of ``vehicle`` on the batch engine (exact model).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Nominal vehicle (its own clearance geometry, if any, is replaced).
+    overhangs : sequence of float
+        Aft-end positions behind the upper c.g., ft (>= 0).
+    depths : sequence of float
+        Bore depths beyond the aft end's position at rear-shoe release, ft (>= 0).
+    """
+    import dataclasses
+
+    from .models.params import params_batch
+    from .sweeps import sweep_cases
+
+    if model != "exact":
+        raise InputError("model", model, "must be exact (the reduced models do not track the "
+                         "stages' attitudes, so they give no excursion)")
+    overhang = np.asarray([float(x) for x in overhangs])
+    depth = np.asarray([float(x) for x in depths])
+    g = vehicle.guide
+    cases = []
+    for d in depth:
+        for a in overhang:
+            up = dataclasses.replace(vehicle.upper, aft_end=a, aft_radius=0.0)
+            need = g.rail_end + max(0.0, g.l1 - a)          # aft end inside at rear release
+            lo = dataclasses.replace(vehicle.lower, forward_end=need + d, bore_radius=10.0)
+            cases.append(vehicle.replace(upper=up, lower=lo))
+    data, status, _ = sweep_cases(params_batch(cases), cases, model, executor=executor,
+                                  progress=False)
+    from .result import HEADLINE_KEYS
+
+    ok = status == 0
+    shape = (depth.size, overhang.size)
+    exc = np.where(ok, data[:, HEADLINE_KEYS.index("aft_end_radial_excursion_max_ft")], np.nan)
+    tex = np.where(ok, data[:, HEADLINE_KEYS.index("t_aft_end_exit_s")], np.nan)
+    return ExcursionChart(overhang, depth, exc.reshape(shape), tex.reshape(shape))

@@ -347,6 +347,11 @@ HEADLINE_FORMATS = {
     "friction_peak_phase2_lb": ".4g",
     "tipoff_moment_peak_ft_lb": ".4g",
     "coning_angle_at_rear_release_deg": ".2f",
+    "upper_momentum_pointing_deg": ".2f",
+    "upper_coning_half_angle_deg": ".2f",
+    "aft_end_radial_excursion_max_ft": ".4f",
+    "clearance_min_ft": ".4f",
+    "t_aft_end_exit_s": ".4f",
 }
 
 #: Short labels of the headline keys for tables (symbols, no units).
@@ -364,6 +369,11 @@ HEADLINE_LABELS = {
     "friction_peak_phase2_lb": "friction peak, phase 2",
     "tipoff_moment_peak_ft_lb": "tip-off moment peak",
     "coning_angle_at_rear_release_deg": "coning angle at rear release",
+    "upper_momentum_pointing_deg": "angular-momentum pointing error",
+    "upper_coning_half_angle_deg": "coning half-angle at rear release",
+    "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
+    "clearance_min_ft": "minimum clearance",
+    "t_aft_end_exit_s": "aft-end exit time",
 }
 
 
@@ -408,8 +418,10 @@ def summary_table(results: Sequence, labels: Sequence[str], caption: str,
     in the session's units (the unit in every row)."""
     from .result import HEADLINE_KEYS
 
-    keys = list(keys or HEADLINE_KEYS)
     sums = [r.summary() if hasattr(r, "summary") else r for r in results]
+    if keys is None:     # every key, less those no result gives (clearance without geometry)
+        keys = [k for k in HEADLINE_KEYS if any(s[k] == s[k] for s in sums)]
+    keys = list(keys)
     rows = [[HEADLINE_LABELS[k], headline_unit(k)] + [headline(s, k) for s in sums] for k in keys]
     table(["quantity", "unit"] + list(labels), rows, caption, align="ll" + "r" * len(sums),
           label=label)

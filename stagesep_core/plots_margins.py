@@ -180,3 +180,22 @@ def verdict_rows(verdict, units: str = "US") -> list:
                      fmt(shown(r.nominal), ".3g"), fmt(shown(r.margin), "+.3g"), bound, bmargin,
                      r.outcome.upper()])
     return rows
+
+
+def excursion_figure(chart, l1: float, model: str = "exact") -> Figure:
+    """Design chart: the aft end's largest radial excursion against its overhang behind the
+    upper c.g., one line per bore depth (session units); the rear shoe's station dotted."""
+    fig = Figure(figsize=(WIDTH, 3.0))
+    ax = fig.subplots()
+    x = cv(chart.overhang, "length")
+    for d, y in zip(chart.depth, chart.excursion):
+        ax.plot(x, cv(y, "length"), "o-", ms=3,
+                label=f"bore {cv(d, 'length'):.3g} {unit('length')} deeper than the aft end "
+                      f"at rear release ({model})")
+    ax.axvline(cv(l1, "length"), color="k", ls=":", lw=0.9)
+    ax.set_xlabel(f"aft end behind the upper-stage c.g. ({unit('length')}); dotted: the rear "
+                  "shoe")
+    ax.set_ylabel(f"largest radial excursion\nof the aft-end centre ({unit('length')})")
+    ax.legend(loc="upper left", fontsize=7)
+    fig.tight_layout()
+    return fig
