@@ -69,6 +69,7 @@ from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 __all__ = [
     "SLOTS",
     "DEFAULT_DISPERSIONS_TOML",
+    "DEFAULT_EXACT_DISPERSIONS_TOML",
     "DEFAULT_CONING_LIMIT_DEG",
     "Dispersion",
     "load_dispersions",
@@ -288,9 +289,35 @@ def _parse_dispersions(doc: dict, source: str) -> dict:
     return out
 
 
-def default_dispersions() -> dict:
-    """The default dispersions, ``{slot: Dispersion}``."""
-    return _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
+#: Default dispersions the exact model adds (the reduced models cannot represent them:
+#: c.g. offsets and the upper stage's products of inertia; issue "design").
+DEFAULT_EXACT_DISPERSIONS_TOML = """\
+# exact model only: lateral c.g. offsets from the geometric axis (ft, body axes) and the
+# upper stage's products of inertia (slug ft^2).  An offset of 0.001 ft (0.3 mm) is a
+# tight balance tolerance for a small spin-stabilised stage; per 0.001 ft the imbalance
+# m12 e p^2 is about 12 lb on Scanner's rails.  A product of 0.1 slug ft^2 tilts
+# Scanner's upper-stage principal axis by about 0.03 deg.
+[upper]
+cg_offset_y = { dist = "normal", sigma = 0.001 }
+cg_offset_z = { dist = "normal", sigma = 0.001 }
+ixy = { dist = "normal", sigma = 0.1 }
+ixz = { dist = "normal", sigma = 0.1 }
+iyz = { dist = "normal", sigma = 0.1 }
+
+[lower]
+cg_offset_y = { dist = "normal", sigma = 0.001 }
+cg_offset_z = { dist = "normal", sigma = 0.001 }
+"""
+
+
+def default_dispersions(model: str = DEFAULT_MODEL) -> dict:
+    """The default dispersions, ``{slot: Dispersion}``: :data:`DEFAULT_DISPERSIONS_TOML`,
+    plus :data:`DEFAULT_EXACT_DISPERSIONS_TOML` for the exact model."""
+    out = _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
+    if model == "exact":
+        out.update(_parse_dispersions(tomllib.loads(DEFAULT_EXACT_DISPERSIONS_TOML),
+                                      "defaults (exact)"))
+    return out
 
 
 def load_dispersions(path) -> dict:
@@ -632,7 +659,7 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     samples, seed, first_sample = (_whole(name, val, lo) for name, val, lo in (
         ("--samples", samples, 1), ("--seed", seed, 0), ("first_sample", first_sample, 0)))
     if dispersions is None:
-        dispersions = default_dispersions()
+        dispersions = default_dispersions(model)
     elif isinstance(dispersions, dict):
         dispersions = {k: _as_dispersion(k, d) for k, d in dispersions.items()}
     else:

@@ -7,7 +7,8 @@ import json
 import math
 
 from ..atomicio import atomic_open
-from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
+from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML,
+                          DEFAULT_EXACT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
 from ..result import HEADLINE_UNITS
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
@@ -78,7 +79,7 @@ def register(sub) -> None:
     mc = sub.add_parser(
         "montecarlo", help="Monte Carlo dispersion analysis -> CSV, percentiles, P(coning > limit)",
         epilog="Default dispersions (--dispersions FILE.toml replaces them):\n\n"
-               + DEFAULT_DISPERSIONS_TOML,
+               + DEFAULT_DISPERSIONS_TOML + "\n" + DEFAULT_EXACT_DISPERSIONS_TOML,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     add_vehicle_arguments(mc)
     batch_model_help(mc)

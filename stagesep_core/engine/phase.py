@@ -31,26 +31,15 @@ def run_phase(phase, t0, y0, P, rtol, atol, t_max, refine, peaks, y_end):
     """
     n = y0.shape[0]
     nobs, nsw = model_sizes(phase)
-    sw = np.empty(max(nsw, 1))
-    swn = np.empty(max(nsw, 1))
-    swa = np.empty(max(nsw, 1))
+    sw, swn, swa = np.empty((3, max(nsw, 1)))        # switch values: b, c, a
     K = np.empty((N_STAGES + 4, n))    # 13 stages + 3 of the dense output
     F_ev = np.empty((7, n))            # dense output of the step holding the event
     ev_t0 = np.nan
     ev_t1 = np.nan
-    ytmp = np.empty(n)
     y = y0.copy()
-    f = np.empty(n)
-    y_new = np.empty(n)
-    f_new = np.empty(n)
-    yv = np.empty(n)
-    fv = np.empty(n)
-    ov = np.empty(max(nobs, 1))
-    ya = np.empty(n)                   # samples a (previous), b (current), c (new)
-    fa = np.empty(n)
-    oa = np.empty(max(nobs, 1))
-    ob = np.empty(max(nobs, 1))
-    oc = np.empty(max(nobs, 1))
+    # states and derivatives: work, current (b), new (c), probe, previous sample (a)
+    ytmp, f, y_new, f_new, yv, fv, ya, fa = np.empty((8, n))
+    ov, oa, ob, oc = np.empty((4, max(nobs, 1)))     # observables: probe, a, b, c
     t = t0
     model_rhs(phase, t, y, P, f)
     model_obs(phase, t, y, P, ob)
