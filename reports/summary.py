@@ -199,12 +199,13 @@ def verdict_markdown(f: dict) -> str:
     head = "| requirement | limit | nominal | margin | bound | bound margin | result |"
     rule = "|:---------------------------------|----------:|-------:|-------:|-------:|-------:|:-----|"
     rows = ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in m["rows"]]
-    rob = f.get("robust")
     tail = ""
-    if rob:
-        where = ("at the edge of the scan (a boundary result: scan further)" if rob["boundary"]
-                 else "inside the scan")
-        tail = ""
+    if m.get("pointing_nominal") is not None:
+        pb = m.get("pointing_bound")
+        tail += (f" The upper stage's angular momentum after separation points "
+                 f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
+                 + (f"; bound {pb:.1f} deg" if pb is not None else "")
+                 + "): the thrust-pointing error at upper-stage ignition.")
     return (f"**Verdict: {m['verdict'].upper()}** ({m['model']}, {m['samples']} samples, "
             f"{m['failed']} failed; bound: {100 * m['probability']:g} % at "
             f"{100 * m['confidence']:g} % confidence, order statistics; limits of "
