@@ -61,13 +61,18 @@ def test_report_numbers_equal_the_cli(report):
     header = rows.pop("quantity")
     models = [h.split(", ")[-1] for h in header[1:]]
     assert models == ["longren", "exact"], header
+    sums = {model: _cli(model) for model in models}
     for j, model in enumerate(models):
-        s = _cli(model)
+        s = sums[model]
         for key in HEADLINE_KEYS:
+            if all(sums[m][key] is None for m in models):
+                assert not any(plots.HEADLINE_LABELS[key] in k for k in rows), key
+                continue       # no model gives it (clearance without geometry): no row
             label = re.sub(r"\$[^$]*\$", "", plots.HEADLINE_LABELS[key]).strip()
             row = next(v for k, v in rows.items() if label in k)
             assert row[0] == units.headline_unit(key, "SI"), (key, row)
             want = plots.fmt(units.headline_value(key, s[key], "SI"), plots.HEADLINE_FORMATS[key])
+            # (JSON null -> "--", as the report shows a number a model does not compute)
             assert row[1 + j] == want, f"{key} ({model}): report {row[1 + j]}, CLI {want}"
 
 
