@@ -346,7 +346,7 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
     """
     vehicle = scanner(1) if vehicle is None else vehicle
     if dispersions is None:
-        dispersions = _mc.default_dispersions(model)
+        dispersions = _mc.default_dispersions(model, vehicle)
     elif not isinstance(dispersions, dict):
         dispersions = _mc.load_dispersions(dispersions)
     default_outputs = outputs is None

@@ -292,31 +292,36 @@ def _parse_dispersions(doc: dict, source: str) -> dict:
 #: Default dispersions the exact model adds (the reduced models cannot represent them:
 #: c.g. offsets and the upper stage's products of inertia; issue "design").
 DEFAULT_EXACT_DISPERSIONS_TOML = """\
-# exact model only: lateral c.g. offsets from the geometric axis (ft, body axes) and the
-# upper stage's products of inertia (slug ft^2).  An offset of 0.001 ft (0.3 mm) is a
-# tight balance tolerance for a small spin-stabilised stage; per 0.001 ft the imbalance
-# m12 e p^2 is about 12 lb on Scanner's rails.  A product of 0.1 slug ft^2 tilts
-# Scanner's upper-stage principal axis by about 0.03 deg.
+# exact model only: lateral c.g. offsets from the geometric axis (ft, body axes): 0.001 ft
+# (0.3 mm) is a tight balance tolerance; per 0.001 ft the imbalance m12 e p^2 is about
+# 12 lb on Scanner's rails.
 [upper]
 cg_offset_y = { dist = "normal", sigma = 0.001 }
 cg_offset_z = { dist = "normal", sigma = 0.001 }
-ixy = { dist = "normal", sigma = 0.1 }
-ixz = { dist = "normal", sigma = 0.1 }
-iyz = { dist = "normal", sigma = 0.1 }
+# and the upper stage's products of inertia ixy, ixz, iyz: normal about the vehicle's with
+# sigma = 5e-4 x (iyy - ixx) of the upper stage, a 5e-4 rad (0.03 deg) scatter of the
+# principal axis's tilt, whatever the stage's size (Scanner: 0.092 slug ft^2)
 
 [lower]
 cg_offset_y = { dist = "normal", sigma = 0.001 }
 cg_offset_z = { dist = "normal", sigma = 0.001 }
 """
+#: Scatter of the upper stage's principal-axis tilt behind the default product dispersions, rad.
+PRODUCT_TILT_SIGMA_RAD = 5e-4
 
 
-def default_dispersions(model: str = DEFAULT_MODEL) -> dict:
+def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = None) -> dict:
     """The default dispersions, ``{slot: Dispersion}``: :data:`DEFAULT_DISPERSIONS_TOML`,
-    plus :data:`DEFAULT_EXACT_DISPERSIONS_TOML` for the exact model."""
+    plus for the exact model :data:`DEFAULT_EXACT_DISPERSIONS_TOML` and the upper stage's
+    products of inertia, sized by ``vehicle`` (default Scanner case 1)."""
     out = _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
     if model == "exact":
         out.update(_parse_dispersions(tomllib.loads(DEFAULT_EXACT_DISPERSIONS_TOML),
                                       "defaults (exact)"))
+        up = (vehicle or scanner(1)).upper
+        sigma = PRODUCT_TILT_SIGMA_RAD * abs(up.iyy - up.ixx)       # tilt ~ I_xz / (I_yy - I_xx)
+        for f in ("ixy", "ixz", "iyz"):
+            out[f"upper.{f}"] = Dispersion(f"upper.{f}", "normal", sigma=sigma)
     return out
 
 
@@ -659,7 +664,7 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     samples, seed, first_sample = (_whole(name, val, lo) for name, val, lo in (
         ("--samples", samples, 1), ("--seed", seed, 0), ("first_sample", first_sample, 0)))
     if dispersions is None:
-        dispersions = default_dispersions(model)
+        dispersions = default_dispersions(model, vehicle if isinstance(vehicle, Vehicle) else None)
     elif isinstance(dispersions, dict):
         dispersions = {k: _as_dispersion(k, d) for k, d in dispersions.items()}
     else:
