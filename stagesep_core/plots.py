@@ -185,7 +185,16 @@ def findings(section: str, data: Mapping) -> None:
 
     from IPython.display import display
 
-    doc = json.loads(json.dumps({"section": section, "data": data}, default=float))
+    def finite(x):          # JSON has no NaN: a number a model does not give is null
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: finite(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [finite(v) for v in x]
+        return x
+
+    doc = finite(json.loads(json.dumps({"section": section, "data": data}, default=float)))
     display({FINDINGS_MIME: doc, "text/plain": f"[findings {section}: {', '.join(data)}]"},
             raw=True)
 
