@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .models import reduced as _kn
 from . import montecarlo as _mc
 from .models.headline import EXACT_ONLY_KEYS
+from .models.params import params_batch
 from .result import HEADLINE_KEYS
 from .sweeps import sweep_cases
 from .vehicle import InputError, Vehicle, scanner
@@ -357,7 +357,7 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
     slots, specs, skipped, vehicles, valid = _oat_cases(vehicle, dispersions, model)
     if not valid[0]:
         raise InputError("vehicle", vehicle.name, "nominal vehicle is not a valid case")
-    params = np.stack([_kn.params_from_vehicle(v) for v in vehicles], axis=1)
+    params = params_batch(vehicles)
     data_ok, status, _ = sweep_cases(params, vehicles, model, executor=executor, progress=progress)
     data = np.full((valid.size, len(HEADLINE_KEYS)), np.nan)
     data[valid] = np.where((status == 0)[:, None], data_ok, np.nan)

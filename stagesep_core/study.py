@@ -22,7 +22,6 @@ from __future__ import annotations
 import ast
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -232,13 +231,6 @@ def _shown_path(path: Path) -> str:
         return path.name
 
 
-def _file_units(path: Path) -> str:
-    try:
-        return str(tomllib.loads(path.read_text(encoding="utf-8")).get("units"))
-    except (OSError, tomllib.TOMLDecodeError):
-        return "US"  # load_vehicle reports the real problem
-
-
 @dataclass(frozen=True)
 class Study:
     """The vehicle (one or more initial-rate cases) a notebook studies.
@@ -341,7 +333,7 @@ def load_study(vehicle=None, *, units=None, cases=None, **overrides) -> Study:
     if not path.is_file():
         raise ParameterError("vehicle", str(vehicle), "file not found (a path relative to "
                              "the notebook's folder, or absolute)")
-    system = units or _file_units(path)
+    system = units or _units.file_system(path)   # a bad file: load_vehicle says why
     try:
         v = load_vehicle(path)
     except InputError as exc:
