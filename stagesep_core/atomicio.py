@@ -7,7 +7,7 @@ the temporary file is removed and an existing target is left as it was.
 :func:`check_output_path` tests a target before any computation starts, so a
 typo in ``--out`` costs nothing.
 
-A target that exists and is not a regular file (``/dev/null``, ``/dev/stdout``,
+A symbolic link is kept: its target is replaced.  A target that exists and is not a regular file (``/dev/null``, ``/dev/stdout``,
 a FIFO) is written directly: renaming onto a device would replace it.
 """
 
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from .parameters import InputError
 
-__all__ = ["OutputError", "check_output_path", "atomic_open"]
+__all__ = ["OutputError", "check_output_path", "check_distinct", "atomic_open"]
 
 
 class OutputError(OSError):
@@ -69,6 +69,40 @@ def check_output_path(path, flag: str = "--out") -> Path:
     return p
 
 
+def _same_file(a, b) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:                    # one does not exist yet: compare the resolved names
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
+def check_distinct(outputs: dict, inputs: dict | None = None) -> None:
+    """Refuse two outputs that are one file, or an output that is an input file.
+
+    Parameters
+    ----------
+    outputs, inputs : dict
+        ``{flag: path or None}`` (None: not given).
+
+    Raises
+    ------
+    InputError
+        Naming the later flag, its path and the flag it collides with: writing it
+        would replace the other output (or the input) with this one.
+    """
+    seen = [(f, p) for f, p in (inputs or {}).items() if p is not None and str(p).strip()]
+    outs = [(f, p) for f, p in outputs.items() if p is not None and str(p).strip()]
+    for flag, path in outs:
+        if _is_special(Path(path)):                # /dev/null twice is fine
+            continue
+        for other, opath in seen:
+            if _same_file(path, opath):
+                kind = "output" if other in outputs else "input"
+                raise InputError(flag, os.fspath(path), f"is the same file as {other} (an "
+                                 f"{kind}); give each output its own file")
+        seen.append((flag, path))
+
+
 @contextmanager
 def atomic_open(path, mode: str = "w", *, newline: str | None = "", encoding: str = "utf-8"):
     """Open ``path`` for writing, atomically (see the module docstring).
@@ -80,6 +114,8 @@ def atomic_open(path, mode: str = "w", *, newline: str | None = "", encoding: st
     :class:`OutputError` naming ``path``.
     """
     p = Path(path)
+    if p.is_symlink():          # write the link's target: the link itself is kept
+        p = Path(os.path.realpath(p))
     binary = "b" in mode
     kw = {} if binary else {"newline": newline, "encoding": encoding}
     if _is_special(p):

@@ -147,18 +147,21 @@ class Parameter:
             below = x < self.high if self.high_open else x <= self.high
         return np.isfinite(x) & above & below
 
-    def violation(self, x: float) -> str:
-        """Which bound ``x`` breaks, and the range (for a message)."""
-        unit = f" {self.unit}" if self.unit != "-" else ""
+    def violation(self, x: float, si: bool = False) -> str:
+        """Which bound ``x`` breaks, and the range (for a message); ``si``: ``x`` and
+        the text in SI units (a file in SI is answered in its own units)."""
+        f, unit = (self.si_factor, self.si_unit) if si else (1.0, self.unit)
+        unit = f" {unit}" if unit != "-" else ""
+        low, high = self.low * f, self.high * f
         if not math.isfinite(x):
             said = "must be a finite number"
-        elif x <= 0.0 < self.low or (x <= 0.0 == self.low and self.low_open):
+        elif x <= 0.0 < low or (x <= 0.0 == low and self.low_open):
             said = f"must be > 0{unit}"
-        elif x < self.low or (x == self.low and self.low_open):
-            said = f"must be {'>' if self.low_open else '>='} {self.low:g}{unit}"
+        elif x < low or (x == low and self.low_open):
+            said = f"must be {'>' if self.low_open else '>='} {low:.6g}{unit}"
         else:
-            said = f"must be {'<' if self.high_open else '<='} {self.high:g}{unit}"
-        return f"{said} (allowed {self.range_text()})"
+            said = f"must be {'<' if self.high_open else '<='} {high:.6g}{unit}"
+        return f"{said} (allowed {self.range_text(si)})"
 
 
 #: Ceiling of a moment of inertia, slug ft^2: far above any rocket stage (a large launch
@@ -336,26 +339,56 @@ def _stage_rules(g: str) -> list:
         d = np.stack([t[..., 0, 0], t[..., 1, 1], t[..., 2, 2]], axis=-1)
         return np.all(d <= d.sum(axis=-1, keepdims=True) - d, axis=-1)
 
+    def izz_given(c):
+        izz = c.get(f"{g}.izz")
+        return np.zeros(np.shape(c[ixx]), bool) if izz is None else ~np.isnan(
+            np.asarray(izz, float))
+
+    def triangle_text(c):
+        # name the inequality that breaks, with the numbers (the largest moment's)
+        t = _tensor(c, g)
+        d = [float(t[i, i]) for i in range(3)]
+        names = ["ixx", "iyy", "izz" if bool(izz_given(c)) else "iyy"]
+        i = int(np.argmax(d))
+        o = [j for j in range(3) if j != i]
+        rhs = (f"{names[o[0]]} + {names[o[1]]}" if names[o[0]] != names[o[1]]
+               else f"2*{names[o[0]]} (izz not given: = iyy)")
+        return (f"breaks the triangle inequality of the moments: {names[i]} <= {rhs} "
+                f"({d[i]:g} > {d[o[0]]:g} + {d[o[1]]:g}), slug ft^2")
+
     def definite(c):
         return np.linalg.eigvalsh(_tensor(c, g))[..., 0] > 0.0
+
+    def blamed_product(c):
+        # the product largest against its two moments (|ixy|/sqrt(ixx*iyy), ...): the
+        # one a non-definite tensor is blamed on
+        t = _tensor(c, g)
+        d = np.abs(np.stack([t[..., 0, 1] / np.sqrt(np.abs(t[..., 0, 0] * t[..., 1, 1])),
+                             t[..., 0, 2] / np.sqrt(np.abs(t[..., 0, 0] * t[..., 2, 2])),
+                             t[..., 1, 2] / np.sqrt(np.abs(t[..., 1, 1] * t[..., 2, 2]))], axis=-1))
+        return np.argmax(np.where(np.isfinite(d), d, 0.0), axis=-1)
+
+    def definite_for(k):
+        return lambda c: definite(c) | (blamed_product(c) != k)
 
     def triangle_principal(c):
         lam = np.linalg.eigvalsh(_tensor(c, g))
         return lam[..., 2] <= lam[..., 0] + lam[..., 1]
 
-    def izz_text(c):
-        izz = c.get(f"{g}.izz")
-        return "2*iyy" if izz is None or np.isnan(izz) else "iyy + izz"
-
+    pairs = {"ixy": "ixx*iyy", "ixz": "ixx*izz", "iyz": "iyy*izz"}
     return [
-        (ixx, (ixx, iyy), triangle,
-         lambda c: f"must be <= {izz_text(c)} (each moment <= the sum of the other two: "
-                   "triangle inequality of principal moments), slug ft^2"),
-        (f"{g}.ixz", (ixx, iyy), definite,
-         lambda c: "must keep the inertia tensor positive-definite (with the other products "
-                   "0: |ixz| < sqrt(ixx*izz))"),
-        (f"{g}.ixz", (ixx, iyy), triangle_principal,
-         lambda c: "gives principal moments that violate the triangle inequality"),
+        # izz given: it is the key blamed; otherwise (izz = iyy) only ixx can break it
+        (ixx, (ixx, iyy), lambda c: triangle(c) | izz_given(c), triangle_text),
+        (f"{g}.izz", (ixx, iyy), lambda c: triangle(c) | ~izz_given(c), triangle_text),
+    ] + [
+        (f"{g}.{k}", (ixx, iyy), definite_for(j),
+         lambda c, k=k: "must keep the inertia tensor positive-definite (with the other "
+                        f"products 0: |{k}| < sqrt({pairs[k]}))")
+        for j, k in enumerate(pairs)
+    ] + [
+        (f"{g}.{k}", (ixx, iyy), lambda c, j=j: triangle_principal(c) | (blamed_product(c) != j),
+         lambda c: "gives principal moments that violate the triangle inequality")
+        for j, k in enumerate(pairs)
     ]
 
 

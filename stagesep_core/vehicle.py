@@ -26,6 +26,7 @@ import numpy as np
 
 from . import parameters as _reg
 from .parameters import InputError
+from .textsafe import terminal_text
 
 __all__ = [
     "InputError",
@@ -249,6 +250,9 @@ class Vehicle:
                 raise InputError(part, getattr(self, part), f"must be a {kind.__name__}")
         if not isinstance(self.name, str):
             raise InputError("name", self.name, "must be a string")
+        # a name is a label shown on terminals and in reports: no control characters
+        # (escape sequences, newlines) -- each run becomes one space
+        object.__setattr__(self, "name", terminal_text(self.name))
         # Clearance geometry: the upper stage's aft end and the lower stage's bore,
         # all four or none.  (The reduced models' limits on the mass properties are
         # checked where those models run: models.params.check_reduced.)
@@ -265,14 +269,30 @@ class Vehicle:
             raise InputError(missing[0], None, "clearance geometry needs all of "
                              + ", ".join(given) + " (or none)")
         if not missing:
-            # The aft end must still be inside the bore when the rear shoes come free
-            # (the rails end on the lower stage): the clearance window ends in free flight.
-            need = self.guide.rail_end + max(0.0, self.guide.l1 - self.upper.aft_end)
-            if self.lower.forward_end < need:
-                raise InputError("lower.forward_end", self.lower.forward_end,
-                                 f"must be >= rail end + max(0, l1 - upper.aft_end) = {need:g} ft "
-                                 "(the rails end on the lower stage and the aft end is inside "
-                                 "the bore at rear-shoe release)")
+            self._check_clearance_geometry()
+
+    def _check_clearance_geometry(self) -> None:
+        """The aft end starts inside the bore and is still inside it at rear release."""
+        up, lo, g = self.upper, self.lower, self.guide
+        if not up.aft_radius < lo.bore_radius:
+            raise InputError("upper.aft_radius", up.aft_radius,
+                             f"must be < lower.bore_radius = {lo.bore_radius:g} ft (the aft end "
+                             "starts inside the bore, on its axis)")
+        # at t = 0 the rear shoe sits at l30: the aft end is l30 + l1 - aft_end ahead of
+        # the lower c.g.; the bore's forward end must lie beyond it
+        start = g.l30 + g.l1 - up.aft_end
+        if not lo.forward_end > start:
+            raise InputError("lower.forward_end", lo.forward_end,
+                             f"must be > the aft end's position at t = 0, l30 + l1 - "
+                             f"upper.aft_end = {start:g} ft (the aft end starts inside the bore)")
+        # The aft end must still be inside the bore when the rear shoes come free
+        # (the rails end on the lower stage): the clearance window ends in free flight.
+        need = self.guide.rail_end + max(0.0, self.guide.l1 - self.upper.aft_end)
+        if self.lower.forward_end < need:
+            raise InputError("lower.forward_end", self.lower.forward_end,
+                             f"must be >= rail end + max(0, l1 - upper.aft_end) = {need:g} ft "
+                             "(the rails end on the lower stage and the aft end is inside "
+                             "the bore at rear-shoe release)")
 
     @property
     def has_clearance_geometry(self) -> bool:

@@ -74,7 +74,10 @@ def _section(data: dict, section: str, units: str) -> dict:
                 continue
             raise InputError(f"{section}.{f}", None, f"is required ({p.meaning}, {p.unit})")
         x = _reg.as_number(f"{section}.{f}", table[f])
-        values[f] = x / p.si_factor if units == "SI" else x
+        core = x / p.si_factor if units == "SI" else x
+        if units == "SI" and not p.contains(core):     # said in the file's units
+            raise InputError(f"{section}.{f}", table[f], p.violation(x, si=True))
+        values[f] = core
     return values
 
 
@@ -144,7 +147,12 @@ def read_toml(path, what: str = "vehicle") -> dict:
 
 def load_vehicle(path: str | Path) -> Vehicle:
     """Read a vehicle TOML file (see the module docstring for the layout)."""
-    return vehicle_from_dict(read_toml(path, "vehicle"), source=Path(path).stem)
+    from .plausibility import warn_implausible
+
+    data = read_toml(path, "vehicle")
+    vehicle = vehicle_from_dict(data, source=Path(path).stem)
+    warn_implausible(vehicle, data["units"])      # numbers that look like the other units
+    return vehicle
 
 
 # ---------------------------------------------------------------- template and check

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from . import check, montecarlo, run, sweep, vehicle
+from ..signals import handled_signals
 from .common import Parser
 from .errors import guarded
 
@@ -45,7 +47,17 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(argv)
         return args.func(args)
 
-    return guarded(parse_and_run, debug=debug)
+    with warnings.catch_warnings(), handled_signals():
+        warnings.showwarning = _one_line_warning
+        return guarded(parse_and_run, debug=debug)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """A warning on the terminal as one line: ``stagesep: warning: ...``."""
+    from ..textsafe import terminal_text
+
+    print(f"stagesep: warning: {terminal_text(' '.join(str(message).split()))}",
+          file=sys.stderr, flush=True)
 
 
 if __name__ == "__main__":  # pragma: no cover

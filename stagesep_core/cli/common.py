@@ -10,6 +10,7 @@ from contextlib import contextmanager
 
 from .. import parameters as reg
 from ..atomicio import check_output_path
+from ..signals import reset_in_worker
 from ..simulate import MODELS
 from ..vehicle import InputError, scanner
 from ..vehicle_io import load_vehicle
@@ -145,10 +146,6 @@ def _workers(value) -> int:
     return value
 
 
-def _ignore_sigint() -> None:  # pragma: no cover - runs in worker processes
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
 
 
 @contextmanager
@@ -161,7 +158,7 @@ def executor_for(args):
     if args.executor == "process":
         from concurrent.futures import ProcessPoolExecutor
 
-        ex = ProcessPoolExecutor(workers, initializer=_ignore_sigint)
+        ex = ProcessPoolExecutor(workers, initializer=reset_in_worker)
     else:
         from concurrent.futures import ThreadPoolExecutor
 
@@ -170,6 +167,10 @@ def executor_for(args):
         yield ex
     except BaseException:
         ex.shutdown(wait=False, cancel_futures=True)
+        # worker processes busy with a chunk would run on (holding the caller's pipes)
+        # after we exit: end them (the executor keeps them in `_processes`)
+        for proc in list((getattr(ex, "_processes", None) or {}).values()):
+            proc.terminate()
         raise
     else:
         ex.shutdown()

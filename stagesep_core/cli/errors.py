@@ -13,6 +13,7 @@ code  meaning
 3     the separation stalled (binding): friction stopped the sliding
 4     reserved: a failed requirement check
 130   interrupted (Ctrl-C); no partial output file is left
+143   terminated (SIGTERM; 129 SIGHUP): as Ctrl-C
 ====  ==========================================================================
 """
 
@@ -24,6 +25,7 @@ import traceback
 
 from ..atomicio import OutputError
 from ..parameters import InputError
+from ..signals import Terminated, exit_code
 from ..simulate import SeparationStalled
 
 __all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_INPUT", "EXIT_BINDING", "EXIT_REQUIREMENT",
@@ -43,6 +45,8 @@ def _say(text: str) -> None:
 
 def _classify(exc: BaseException) -> tuple:
     """(exit code, one-line message) of an exception reaching the boundary."""
+    if isinstance(exc, Terminated):
+        return exit_code(exc), f"terminated ({exc.name}); no output file was written"
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED, "interrupted; no output file was written"
     if isinstance(exc, InputError):

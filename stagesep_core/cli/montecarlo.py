@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 
-from ..atomicio import atomic_open
+from ..atomicio import atomic_open, check_distinct
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML,
                           DEFAULT_EXACT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
@@ -32,6 +32,8 @@ def _cmd_montecarlo(args) -> int:
     check_output_path(args.out, "--out")
     if args.summary is not None:
         check_output_path(args.summary, "--summary")
+    check_distinct({"--out": args.out, "--summary": args.summary},
+                   {"--vehicle": args.vehicle, "--dispersions": args.dispersions})
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..atomicio import check_distinct
 from ..sweeps import sweep
 from ..vehicle import InputError
 from ..vehicle_io import load_vehicle
@@ -49,6 +50,7 @@ def _cmd_sweep(args) -> int:
     # Everything that can be checked is checked before the computation starts.
     if args.out is not None:
         check_output_path(args.out, "--out")
+        check_distinct({"--out": args.out}, {"--vehicle": args.vehicle})
     check_vehicle_flags(args)
     check_run_options(args)
     vehicle = None if args.vehicle is None else load_vehicle(args.vehicle)

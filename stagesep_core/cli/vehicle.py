@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..atomicio import atomic_open, check_output_path
-from ..vehicle_io import check_file, template
+from ..vehicle_io import check_file, load_vehicle, template
 from ..parameters import InputError
 
 __all__ = ["register"]
@@ -14,7 +14,7 @@ __all__ = ["register"]
 def _cmd_vehicle(args) -> int:
     if args.template:
         text = template(args.units)
-        if args.out:
+        if args.out is not None:
             check_output_path(args.out, "--out")
             with atomic_open(args.out, "w") as fh:
                 fh.write(text)
@@ -23,12 +23,15 @@ def _cmd_vehicle(args) -> int:
         else:
             sys.stdout.write(text)
         return 0
+    if args.out is not None:
+        raise InputError("--out", args.out, "is for --template (--check writes nothing)")
     problems = check_file(args.check)
     if problems:
         for line in problems:
             print(f"{args.check}: {line}", file=sys.stderr)
         raise InputError("--check", args.check, f"{len(problems)} problem"
                          f"{'s' if len(problems) > 1 else ''} (listed above)")
+    load_vehicle(args.check)        # plausibility warnings, one line each (cli.main)
     print(f"{args.check}: ok")
     return 0
 
