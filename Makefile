@@ -48,23 +48,37 @@ NPM_DIR := .build/npm
 MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
 # make report VEHICLE=examples/kestrel.toml -> reports/kestrel-study.{html,pdf}
 # (the slug is the file stem, as reports/build_report.py names it)
+# A path with spaces is one argument: VEHICLE is only ever used quoted, never as a make
+# word list; which file (path and content) a report is of is kept in $(VEHICLE_STAMP).
 VEHICLE ?=
 ifeq ($(strip $(VEHICLE)),)
 REPORT_SLUG := scanner
 REPORT_ARGS :=
 else
-REPORT_SLUG := $(shell printf '%s' "$(basename $(notdir $(VEHICLE)))" | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
-REPORT_ARGS := --vehicle $(VEHICLE)
+REPORT_SLUG := $(shell basename -- '$(VEHICLE)' .toml | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
+REPORT_ARGS := --vehicle '$(VEHICLE)'
 endif
 REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
+# The vehicle a report is of: its absolute path and content hash.  Rewritten (newer) only
+# when they change, so another file of the same stem -- older than the built report --
+# rebuilds it instead of "nothing to do".
+VEHICLE_STAMP := .build/report/$(REPORT_SLUG)-study.vehicle
 REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py stagesep_core/*/*.py) \
-	reports/build_report.py reports/summary.py reports/run_notebook.py $(wildcard examples/*.toml) \
-	$(wildcard reports/templates/*/*)) $(VEHICLE)
+	reports/build_report.py reports/summary.py reports/run_notebook.py reports/report_safety.py \
+	$(wildcard examples/*.toml) $(wildcard reports/templates/*/*)) $(VEHICLE_STAMP)
 # The report names its commit: rebuild when HEAD moves.
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))
 
-.PHONY: report report-check lab golden clean sysdeps mathjax
+.PHONY: report report-check lab golden clean sysdeps mathjax FORCE
+
+$(VEHICLE_STAMP): FORCE
+	@mkdir -p "$(@D)"; f='$(VEHICLE)'; \
+	if [ -n "$$f" ]; then \
+	  [ -f "$$f" ] || { echo "error: VEHICLE = '$$f': file not found" >&2; exit 2; }; \
+	  id="$$(realpath -- "$$f") $$(sha256sum < "$$f" | cut -d' ' -f1)"; \
+	else id="scanner"; fi; \
+	[ "$$(cat "$@" 2>/dev/null)" = "$$id" ] || printf '%s\n' "$$id" > "$@"
 
 # Needed by tests/test_report.py (it builds the report when it is out of date).
 test: $(MATHJAX) | sysdeps

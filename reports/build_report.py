@@ -55,6 +55,8 @@ KERNEL = "python3"
 sys.path.insert(0, str(ROOT / "reports"))
 import run_notebook  # noqa: E402
 import summary as _summary  # noqa: E402
+from report_safety import (escape_name, read_cached, replace_together,  # noqa: E402
+                           reusable, vehicle_identity)
 
 #: The notebooks of the study, in report order.
 NOTEBOOKS = [
@@ -87,7 +89,7 @@ def source_files() -> list[Path]:
     files = [NOTEBOOK_DIR / n for n in NOTEBOOKS]
     files += sorted((ROOT / "stagesep_core").glob("*.py"))
     files += [Path(__file__).resolve(), ROOT / "reports" / "summary.py",
-              ROOT / "reports" / "run_notebook.py"]
+              ROOT / "reports" / "run_notebook.py", ROOT / "reports" / "report_safety.py"]
     files += sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file())
     return files
 
@@ -162,12 +164,14 @@ def execute_all(jobs: int, params: dict, build_dir: Path, use_cache: bool = True
         key = _cache_key(name, mine)
         cached = cache_dir / f"{Path(name).stem}-{key}.ipynb"
         if use_cache and cached.is_file():
-            shutil.copyfile(cached, dst)
-            _log(f"reused {name} (notebook, core, vehicle and environment unchanged)")
-            return nbformat.read(dst, as_version=4)
+            nb = read_cached(cached)
+            if nb is not None:
+                shutil.copyfile(cached, dst)
+                _log(f"reused {name} (notebook, core, vehicle and environment unchanged)")
+                return nb
         run_notebook.execute(NOTEBOOK_DIR / name, dst, mine)
         _log(f"executed {name} in {time.perf_counter() - t0:.1f} s")
-        shutil.copyfile(dst, cached)
+        _write_atomic(cached, dst.read_bytes())     # never a truncated cache entry
         return nbformat.read(dst, as_version=4)
 
     if jobs > 1:
@@ -403,6 +407,7 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
     # the vehicle table is the first table: label it so the text can refer to it
     front.source = front.source.replace("{tab:vehicle}", "1")
     cells = head + [toc_cell, front] + body + [conclusions, appendix]
+    escape_name(cells, study.name)
     counts = _number_and_resolve(cells, secmap)
     for i, cell in enumerate(cells):
         cell.id = f"cell-{i:04d}"
@@ -520,10 +525,7 @@ def export_pdf(nb, name: str) -> bytes:
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
+    replace_together({path: data})
 
 
 def _check_tools(args) -> str | None:
@@ -587,7 +589,13 @@ def main(argv=None) -> int:
         return 2
     info_path = build_dir / "build-info.json"
     t0 = time.perf_counter()
+    identity = vehicle_identity(params.get("vehicle"))
     if args.reuse_executed:
+        problem = reusable(info_path, build_dir, identity, NOTEBOOKS)
+        if problem:
+            print(f"error: --reuse-executed: {problem}; build it first without --reuse-executed",
+                  file=sys.stderr)
+            return 2
         info = json.loads(info_path.read_text())
         epoch, commit = int(info["epoch"]), info["commit"]
         executed = [nbformat.read(build_dir / "executed" / n, as_version=4) for n in NOTEBOOKS]
@@ -603,7 +611,8 @@ def main(argv=None) -> int:
                 raise
             print(f"error: {run_notebook.error_line(exc)}", file=sys.stderr)
             return 2
-        info_path.write_text(json.dumps({"epoch": epoch, "commit": commit}) + "\n")
+        _write_atomic(info_path, (json.dumps({"epoch": epoch, "commit": commit,
+                                              "vehicle": identity}) + "\n").encode())
     os.environ["SOURCE_DATE_EPOCH"] = str(epoch)
     os.environ["FORCE_SOURCE_DATE"] = "1"
     t1 = time.perf_counter()
@@ -612,22 +621,36 @@ def main(argv=None) -> int:
     if not args.reuse_executed:
         nbformat.write(merged, build_dir / f"{name}.ipynb")
     html = export_html(merged, args.mathjax.read_text(encoding="utf-8"), name)
-    out_html = args.out / f"{name}.html"
-    _write_atomic(out_html, html.encode("utf-8"))
+    out_html, out_pdf = args.out / f"{name}.html", args.out / f"{name}.pdf"
     t2 = time.perf_counter()
+    files = {out_html: html.encode("utf-8")}
+    if not args.no_pdf:                  # both made before either is replaced
+        files[out_pdf] = export_pdf(merged, name)
+    replace_together(files)
     rel = lambda p: p.relative_to(ROOT) if p.is_relative_to(ROOT) else p  # noqa: E731
     _log(f"wrote {rel(out_html)} ({len(html) / 1e6:.1f} MB, {counts['Figure']} figures, "
          f"{counts['Table']} tables)")
     if not args.no_pdf:
-        pdf = export_pdf(merged, name)
-        out_pdf = args.out / f"{name}.pdf"
-        _write_atomic(out_pdf, pdf)
-        _log(f"wrote {rel(out_pdf)} ({len(pdf) / 1e6:.1f} MB)")
+        _log(f"wrote {rel(out_pdf)} ({len(files[out_pdf]) / 1e6:.1f} MB)")
     t3 = time.perf_counter()
     _log(f"times: execute {t1 - t0:.1f} s, merge+HTML {t2 - t1:.1f} s, PDF {t3 - t2:.1f} s, "
          f"total {t3 - t0:.1f} s")
     return 0
 
 
+def _main_guarded(argv=None) -> int:
+    """:func:`main` with Ctrl-C, SIGTERM and SIGHUP as one line (the old report kept)."""
+    from stagesep_core.signals import Terminated, exit_code, handled_signals
+
+    try:
+        with handled_signals():
+            return main(argv)
+    except KeyboardInterrupt as exc:
+        what = f"terminated ({exc.name})" if isinstance(exc, Terminated) else "interrupted"
+        print(f"error: {what}; the report was not replaced (its HTML and PDF are those of "
+              "the last complete build)", file=sys.stderr)
+        return exit_code(exc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(_main_guarded())

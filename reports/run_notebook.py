@@ -18,6 +18,8 @@ Exit codes: 0 done, 2 bad parameter (unknown, wrong type or bad value), 1 other 
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -77,8 +79,38 @@ def error_line(exc) -> str:
     return f"{ename}: {evalue}".strip().splitlines()[-1]
 
 
+#: YAML 1.2 numbers: YAML 1.1 (PyYAML) reads ``1e6`` (no dot) as the string "1e6".
+_FLOAT_12 = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$"
+                       r"|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$")
+
+
+def yaml_value(text: str):
+    """A ``-p`` value read as YAML, numbers as YAML 1.2 reads them (``1e6`` is a float);
+    quoted values stay strings.  An empty value is refused (write ``null`` for None)."""
+    import yaml
+
+    if not text.strip():
+        raise ValueError("is empty; give a value (null for None)")
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12,
+                                 list("-+0123456789."))
+    return yaml.load(text, Loader=Loader)  # noqa: S506 - a SafeLoader subclass
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
 def main(argv=None) -> int:
     import yaml
+
+    from stagesep_core.signals import Terminated, exit_code, handled_signals
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("notebook", type=Path)
@@ -86,21 +118,40 @@ def main(argv=None) -> int:
     ap.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
                     metavar=("NAME", "VALUE"), help="a parameter; VALUE is read as YAML")
     args = ap.parse_args(argv)
-    try:
-        params = {name: yaml.safe_load(value) for name, value in args.parameter}
-    except yaml.YAMLError as exc:
-        print(f"error: a parameter value is not valid YAML: {exc}".splitlines()[0], file=sys.stderr)
+    params = {}
+    for name, value in args.parameter:
+        try:
+            params[name] = yaml_value(value)
+        except (yaml.YAMLError, ValueError) as exc:
+            print(f"error: {name} = {value!r}: {exc}".splitlines()[0], file=sys.stderr)
+            return 2
+    if _same_file(args.notebook, args.output):
+        print(f"error: output = {str(args.output)!r}: is the input notebook; give another "
+              "file (the executed outputs would replace the notebook's source)", file=sys.stderr)
         return 2
     params = resolve_paths(params, Path.cwd())
+    out = args.output.resolve()
+    tmp = out.with_name(f".{out.stem}.part.ipynb")     # papermill wants .ipynb
     try:
-        execute(args.notebook.resolve(), args.output.resolve(), params)
+        with handled_signals():
+            execute(args.notebook.resolve(), tmp, params)
+            os.replace(tmp, out)
     except UnknownParameter as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:        # Ctrl-C, SIGTERM, SIGHUP: the old output is kept
+        what = f"terminated ({exc.name})" if isinstance(exc, Terminated) else "interrupted"
+        print(f"error: {what}; {args.output} was not written", file=sys.stderr)
+        return exit_code(exc)
     except Exception as exc:  # noqa: BLE001 - papermill's execution error, one line
         line = error_line(exc)
+        if tmp.exists():                     # the failed run, its error shown in the output
+            os.replace(tmp, out)
         print(f"error: {line}", file=sys.stderr)
         return 2 if line.startswith("ParameterError") else 1
+    finally:
+        if tmp.exists():
+            tmp.unlink()
     print(f"wrote {args.output}")
     return 0
 

@@ -24,7 +24,6 @@ the key, the value and what is allowed.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 
 from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
@@ -77,6 +76,21 @@ class Limit:
     min: float | None = None
     source: str = ""
 
+    def __post_init__(self):
+        # the API's checks are the file's (the CLI's messages): a limit checks something
+        if not isinstance(self.key, str) or not self.key:
+            raise InputError("Limit.key", self.key, "must be an output key (a non-empty string)")
+        if self.max is None and self.min is None:
+            raise InputError(f"limits.{self.key}", None, "needs max, min or both")
+        for side in ("max", "min"):
+            if getattr(self, side) is not None:
+                object.__setattr__(self, side, _number(f"limits.{self.key}.{side}",
+                                                       getattr(self, side)))
+        if self.max is not None and self.min is not None and not self.max > self.min:
+            raise InputError(f"limits.{self.key}.max", self.max, f"must be > min = {self.min:g}")
+        if not isinstance(self.source, str):
+            raise InputError(f"limits.{self.key}.source", self.source, "must be a string")
+
     @property
     def sides(self) -> tuple:
         """``("max",)``, ``("min",)`` or ``("max", "min")``: one check per side."""
@@ -103,6 +117,23 @@ class Requirements:
     probability: float = DEFAULT_PROBABILITY
     confidence: float = DEFAULT_CONFIDENCE
     source: str = "<requirements>"
+
+    def __post_init__(self):
+        limits = self.limits
+        if isinstance(limits, Limit) or not isinstance(limits, (tuple, list)) or not limits:
+            raise InputError("Requirements.limits", limits if not isinstance(limits, (tuple, list))
+                             else list(limits), "must be a non-empty tuple of Limit (an empty "
+                             "set of requirements checks nothing)")
+        bad = [x for x in limits if not isinstance(x, Limit)]
+        if bad:
+            raise InputError("Requirements.limits", bad[0], "must hold only Limit objects")
+        object.__setattr__(self, "limits", tuple(limits))
+        for name in _STAT_FIELDS:
+            x = _number(f"statistics.{name}", getattr(self, name))
+            if not 0.0 < x < 1.0:
+                raise InputError(f"statistics.{name}", x, "must lie strictly between 0 and 1 "
+                                 f"(e.g. {_STAT_FIELDS[name]})")
+            object.__setattr__(self, name, x)
 
     @property
     def keys(self) -> tuple:
@@ -182,6 +213,10 @@ def parse_requirements(doc: dict, source: str = "<requirements>",
         Unknown tables, keys or fields; non-numeric or non-finite limits;
         neither max nor min; max <= min; levels outside (0, 1); no limits.
     """
+    if not isinstance(doc, dict):
+        raise InputError("requirements", doc if not hasattr(doc, "__len__") else
+                         type(doc).__name__, "must be a dict of tables [limits] and "
+                         "[statistics] (a parsed TOML document)")
     known = tuple(KNOWN_OUTPUT_KEYS if known_keys is None else known_keys)
     unknown = sorted(set(doc) - {"limits", "statistics"})
     if unknown:
@@ -205,11 +240,6 @@ def load_requirements(path, known_keys=None) -> Requirements:
     InputError
         The file cannot be read or parsed, or holds bad input.
     """
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError("--requirements", str(path), f"cannot be read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("--requirements", str(path), f"is not valid TOML: {exc}") from None
-    return parse_requirements(doc, str(path), known_keys)
+    from .vehicle_io import read_toml     # one reader: unreadable, directory, not UTF-8, ...
+
+    return parse_requirements(read_toml(path, "--requirements"), str(path), known_keys)

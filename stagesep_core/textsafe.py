@@ -12,7 +12,7 @@ import html
 import re
 import unicodedata
 
-__all__ = ["terminal_text", "html_text", "latex_text"]
+__all__ = ["terminal_text", "html_text", "markdown_text", "latex_text"]
 
 #: C0 and C1 control characters (ESC, CR, LF, TAB, BEL, ..., DEL, CSI) and the
 #: Unicode line and bidi-override controls, which reorder what is shown.
@@ -39,6 +39,18 @@ def terminal_text(text) -> str:
 def html_text(text) -> str:
     """``text`` escaped for HTML element content and attribute values (one line)."""
     return html.escape(terminal_text(text), quote=True)
+
+
+#: Characters Markdown (with TeX math) reads as markup.
+_MARKDOWN = re.compile(r"([\\`*_{}\[\]#|$~^<>&])")
+
+
+def markdown_text(text) -> str:
+    """``text`` for Markdown that becomes HTML and LaTeX (via pandoc): its markup
+    characters backslash-escaped, ``<``, ``>`` and ``&`` as HTML entities."""
+    out = _MARKDOWN.sub(lambda m: {"<": "&lt;", ">": "&gt;", "&": "&amp;"}.get(
+        m.group(1), "\\" + m.group(1)), terminal_text(text))
+    return out
 
 
 def latex_text(text) -> str:

@@ -384,6 +384,12 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
     """
     if not isinstance(requirements, Requirements):
         raise InputError("requirements", type(requirements).__name__, "must be a Requirements")
+    if nominal is not None and not isinstance(nominal, dict):
+        raise InputError("nominal", type(nominal).__name__, "must be a dict of headline key -> "
+                         "value (SeparationResult.summary()) or None")
+    if samples is not None and not all(hasattr(samples, a) for a in ("columns", "column", "status")):
+        raise InputError("samples", type(samples).__name__, "must be a MonteCarloResult (a table "
+                         "with columns, column(key) and status) or None")
     avail = _available(nominal, samples)
     for lim in requirements.limits:
         if (nominal and lim.key not in nominal) or (samples is not None
@@ -410,7 +416,7 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
 
 
 def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=None,
-          model: str = "exact", executor=None, progress=None) -> Verdict:
+          model: str = "exact", executor=None, progress=None, rtol=None) -> Verdict:
     """Run the nominal separation (and a Monte Carlo) and check requirements.
 
     Parameters
@@ -429,6 +435,9 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
         Model of both the nominal run and the samples.
     executor, progress
         As in :func:`~stagesep_core.montecarlo.monte_carlo`.
+    rtol : float, optional
+        Integrator relative tolerance of the nominal run and the samples (None: each
+        path's default).
 
     Returns
     -------
@@ -453,13 +462,14 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
     if isinstance(samples, bool) or int(samples) != samples or samples < 0:
         raise InputError("--samples", samples, "must be a whole number >= 0")
     try:
-        nominal, error = simulate(vehicle, model=model).summary(), ""
+        nominal, error = simulate(vehicle, model=model, **({} if rtol is None else
+                                                           {"rtol": rtol})).summary(), ""
     except SeparationStalled as exc:
         nominal, error = None, str(exc)
     mc = None
     if samples:
         mc = monte_carlo(int(samples), seed, dispersions=dispersions, vehicle=vehicle,
-                         model=model, executor=executor, progress=progress)
+                         model=model, executor=executor, progress=progress, rtol=rtol)
     return evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
                     seed=seed if samples else None, nominal_error=error)
 

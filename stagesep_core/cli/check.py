@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import json
 
-from ..montecarlo import load_dispersions
+from ..montecarlo import default_dispersions, load_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
+from .dispersion_flags import centre_on_flags
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -41,11 +42,17 @@ def _cmd_check(args) -> int:
         from ..parameters import InputError
 
         raise InputError("--samples", args.samples, "must be a whole number >= 0")
-    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    dispersions = None
+    if args.samples:
+        dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
+                                      if args.dispersions is None else
+                                      load_dispersions(args.dispersions), args.dispersions is None)
+    elif args.dispersions is not None:
+        load_dispersions(args.dispersions)          # checked even when not used
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=args.samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
-                        progress=not args.no_progress)
+                        progress=not args.no_progress, rtol=args.rtol)
     if args.json:
         print(json.dumps(verdict.to_json(), allow_nan=False))
     else:

@@ -17,7 +17,7 @@ from ..vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
            "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
-           "executor_for",
+           "executor_for", "check_counts",
            "batch_model_help", "output_units", "failure_counts", "MAX_WORKERS"]
 
 #: flag -> registry (and Vehicle.replace) name
@@ -132,10 +132,26 @@ def check_run_options(args) -> None:
     from ..sweeps import MAX_CHUNK
 
     _workers(args.workers)
+    check_counts(args)
     if args.chunk_size is not None and not 1 <= args.chunk_size <= MAX_CHUNK:
         raise InputError("--chunk-size", args.chunk_size,
                          f"must be a whole number in [1, {MAX_CHUNK:,}]")
     check_tolerances(args.rtol, None, names=("--rtol", "--atol"))
+
+
+#: Largest --samples / --seed: numpy's seeds and counts are 64-bit.
+MAX_COUNT = 2 ** 63 - 1
+
+
+def check_counts(args, flags=("--samples", "--seed")) -> None:
+    """Refuse a negative or 64-bit-overflowing ``--samples``/``--seed`` (a 400-digit
+    number once ended as "internal error: OverflowError")."""
+    for flag in flags:
+        value = getattr(args, _dest(flag), None)
+        if value is not None and not 0 <= value <= MAX_COUNT:
+            text = str(value)
+            shown = text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
+            raise InputError(flag, shown, f"must be a whole number in [0, 2^63 - 1]")
 
 
 def _workers(value) -> int:

@@ -59,6 +59,8 @@ def _classify(exc: BaseException) -> tuple:
         return EXIT_FAILED, f"error: {exc}"
     if isinstance(exc, BrokenPipeError):
         return EXIT_FAILED, ""           # the reader went away (`| head`): nothing to say
+    if isinstance(exc, StdoutError):
+        return EXIT_FAILED, f"error: cannot write to standard output: {exc.reason}"
     if isinstance(exc, MemoryError):
         return EXIT_FAILED, "error: out of memory (use a smaller grid or fewer samples)"
     if isinstance(exc, RecursionError):
@@ -71,18 +73,48 @@ def _classify(exc: BaseException) -> tuple:
 def guarded(func, *args, debug: bool = False) -> int:
     """Run ``func(*args) -> int`` behind the error boundary; return the exit code."""
     try:
-        return func(*args)
+        code = func(*args)
+        _flush_stdout()                  # a full stdout fails here, not after the exit
+        return code
     except SystemExit:
         raise
     except BaseException as exc:  # noqa: BLE001 - this is the one boundary
         code, message = _classify(exc)
-        if isinstance(exc, BrokenPipeError):
+        if isinstance(exc, (BrokenPipeError, StdoutError)) or _is_stdout_error(exc):
             _silence_stdout()
+            if _is_stdout_error(exc):
+                exc = StdoutError(exc)
+                code, message = _classify(exc)
         if debug:
             traceback.print_exc()
         if message:
             _say(message)
         return code
+
+
+class StdoutError(OSError):
+    """Standard output cannot be written (a full disk, ``> /dev/full``)."""
+
+    def __init__(self, exc: OSError):
+        self.reason = exc.strerror or str(exc)
+        super().__init__(exc.errno, self.reason)
+
+
+def _is_stdout_error(exc) -> bool:
+    """An OSError of a print to a full or failing stdout (not a named output file)."""
+    import errno
+
+    return (type(exc) is OSError and getattr(exc, "filename", None) is None
+            and exc.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EFBIG))
+
+
+def _flush_stdout() -> None:
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise StdoutError(exc) from exc
 
 
 def _silence_stdout() -> None:

@@ -9,8 +9,9 @@ import math
 from ..atomicio import atomic_open, check_distinct
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML,
                           DEFAULT_EXACT_DISPERSIONS_TOML, check_limit,
-                          load_dispersions, monte_carlo)
+                          default_dispersions, load_dispersions, monte_carlo)
 from ..result import HEADLINE_UNITS
+from .dispersion_flags import centre_on_flags
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
                      vehicle_from_args)
@@ -37,7 +38,9 @@ def _cmd_montecarlo(args) -> int:
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
+                                  if args.dispersions is None else
+                                  load_dispersions(args.dispersions), args.dispersions is None)
     with executor_for(args) as ex:
         res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                           model=args.model, executor=ex, chunk_size=args.chunk_size,

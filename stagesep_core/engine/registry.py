@@ -97,8 +97,24 @@ def simulate_batch(vehicles_or_params, model: str = DEFAULT_MODEL, **options) ->
     BatchOutput
         Columns :data:`~stagesep_core.models.headline.HEADLINE_KEYS`.
     """
-    if isinstance(vehicles_or_params, np.ndarray):
-        P = vehicles_or_params
-    else:
-        P = params_for(vehicles_or_params)
+    P = _checked_cases(vehicles_or_params)         # before the engine is built (compiled)
     return get_engine(model).solve(P, **options)
+
+
+def _checked_cases(cases) -> np.ndarray:
+    """The parameter array of ``cases`` (checked: InputError, not a TypeError deep inside)."""
+    from ..models.params import PARAM_NAMES
+    from ..vehicle import InputError, Vehicle
+
+    if isinstance(cases, np.ndarray):
+        if cases.ndim != 2 or cases.shape[0] != len(PARAM_NAMES) or cases.dtype.kind not in "fiu":
+            raise InputError("vehicles_or_params", f"array of shape {cases.shape}, dtype "
+                             f"{cases.dtype}", f"must be a float array of shape "
+                             f"({len(PARAM_NAMES)}, n_cases) (models.params.PARAM_NAMES)")
+        return cases
+    if isinstance(cases, (str, bytes, Vehicle)) or not isinstance(cases, Sequence) \
+            or not all(isinstance(v, Vehicle) for v in cases):
+        raise InputError("vehicles_or_params", cases if isinstance(cases, (str, bytes)) else
+                         type(cases).__name__, "must be a sequence of Vehicle or a parameter "
+                         "array (models.params.params_batch)")
+    return params_for(cases)

@@ -1,0 +1,49 @@
+"""A vehicle flag and a dispersion of the same parameter (``--mu 1.5`` with
+``mu = { dist = "uniform", low = 0.05, high = 0.15 }``): the flag is honoured or refused.
+
+A dispersion relative to the nominal (``normal`` without ``mean``, ``fixed``
+without ``value``) centres on the flag's value already.  An absolute one would
+silently ignore the flag: a default one (``uniform`` of the defaults) is moved
+with the flag, keeping its width about the nominal; one from a ``--dispersions``
+file is refused, naming both.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+from .. import parameters as reg
+from ..vehicle import InputError
+from .common import VEHICLE_FLAGS
+
+__all__ = ["centre_on_flags"]
+
+
+def _absolute(d) -> bool:
+    return (d.dist == "uniform" or (d.dist == "normal" and d.mean is not None)
+            or (d.dist == "fixed" and d.value is not None))
+
+
+def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
+    """``dispersions`` with every absolute dispersion of a flag's parameter moved onto
+    the flag (``defaults``: they are the built-in ones) or refused (a file's)."""
+    out = dict(dispersions)
+    for flag, name in VEHICLE_FLAGS.items():
+        value = getattr(args, flag[2:].replace("-", "_"), None)
+        p = reg.get(name)
+        d = out.get(p.name)
+        if value is None or d is None or not _absolute(d):
+            continue
+        if not defaults or d.dist != "uniform":
+            raise InputError(flag, value, f"conflicts with the dispersion {p.name} = "
+                             f"{{ dist = \"{d.dist}\", ... }} of --dispersions, whose values do "
+                             "not depend on the nominal; drop the flag, or make the dispersion "
+                             "relative (normal without mean, fixed without value)")
+        # the default scatter keeps its width about the nominal it was written for
+        shift = float(value) - p.default
+        low, high = max(p.low, d.low + shift), min(p.high, d.high + shift)
+        if not low < high:
+            raise InputError(flag, value, f"leaves no room for the default dispersion of "
+                             f"{p.name} (uniform {d.low:g}-{d.high:g} about {p.default:g})")
+        out[p.name] = dataclasses.replace(d, low=low, high=high)
+    return out
