@@ -36,8 +36,10 @@ bench: $(STAMP)
 
 # --- workbook: notebooks, report, JupyterLab ---------------------------------------
 # make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
-#               VEHICLE=FILE.toml: the study of that vehicle -> reports/<file-stem>-study.*
-# make lab      JupyterLab on the project's kernel (the venv's python3)
+#               VEHICLE=FILE.toml: the study of that vehicle -> reports/STEM-study.*
+#               REQUIREMENTS=FILE.toml: its verdict against that file
+# make lab      JupyterLab on the project's kernel (the venv's python3), notebooks/ as its folder;
+#               headless (no browser; open the printed URL): make lab LAB_ARGS="--no-browser --port 8888"
 # make golden   re-execute the notebooks and store their NBVAL_CHECK_OUTPUT outputs
 # make report-check  build the report twice and compare the bytes
 # make clean    remove build outputs (.build/, reports/*.html|pdf), keep the venv
@@ -56,10 +58,15 @@ else
 REPORT_SLUG := $(shell printf '%s' "$(basename $(notdir $(VEHICLE)))" | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
 REPORT_ARGS := --vehicle $(VEHICLE)
 endif
+# make report REQUIREMENTS=FILE.toml: the verdict against that file (docs/verdicts.md)
+REQUIREMENTS ?=
+ifneq ($(strip $(REQUIREMENTS)),)
+REPORT_ARGS += --requirements $(REQUIREMENTS)
+endif
 REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py stagesep_core/*/*.py) \
 	reports/build_report.py reports/summary.py reports/run_notebook.py $(wildcard examples/*.toml) \
-	$(wildcard reports/templates/*/*)) $(VEHICLE)
+	$(wildcard reports/templates/*/*)) $(VEHICLE) $(REQUIREMENTS)
 # The report names its commit: rebuild when HEAD moves.
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))

@@ -321,8 +321,11 @@ def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
 
     b = study.base
     travel = study.fmt(b.guide.phase1_travel, "length", ".3g")
+    how = ("`make report REQUIREMENTS=FILE.toml`" if study.is_scanner else
+           f"`make report VEHICLE={study.source} REQUIREMENTS=FILE.toml`")
     summary = _md("# Summary\n\n" + _summary.summary_markdown(findings, study.name,
-                                                               f"phase-1 travel {travel}"))
+                                                               f"phase-1 travel {travel}",
+                                                               requirements_how=how))
     title_html = _md(
         f'<div class="report-title"><h1 class="report-title">{title}</h1>\n'
         f'<p class="report-subtitle">{SUBTITLE}</p>\n'
@@ -352,28 +355,68 @@ def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
     return [title_html, summary], front
 
 
-def _appendix(executed, sec: int, commit: str, date: str, vehicle_arg: str) -> str:
+def _used_values(nb) -> dict:
+    """Parameter -> value papermill injected into the executed notebook (its
+    ``injected-parameters`` cell), as source text."""
+    import ast
+
+    used = {}
+    for c in nb.cells:
+        if "injected-parameters" in c.metadata.get("tags", []):
+            for node in ast.parse(c.source).body:
+                if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
+                    used[node.targets[0].id] = ast.get_source_segment(c.source, node.value)
+    return used
+
+
+def _shown_value(name: str, text: str) -> str:
+    """A parameter value as the appendix shows it (a vehicle path relative to the project)."""
+    from stagesep_core.study import shown_path
+
+    if name in ("vehicle", "requirements") and text not in ("None", ""):
+        import ast
+
+        return repr(shown_path(ast.literal_eval(text)))
+    return text
+
+
+def _rerun_example(study) -> str:
+    """A rerun command that works for the study's vehicle."""
+    head = ".venv/bin/python reports/run_notebook.py notebooks/02_phase2_hinging.ipynb out.ipynb"
+    if study.is_scanner:
+        return f"`{head} -p cases [2] -p spin 25`"
+    spin = 0.9 * study.base.conditions.spin
+    return f"`{head} -p vehicle {study.source} -p spin {spin:.3g}`"
+
+
+def _appendix(executed, sec: int, commit: str, date: str, study) -> str:
     from stagesep_core import plots
 
     app = [f"# {sec} Appendix: parameters and build\n",
-           "Each section is one notebook of `notebooks/`, executed with papermill with the "
-           "defaults of its `parameters` cell (listed here)"
-           + (f", and `vehicle` = `{vehicle_arg}`" if vehicle_arg else "")
-           + "; `interactive` is forced to False. A parameter a notebook does not declare, a "
-           "wrong type or a bad value stops the run with one line naming it. Rerun a section "
-           "with other values, e.g.\n\n"
-           "`.venv/bin/python reports/run_notebook.py notebooks/02_phase2_hinging.ipynb "
-           "out.ipynb -p cases [2] -p spin 25`\n\n"
+           "Each section is one notebook of `notebooks/`, executed with papermill; the tables "
+           "list every parameter of its `parameters` cell with the value this build used "
+           "(the cell's default unless the build gave it) and `interactive` forced to False. "
+           "A parameter a notebook does not declare, a wrong type or a bad value stops the run "
+           "with one line naming it. Rerun a section with other values, e.g.\n\n"
+           f"{_rerun_example(study)}\n\n"
            "or build the whole study of another vehicle with "
-           "`make report VEHICLE=examples/kestrel.toml`.\n"]
+           "`make report VEHICLE=examples/kestrel.toml` (and its limits with "
+           "`REQUIREMENTS=FILE.toml`).\n"]
     for k, nb in enumerate(executed):
-        rows = [(f"`{n}`", t, f"`{d}`", h) for n, t, d, h in _parameters_of(nb)]
-        app.append(plots.table_markdown(["parameter", "type", "default", "meaning"], rows,
+        used = _used_values(nb)
+        rows = [(f"`{n}`", t, f"`{_shown_value(n, used.get(n, d))}`", _escape_angles(h))
+                for n, t, d, h in _parameters_of(nb)]
+        app.append(plots.table_markdown(["parameter", "type", "value used", "meaning"], rows,
                                         f"Parameters of `{NOTEBOOKS[k]}`.", align="llll",
                                         number=0))
     app.append(f"Built from commit `{commit}` of {date} (the date is the commit's); "
                "numbers and figures are reproducible byte for byte from the same commit.\n")
     return "\n".join(app)
+
+
+def _escape_angles(text: str) -> str:
+    """``<vehicle>`` shown as text, not swallowed as an HTML tag (HTML and PDF)."""
+    return text.replace("<", "&lt;").replace(">", "&gt;")
 
 
 def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = ""):
@@ -393,7 +436,7 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
                       + _summary.conclusions_markdown(findings, study.name))
     toc.append((f"{sec}", "Conclusions", 1))
     sec += 1
-    appendix = _md(_appendix(executed, sec, commit, date, vehicle_arg))
+    appendix = _md(_appendix(executed, sec, commit, date, study))
     toc.append((f"{sec}", "Appendix: parameters and build", 1))
     toc_lines = ["**Contents**\n"]
     for num, text, level in toc:
@@ -543,6 +586,10 @@ def _parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--vehicle", type=Path, default=None,
                     help="vehicle TOML file (default: the paper's Scanner)")
+    ap.add_argument("--requirements", type=Path, default=None, metavar="FILE.toml",
+                    help="requirements of the verdict (docs/verdicts.md; default: Scanner's "
+                         "examples/scanner-requirements.toml, or STEM-requirements.toml beside "
+                         "the vehicle file; none: the summary page says how to give them)")
     ap.add_argument("--units", choices=("US", "SI"), default=None,
                     help="units of tables and labels (default: the vehicle file's; Scanner: US)")
     ap.add_argument("--out", type=Path, default=ROOT / "reports", help="output folder")
@@ -580,6 +627,12 @@ def main(argv=None) -> int:
         params["vehicle"] = str(args.vehicle.resolve())
     if args.units:
         params["units"] = args.units
+    if args.requirements is not None:
+        if not args.requirements.is_file():
+            print(f"error: --requirements = '{args.requirements}': file not found",
+                  file=sys.stderr)
+            return 2
+        params["requirements"] = str(args.requirements.resolve())
     try:
         study = load_study(params.get("vehicle"), units=args.units)
     except InputError as exc:

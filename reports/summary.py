@@ -214,12 +214,16 @@ def verdict_markdown(f: dict) -> str:
             + "\n".join([head, rule, *rows]) + "\n")
 
 
-def summary_markdown(f: dict, name: str, travel_text: str) -> str:
-    """The one-page summary at the start of the report."""
+def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str = "") -> str:
+    """The one-page summary at the start of the report; ``requirements_how`` (a command)
+    is how to give requirements when the study has none."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=False), 1))
     todo = "\n".join(f"- {t}" for t in advice(x, f))
-    verdict = verdict_markdown(f)
+    verdict = verdict_markdown(f) or (
+        f"**Verdict: none**: no requirements file for {name}, so nothing is judged; give "
+        f"one with {requirements_how or '`make report REQUIREMENTS=FILE.toml`'} "
+        "(format: `docs/verdicts.md`).\n")
     return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
             "upper stage turning and how far is it coned, can Longren's printed reduced "
             "equations predict it, and does the separation meet its requirements at a stated "

@@ -839,31 +839,43 @@ def stacked(x, panels: Sequence[tuple], *, xlabel: str,
     return fig
 
 
-def explorer(run, *, spacing: tuple, spin: tuple):
-    """ipywidgets sliders for shoe spacing (ft) and spin (rad/s) that redraw
-    :func:`fig2` for ``run(spacing, spin) -> SeparationResult`` (JupyterLab).
+def _slider_step(span: float) -> float:
+    """A round step (1, 2 or 5 x 10^k) giving about 100 positions over ``span``."""
+    k = math.floor(math.log10(span / 100.0))
+    return min((m * 10.0 ** k for m in (1, 2, 5, 10)), key=lambda st: abs(span / st - 100))
 
-    ``spacing`` and ``spin`` are ``(min, max, step, value)``.
+
+def explorer(run, *, spacing: tuple, spin: tuple):
+    """ipywidgets sliders for the shoe spacing (in the session's length unit: ft, or m
+    for an SI study) and the spin (rad/s) that redraw :func:`fig2` for
+    ``run(spacing, spin) -> SeparationResult`` (JupyterLab); ``run`` gets core values
+    (ft, rad/s).
+
+    ``spacing`` and ``spin`` are ``(min, max, value)`` in core units (ft, rad/s).
     """
     import ipywidgets as widgets
     from IPython.display import display
 
-    s_lo, s_hi, s_step, s_val = spacing
-    p_lo, p_hi, p_step, p_val = spin
+    length = _units.unit("length", _state["units"])
+    s_lo, s_hi, s_val = (float(cv(x, "length")) for x in spacing)
+    p_lo, p_hi, p_val = spin
+    s_step, p_step = _slider_step(s_hi - s_lo), _slider_step(p_hi - p_lo)
+    digits = max(0, -math.floor(math.log10(s_step)))
     w_s = widgets.FloatSlider(value=s_val, min=s_lo, max=s_hi, step=s_step,
-                              description="spacing (ft)", continuous_update=False,
-                              readout_format=".2f")
+                              description=f"spacing ({length})", continuous_update=False,
+                              readout_format=f".{digits}f")
     w_p = widgets.FloatSlider(value=p_val, min=p_lo, max=p_hi, step=p_step,
                               description="spin (rad/s)", continuous_update=False,
                               readout_format=".1f")
     out = widgets.Output()
 
     def redraw(change=None):
-        res = run(w_s.value, w_p.value)
+        res = run(_units.from_display(w_s.value, "length", _state["units"]), w_p.value)
         s = res.summary()
         with out:
             out.clear_output(wait=True)
-            show(fig2([res], title=f"spacing {w_s.value:.2f} ft, spin {w_p.value:.1f} rad/s"),
+            show(fig2([res], title=f"spacing {w_s.value:.{digits}f} {length}, "
+                                   f"spin {w_p.value:.1f} rad/s"),
                  f"Model {res.model}: roll between releases {s['roll_between_releases_deg']:.0f} "
                  f"deg; lateral rate at rear release "
                  f"{s['upper_lateral_rate_at_rear_release_deg_s']:.2f} deg/s; "

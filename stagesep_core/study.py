@@ -32,7 +32,7 @@ from .simulate import MODELS
 from .vehicle import DEFAULT_PHASE1_TRAVEL_FT, SCANNER_CASES, InputError, Vehicle, scanner
 from .vehicle_io import load_vehicle
 
-__all__ = ["ParameterError", "Study", "setup", "check_parameters", "load_study",
+__all__ = ["ParameterError", "Study", "setup", "check_parameters", "load_study", "find_file",
            "best_in_scan", "slug", "RULES", "OVERRIDES", "PAPER_RELEASE_INTERVAL_S"]
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -302,6 +302,20 @@ def _apply_overrides(v: Vehicle, given: dict, system: str) -> Vehicle:
         raise ParameterError(exc.parameter, shown, exc.allowed) from None
 
 
+def find_file(vehicle) -> Path:
+    """The file a ``vehicle`` (or ``requirements``) parameter names: absolute, else the first that exists of the
+    path relative to the current folder (a notebook kernel's is notebooks/), to the
+    repository root (the README's ``examples/kestrel.toml``) and to notebooks/; else the
+    path as given (the caller says it is not found)."""
+    path = Path(str(vehicle)).expanduser()
+    if path.is_absolute():
+        return path
+    for candidate in (path, ROOT / path, ROOT / "notebooks" / path):
+        if candidate.is_file():
+            return candidate
+    return path
+
+
 def load_study(vehicle=None, *, units=None, cases=None, **overrides) -> Study:
     """The :class:`Study` of a vehicle file (None: Scanner) with overrides.
 
@@ -326,13 +340,14 @@ def load_study(vehicle=None, *, units=None, cases=None, **overrides) -> Study:
             vs["given rates" if rates_given else f"case {c}"] = _apply_overrides(v, given, system)
         physical = set(given) - {"phase1_travel"}
         return Study("Scanner", True, not physical, system, "Table 1 of the paper", vs, given)
-    path = Path(str(vehicle)).expanduser()
+    path = find_file(vehicle)
     if cases is not None:
         raise ParameterError("cases", cases, "must be None with a vehicle file (it gives its own "
                              "initial rates; set q0, r0 to change them)")
     if not path.is_file():
         raise ParameterError("vehicle", str(vehicle), "file not found (a path relative to "
-                             "the notebook's folder, or absolute)")
+                             "the current folder, the repository root or notebooks/, or "
+                             "absolute)")
     system = units or _units.file_system(path)   # a bad file: load_vehicle says why
     try:
         v = load_vehicle(path)
@@ -384,7 +399,7 @@ def requirements_path(study: Study, given=None, root=None):
     """The requirements file of a study: ``given``, else Scanner's shipped file, else
     ``<vehicle stem>-requirements.toml`` beside the vehicle file; None if there is none."""
     if given:
-        return Path(given)
+        return find_file(given)
     root = Path(root) if root else Path(__file__).resolve().parent.parent
     if study.is_scanner:
         p = root / "examples" / "scanner-requirements.toml"

@@ -26,8 +26,13 @@ def _quick_start() -> list[str]:
 
 
 def _appendix() -> list[str]:
-    text = build_report._appendix([], 7, "c", "d", "")
-    return re.findall(r"`(\.venv/bin/python [^`]+)`", text)
+    from stagesep_core.study import load_study
+
+    cmds = []
+    for vehicle in (None, "examples/kestrel.toml"):     # the rerun example fits each vehicle
+        text = build_report._appendix([], 7, "c", "d", load_study(vehicle))
+        cmds += re.findall(r"`(\.venv/bin/python [^`]+)`", text)
+    return cmds
 
 
 COMMANDS = [c for c in _quick_start() + _appendix() if not c.startswith("make ")]

@@ -1,14 +1,26 @@
 """What the ``stagesep`` commands share: the parser class, the vehicle flags
-(help from the parameter registry), their conflicts, output paths, workers."""
+(help from the parameter registry), their units, their conflicts, output paths, workers.
+
+Units of the flags
+------------------
+A study has one unit system (:func:`study_units`): ``--units``, else the vehicle file's
+``units``, else US.  A plain number given to a vehicle flag is read in that system
+(``--shoe-spacing 0.3`` is 0.3 m for an SI vehicle, 0.3 ft for Scanner), and a number may
+carry its unit instead (``0.3m``, ``30cm``, ``1ft``, ``4rev/s``, ``240rpm``, ``65m/s``):
+the same flag never means two things.  The units a flag accepts are :data:`FLAG_UNITS`.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import re
 from collections import Counter
 from contextlib import contextmanager
 
 from .. import parameters as reg
+from .. import units as _units
 from ..atomicio import check_output_path
 from ..simulate import MODELS
 from ..vehicle import InputError, scanner
@@ -16,7 +28,8 @@ from ..vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
            "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
-           "executor_for",
+           "executor_for", "study_units", "FLAG_QUANTITY", "FLAG_UNITS", "flag_value", "flag_values",
+           "flag_help", "units_note",
            "batch_model_help", "output_units", "failure_counts", "MAX_WORKERS"]
 
 #: flag -> registry (and Vehicle.replace) name
@@ -24,6 +37,22 @@ VEHICLE_FLAGS = {
     "--q0": "q0", "--r0": "r0", "--spin": "spin", "--shoe-spacing": "shoe_spacing",
     "--phase1-travel": "phase1_travel", "--mu": "mu", "--dx0": "dx0", "--u1": "u1",
 }
+#: registry name -> quantity of :mod:`stagesep_core.units` (the unit a plain number is read in)
+FLAG_QUANTITY = {"q0": "spin", "r0": "spin", "spin": "spin", "shoe_spacing": "length",
+                 "phase1_travel": "length", "mu": "ratio", "dx0": "speed", "u1": "speed"}
+
+_M = 1.0 / _units.factor("length", "SI")       # ft per m
+#: Units a flag value may carry, per quantity: suffix -> core units (ft, ft/s, rad/s) per one.
+FLAG_UNITS = {
+    "length": {"ft": 1.0, "in": 1.0 / 12.0, "m": _M, "cm": 0.01 * _M, "mm": 1e-3 * _M},
+    "speed": {"ft/s": 1.0, "m/s": _M},
+    "spin": {"rad/s": 1.0, "rev/s": 2.0 * math.pi, "rpm": 2.0 * math.pi / 60.0,
+             "deg/s": math.pi / 180.0},
+    "ratio": {},
+}
+_NUMBER = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan))"
+                     r"\s*([A-Za-z/]*)\s*$")
+
 #: Most parallel workers a command starts.
 MAX_WORKERS = 64
 
@@ -53,22 +82,133 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser, multi: bool = False) 
     parser.add_argument("--phase-deg", type=num, default=None,
                         help="instead of --case: phase angle on the Eq. 63 circle, deg")
     for flag, name in VEHICLE_FLAGS.items():
-        parser.add_argument(flag, type=num, default=None, help=reg.help_text(name))
+        parser.add_argument(flag, default=None, help=flag_help(name, multi))
     parser.add_argument("--model", default="exact", choices=MODELS if not multi else None,
                         help="exact | longren | corrected (default exact)")
     parser.add_argument("--units", choices=("us", "si"), default=None,
-                        help="units of the printed table and the CSV: us (lb, ft) or si (N, m); "
+                        help="the study's units: of the flags above (a plain number), the "
+                             "printed table and the CSV: us (lb, ft, ft/s) or si (N, m, m/s); "
                              "default: the vehicle file's, else us (JSON keys stay in the core's "
-                             "US units; the flags above stay in the units their help states)")
+                             "US units)")
 
 
-def output_units(args) -> str:
-    """"US" or "SI": ``--units``, else the vehicle file's declared units, else US."""
-    from ..units import file_system
-
+def study_units(args) -> str:
+    """"US" or "SI", the study's units: ``--units``, else the vehicle file's, else US."""
     if getattr(args, "units", None):
         return args.units.upper()
-    return file_system(args.vehicle) if getattr(args, "vehicle", None) else "US"
+    return _units.file_system(args.vehicle) if getattr(args, "vehicle", None) else "US"
+
+
+#: The units of the printed tables and CSV files are the study's.
+output_units = study_units
+
+
+def flag_help(name: str, multi: bool = False) -> str:
+    """Help of a vehicle flag: meaning, the unit a plain number is read in, the units it
+    may carry, the allowed range in both systems."""
+    p = reg.get(name)
+    quantity = FLAG_QUANTITY[name]
+    us, si = _units.unit(quantity, "US"), _units.unit(quantity, "SI")
+    if quantity == "ratio":
+        unit = "no unit"
+    elif us == si:
+        unit = f"{us} (or with a unit: {', '.join(FLAG_UNITS[quantity])})"
+    else:
+        unit = (f"{us}, {si} in an SI study (or with a unit: "
+                f"{', '.join(FLAG_UNITS[quantity])}, e.g. 0.3{si})")
+    ranges = p.range_text() if us == si else f"{p.range_text()} = {p.range_text(si=True)}"
+    dflt = "not given" if p.default is None else f"{p.default:g}"
+    lists = "; a number, list A,B or range START:STOP:N" if multi else ""
+    return f"{p.meaning}; {unit}{lists}; allowed {ranges} (Scanner {dflt})"
+
+
+def _split(flag: str, text, system: str) -> tuple[float, float]:
+    """(number as written, core units per unit written) of one flag value."""
+    quantity = FLAG_QUANTITY[VEHICLE_FLAGS[flag]]
+    m = _NUMBER.match(str(text))
+    if m is None:
+        raise InputError(flag, text, _value_rule(quantity, system))
+    x, suffix = float(m.group(1)), m.group(2)
+    if not suffix:
+        return x, 1.0 / _units.factor(quantity, system)
+    if suffix not in FLAG_UNITS[quantity]:
+        raise InputError(flag, text, f"unit {suffix!r} not allowed; "
+                         + _value_rule(quantity, system))
+    return x, FLAG_UNITS[quantity][suffix]
+
+
+def flag_value(flag: str, text, system: str) -> tuple[float, bool]:
+    """One number of a vehicle flag in the core's unit, and whether it was converted.
+
+    ``text`` is a plain number in the study's units ``system`` or a number with one of
+    the flag's :data:`FLAG_UNITS` (``"0.3m"``, ``"4rev/s"``).
+    """
+    x, f = _split(flag, text, system)
+    return (x * f if f != 1.0 else x), f != 1.0
+
+
+def _value_rule(quantity: str, system: str) -> str:
+    plain = _units.unit(quantity, system)
+    if quantity == "ratio":
+        return "must be a plain number (no unit)"
+    return (f"must be a number in the study's units ({plain}, {system}) or a number with "
+            f"one of the units {', '.join(FLAG_UNITS[quantity])} (e.g. 0.3m)")
+
+
+def _check_range(flag: str, text, values, system: str) -> None:
+    """A converted flag value outside the registry's range, said in the study's units."""
+    p = reg.get(VEHICLE_FLAGS[flag])
+    if not all(p.contains(values)):
+        raise InputError(flag, text, f"must lie in {p.range_text(system == 'SI')}"
+                         + ("" if system == "US" else f" = {p.range_text()}"))
+
+
+def flag_values(flag: str, spec, system: str):
+    """A sweep flag (a number, a list A,B or a range START:STOP:N, each number plain in
+    the study's units or with a unit) in core units: ``spec`` unchanged when nothing
+    needs converting (a US study, no units; the sweep parses it), else an array."""
+    import numpy as np
+
+    text = str(spec).strip()
+    parts = text.split(":")
+    if len(parts) == 3 and "," not in text:
+        (a, fa), (b, fb) = _split(flag, parts[0], system), _split(flag, parts[1], system)
+        if fa == fb == 1.0:
+            return spec
+        from ..sweeps import parse_values
+
+        # the range is spaced in the unit of START (round values in the CSV), then converted
+        grid = parse_values(flag, f"{a!r}:{b * fb / fa!r}:{parts[2]}") * fa
+    elif ":" not in text and all(x.strip() for x in text.split(",")):
+        pairs = [_split(flag, x, system) for x in text.split(",")]
+        if all(f == 1.0 for _, f in pairs):
+            return spec
+        grid = np.array([x * f for x, f in pairs], dtype=float)
+    else:
+        return spec                       # malformed: the sweep's own parser says what is wrong
+    _check_range(flag, spec, grid, system)
+    return grid
+
+
+def units_note(args) -> str:
+    """One line naming the vehicle flags given and the values they were read as
+    ('' if none): ``"flags (SI units): --shoe-spacing 0.3 = 0.3 m"``."""
+    system = study_units(args)
+    given = []
+    for flag, name in VEHICLE_FLAGS.items():
+        text = getattr(args, _dest(flag), None)
+        if text is None:
+            continue
+        quantity = FLAG_QUANTITY[name]
+        unit = "" if quantity == "ratio" else " " + _units.unit(quantity, system)
+        text = str(text).strip()
+        if "," in text or ":" in text:     # a sweep's list or range: its unit, not its values
+            given.append(f"{flag} {text}" + (f" (plain numbers in{unit})" if unit else ""))
+            continue
+        value, _ = flag_value(flag, text, system)
+        shown = _units.to_display(value, quantity, system)
+        given.append(f"{flag} {text} = {shown:.6g}{unit}")
+    return f"flags ({system} units): " + "; ".join(given) if given else ""
 
 
 def check_vehicle_flags(args) -> None:
@@ -92,8 +232,16 @@ def check_vehicle_flags(args) -> None:
 def vehicle_from_args(args):
     """Build the vehicle that the parsed (single-valued) flags describe."""
     check_vehicle_flags(args)
-    changes = {name: getattr(args, _dest(flag)) for flag, name in VEHICLE_FLAGS.items()}
-    changes = {k: v for k, v in changes.items() if v is not None}
+    system = study_units(args)
+    changes = {}
+    for flag, name in VEHICLE_FLAGS.items():
+        text = getattr(args, _dest(flag))
+        if text is None:
+            continue
+        value, converted = flag_value(flag, text, system)
+        if converted:                     # out of range: said in the units the user gave
+            _check_range(flag, text, [value], system)
+        changes[name] = value
     if args.vehicle is not None:
         vehicle = load_vehicle(args.vehicle)
         return vehicle.replace(**changes) if changes else vehicle

@@ -49,6 +49,11 @@ def _cmd_montecarlo(args) -> int:
     return 0
 
 
+def _cell(x) -> str:
+    """A percentile as the table shows it: ``--`` when the model gives no number (as run)."""
+    return f"{x:>11.4g}" if x is not None and x == x else f"{'--':>11}"
+
+
 def format_summary(summ, out, failures="", units: str = "US") -> str:
     """The statistics of :meth:`MonteCarloResult.summary` as text, in ``units``."""
     from ..units import headline_unit, headline_value
@@ -65,7 +70,7 @@ def format_summary(summ, out, failures="", units: str = "US") -> str:
     for key, row in summ["percentiles"].items():
         label, unit = HEADLINE_UNITS[key][0], headline_unit(key, units)
         lines.append(f"  {label + ' (' + unit + ')':<{width}}"
-                     + "".join(f"{headline_value(key, row[q], units):>11.4g}" for q in qs))
+                     + "".join(_cell(headline_value(key, row[q], units)) for q in qs))
     ce = summ["coning_exceedance"]
     lines.append("")
     lines.append(f"  P(coning angle at rear release > {ce['limit']:g} deg) = {ce['p']:.4g} "
