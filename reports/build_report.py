@@ -464,7 +464,8 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
         "title": title,
         "authors": [{"name": AUTHOR}],
         "date": date,
-        "stagesep": {"commit": commit},
+        "stagesep": {"commit": commit,
+                     "subject": f"stage separation of the {study.name} vehicle ({study.source})"},
     }
     return merged, counts
 
@@ -536,7 +537,7 @@ def _pdf_layout(nb) -> None:
             continue
         summary = cell.cell_type == "markdown" and cell.source.startswith("# Summary")
         if summary:                      # the summary page in a smaller type, to fit one page
-            cells.append(_md("\\begingroup\\small"))
+            cells.append(_md("\\begingroup\\small\\setlength{\\parskip}{0.3em}"))
         cells.append(cell)
         if summary:
             cells.append(_md("\\endgroup\n\\clearpage\n\\tableofcontents\n\\clearpage"))

@@ -50,12 +50,34 @@ def check_known(notebook: Path, params: dict) -> None:
 
 
 def resolve_paths(params: dict, base: Path) -> dict:
-    """``vehicle`` as an absolute path (the kernel runs in notebooks/)."""
+    """``vehicle`` and ``requirements`` as absolute paths (the kernel runs in notebooks/):
+    relative to ``base`` (the caller's folder), else to the project root."""
     out = dict(params)
-    if isinstance(out.get("vehicle"), str):
-        p = Path(out["vehicle"]).expanduser()
-        out["vehicle"] = str(p if p.is_absolute() else (base / p).resolve())
+    for key in ("vehicle", "requirements"):
+        if isinstance(out.get(key), str):
+            p = Path(out[key]).expanduser()
+            if not p.is_absolute():
+                p = base / p if (base / p).exists() or not (ROOT / p).exists() else ROOT / p
+            out[key] = str(p.resolve())
     return out
+
+
+#: Jupyter, IPython and matplotlib state of a run started here (as the Makefile sets it):
+#: in the project's .build/, never in $HOME.
+STATE_DIRS = {"JUPYTER_CONFIG_DIR": ".build/jupyter/config", "JUPYTER_DATA_DIR":
+              ".build/jupyter/data", "JUPYTER_RUNTIME_DIR": ".build/jupyter/runtime",
+              "IPYTHONDIR": ".build/ipython", "MPLCONFIGDIR": ".build/mpl"}
+
+
+def keep_state_local() -> None:
+    """Point the unset state folders of :data:`STATE_DIRS` into .build/ (and create them)."""
+    import os
+
+    for var, rel in STATE_DIRS.items():
+        if not os.environ.get(var):
+            os.environ[var] = str(ROOT / rel)
+        Path(os.environ[var]).mkdir(parents=True, exist_ok=True)
+    os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 def execute(notebook: Path, output: Path | None, params: dict, **kw):
@@ -86,6 +108,7 @@ def main(argv=None) -> int:
     ap.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
                     metavar=("NAME", "VALUE"), help="a parameter; VALUE is read as YAML")
     args = ap.parse_args(argv)
+    keep_state_local()
     try:
         params = {name: yaml.safe_load(value) for name, value in args.parameter}
     except yaml.YAMLError as exc:

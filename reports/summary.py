@@ -18,10 +18,10 @@ ROLL = "roll_between_releases_deg"
 AGREEMENT_KEYS = (PEAK, RATE, ANGLE, CONE, DXLOSS, ROLL)
 
 MODELS_TEXT = (
-    "- **`longren`**: the paper's reduced equations as printed (Eqs. 1-62), OCR damage repaired.\n"
-    "- **`exact`**: two rigid bodies from first principles, rails enforced exactly, Coulomb "
-    "friction at each shoe; the default everywhere.\n"
-    "- **`corrected`**: the reduced equations repaired where `exact` shows them wrong.\n")
+    "`longren`, the paper's reduced equations as printed (Eqs. 1-62; symbols garbled in the "
+    "scanned copy restored); `exact`, two rigid bodies from first principles, rails enforced "
+    "exactly, Coulomb friction at each shoe (the default everywhere); `corrected`, the reduced "
+    "equations repaired where `exact` shows them wrong.")
 
 
 def _span(values) -> tuple[float, float]:
@@ -164,31 +164,64 @@ def advice(x: dict, f: dict | None = None) -> list[str]:
     """What a designer should do, from the numbers (``f``: all findings, for the
     robust tuning of notebook 05 when it ran)."""
     s = x["sens"]
-    out = ["Design with `exact` (the default, also on the batch engine at about half a "
-           "millisecond a case for `stagesep sweep`, `montecarlo` and `check`), never with the "
-           "printed Eqs. (39)-(51) or a reduced model that keeps the forward speed."]
+    out = ["Design with `exact` (the default; about half a millisecond a case on the batch "
+           "engine), never with the printed Eqs. (39)-(51) or a reduced model that keeps the "
+           "forward speed."]
     best, worst = s["best"], s["worst"]
     rob = (f or {}).get("robust")
     tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
             if worst[1]["rate"] > worst[0]["rate"] else "")
     text = (f"Choose the shoe spacing for the spin range, not the nominal spin: at the nominal "
-            f"spin about a whole turn between the releases is best (here {best['spacing']:.3f} "
-            f"{s['length_unit']}){tail}")
+            f"spin alone about a whole turn between the releases is best (here "
+            f"{best['spacing']:.3f} {s['length_unit']}, Section {{sec:03}}){tail}")
     if rob:
-        text += (f"; under spin and $\\Delta\\dot x_0$ scatter {rob['best_spacing']:.3g} "
-                 f"{rob['length_unit']} minimises the bound on the rate at rear release "
-                 f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} deg/s) "
-                 f"at a relative-angle bound of {rob['angle_bound_best']:.2f} deg (from "
-                 f"{rob['angle_bound_nominal']:.2f})"
-                 + (", at the edge of its scan: widen it" if rob["boundary"] else ""))
-    out.append(text + "." + (" Widen the scan first: its best spacing is on the edge."
-                             if best["boundary"] else ""))
+        text += (". Under spin and $\\Delta\\dot x_0$ scatter (the tuning Monte Carlo of "
+                 "Section {sec:05}, not the verdict's) "
+                 + (f"the bound on the rate at rear release is lowest at the scan's edge, "
+                    f"{rob['best_spacing']:.3g} {rob['length_unit']} "
+                    f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} "
+                    "deg/s at the nominal spacing): widen the scan (notebook 05's "
+                    "`tuning_range`) before choosing" if rob["boundary"] else
+                    f"{rob['best_spacing']:.3g} {rob['length_unit']} is the spacing to choose: "
+                    f"it minimises the bound on the rate at rear release "
+                    f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} "
+                    f"deg/s at the nominal spacing) at a relative-angle bound of "
+                    f"{rob['angle_bound_best']:.2f} deg (from {rob['angle_bound_nominal']:.2f})"))
+    out.append(text + "." + (" Widen the scan of Section {sec:03} too: its best spacing is on "
+                             "its edge (`spacing_range` of notebook 03)." if best["boundary"]
+                             else ""))
     circle = s.get("circle")
     spread = (f" (over the Eq. (63) circle the rate at rear release spans "
               f"{circle['rate_min'][0]:.2f}-{circle['rate_max'][0]:.2f} deg/s)" if circle else "")
-    out.append("Fix the rail length in the design data, and judge the separation by the "
-               f"statistical bound, not the nominal{spread}.")
+    out.append(f"Fix the rail length in the design data{spread}.")
     return out
+
+
+def _why_not_passed(m: dict) -> str:
+    """What decides each failed or undetermined requirement (the numbers of the table
+    above, from the verdict's Monte Carlo) and what would change it: one line per kind."""
+    tail, nominal, few = [], [], []
+    for name, limit, nom, nmargin, bound, _, result in m["rows"]:
+        if result == "PASS":
+            continue
+        if bound.startswith("N too small"):
+            few.append(f"*{name}* ({bound.removeprefix('N too small ')})")
+        elif str(nmargin).startswith("-"):
+            nominal.append(f"*{name}* ({nom} against {limit})")
+        else:
+            tail.append(f"*{name}* (bound {bound} against {limit}; nominal {nom})")
+    lines = []
+    if tail:
+        lines.append("Nominal inside, bound outside: " + "; ".join(tail) + ". The scatter "
+                     "decides: Section {sec:05} ranks the dispersions that drive it; narrowing "
+                     "them, or a nominal farther from the limit, would pass.")
+    if nominal:
+        lines.append("The nominal separation already misses: " + "; ".join(nominal)
+                     + ". The design must change (the shoe spacing, Section {sec:03}).")
+    if few:
+        lines.append(f"Too few samples ({m['samples']}) to show the bound: " + "; ".join(few)
+                     + ". More `samples` in notebook 05 decide it.")
+    return " ".join(lines) + ("\n" if lines else "")
 
 
 def verdict_markdown(f: dict) -> str:
@@ -206,12 +239,25 @@ def verdict_markdown(f: dict) -> str:
                  f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
                  + (f"; bound {pb:.1f} deg" if pb is not None else "")
                  + "): the thrust-pointing error at upper-stage ignition.")
-    return (f"**Verdict: {m['verdict'].upper()}** ({m['model']}, {m['samples']} samples, "
-            f"{m['failed']} failed; bound: {100 * m['probability']:g} % at "
-            f"{100 * m['confidence']:g} % confidence, order statistics; limits of "
-            f"`{m['requirements']}`"
-            + (", illustrative" if m.get("illustrative") else "") + f").{tail}\n\n"
-            + "\n".join([head, rule, *rows]) + "\n")
+    return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
+            f"{m['model']} model, {m['samples']} samples, {m['failed']} failed; limits of "
+            f"`{m['requirements']}`" + (", illustrative" if m.get("illustrative") else "")
+            + f"). A requirement passes only if its **bound**, the value "
+            f"{100 * m['probability']:g} % of separations stay within at "
+            f"{100 * m['confidence']:g} % confidence (order statistics), is inside the limit; "
+            f"the nominal margin alone does not decide.{tail}\n\n"
+            + "\n".join([head, rule, *rows]) + "\n\n" + _why_not_passed(m))
+
+
+def _case_statement(f: dict, x: dict) -> str:
+    """Which initial-rate cases the findings' numbers are of, said once."""
+    cases = list(f["phase2"]["headline"].get("exact", {}))
+    if len(cases) <= 1 or cases == [x["first"]]:
+        return x["first"] if x["first"].startswith("case") else "the vehicle's initial rates"
+    if all(c.startswith("case ") for c in cases):
+        return (f"one number: {x['first']}; a range: over {cases[0]}-"
+                f"{cases[-1].removeprefix('case ')}")
+    return f"one number: {x['first']}"
 
 
 def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str = "") -> str:
@@ -228,9 +274,10 @@ def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str
             "upper stage turning and how far is it coned, can Longren's printed reduced "
             "equations predict it, and does the separation meet its requirements at a stated "
             "probability and confidence?\n\n"
-            f"**Three models** of the same event:\n\n{MODELS_TEXT}\n"
-            f"**Findings** ({x['first']}, {travel_text}; all of them, with the paper's own "
-            f"numbers, in the Conclusions):\n\n{items}\n\n"
+            f"**Three models** of the same event: {MODELS_TEXT}\n\n"
+            f"**Findings** ({_case_statement(f, x)}, {travel_text}; all of them"
+            + (", with the paper's own numbers," if x["phys"].get("paper") else "")
+            + f" in the Conclusions):\n\n{items}\n\n"
             + (f"{verdict}\n" if verdict else "")
             + f"**What a designer should do.**\n\n{todo}\n")
 

@@ -275,6 +275,13 @@ class Study:
     def slug(self) -> str:
         return "scanner" if self.is_scanner else slug(self.source)
 
+    @property
+    def what(self) -> str:
+        """The study and its first case for a caption, no name twice: ``"Scanner, case 1"``,
+        ``"Kestrel"`` (a vehicle file's one case is labelled with its name)."""
+        first = self.labels[0]
+        return self.name if first == self.name else f"{self.name}, {first}"
+
     def unit(self, quantity: str) -> str:
         """Unit of a quantity in the study's units (plain text)."""
         return _units.unit(quantity, self.units)

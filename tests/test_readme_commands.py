@@ -46,7 +46,8 @@ def test_quick_start_lists_the_builds():
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_command_runs(command, tmp_path):
-    argv = [str(tmp_path / "out.ipynb") if a in ("/tmp/out.ipynb", "out.ipynb") else a
+    # output files of the examples (/tmp/sweep.csv, out.ipynb) go to the test's folder
+    argv = [str(tmp_path / Path(a).name) if a.startswith("/tmp/") or a == "out.ipynb" else a
             for a in shlex.split(command)]
     exe = ROOT / argv[0]
     assert exe.exists(), f"{argv[0]} missing (run make venv)"
