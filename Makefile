@@ -36,8 +36,10 @@ bench: $(STAMP)
 
 # --- workbook: notebooks, report, JupyterLab ---------------------------------------
 # make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
-#               VEHICLE=FILE.toml: the study of that vehicle -> reports/<file-stem>-study.*
-# make lab      JupyterLab on the project's kernel (the venv's python3)
+#               VEHICLE=FILE.toml: the study of that vehicle -> reports/STEM-study.*
+#               REQUIREMENTS=FILE.toml: its verdict against that file
+# make lab      JupyterLab on the project's kernel (the venv's python3), notebooks/ as its folder;
+#               headless (no browser; open the printed URL): make lab LAB_ARGS="--no-browser --port 8888"
 # make golden   re-execute the notebooks and store their NBVAL_CHECK_OUTPUT outputs
 # make report-check  build the report twice and compare the bytes
 # make clean    remove build outputs (.build/, reports/*.html|pdf), keep the venv
@@ -57,6 +59,11 @@ REPORT_ARGS :=
 else
 REPORT_SLUG := $(shell basename -- '$(VEHICLE)' .toml | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
 REPORT_ARGS := --vehicle '$(VEHICLE)'
+endif
+# make report REQUIREMENTS=FILE.toml: the verdict against that file (docs/verdicts.md)
+REQUIREMENTS ?=
+ifneq ($(strip $(REQUIREMENTS)),)
+REPORT_ARGS += --requirements '$(REQUIREMENTS)'
 endif
 REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 # The vehicle a report is of: its absolute path and content hash.  Rewritten (newer) only
@@ -78,6 +85,9 @@ $(VEHICLE_STAMP): FORCE
 	  [ -f "$$f" ] || { echo "error: VEHICLE = '$$f': file not found" >&2; exit 2; }; \
 	  id="$$(realpath -- "$$f") $$(sha256sum < "$$f" | cut -d' ' -f1)"; \
 	else id="scanner"; fi; \
+	r='$(REQUIREMENTS)'; if [ -n "$$r" ]; then \
+	  [ -f "$$r" ] || { echo "error: REQUIREMENTS = '$$r': file not found" >&2; exit 2; }; \
+	  id="$$id requirements $$(realpath -- "$$r") $$(sha256sum < "$$r" | cut -d' ' -f1)"; fi; \
 	[ "$$(cat "$@" 2>/dev/null)" = "$$id" ] || printf '%s\n' "$$id" > "$@"
 
 # Needed by tests/test_report.py (it builds the report when it is out of date).

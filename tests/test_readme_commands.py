@@ -26,8 +26,13 @@ def _quick_start() -> list[str]:
 
 
 def _appendix() -> list[str]:
-    text = build_report._appendix([], 7, "c", "d", "")
-    return re.findall(r"`(\.venv/bin/python [^`]+)`", text)
+    from stagesep_core.study import load_study
+
+    cmds = []
+    for vehicle in (None, "examples/kestrel.toml"):     # the rerun example fits each vehicle
+        text = build_report._appendix([], 7, "c", "d", load_study(vehicle))
+        cmds += re.findall(r"`(\.venv/bin/python [^`]+)`", text)
+    return cmds
 
 
 COMMANDS = [c for c in _quick_start() + _appendix() if not c.startswith("make ")]
@@ -41,7 +46,8 @@ def test_quick_start_lists_the_builds():
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_command_runs(command, tmp_path):
-    argv = [str(tmp_path / "out.ipynb") if a in ("/tmp/out.ipynb", "out.ipynb") else a
+    # output files of the examples (/tmp/sweep.csv, out.ipynb) go to the test's folder
+    argv = [str(tmp_path / Path(a).name) if a.startswith("/tmp/") or a == "out.ipynb" else a
             for a in shlex.split(command)]
     exe = ROOT / argv[0]
     assert exe.exists(), f"{argv[0]} missing (run make venv)"
