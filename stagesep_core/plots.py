@@ -31,6 +31,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import units as _units
+from .outputs import OUTPUTS
 
 __all__ = [
     "DEG",
@@ -341,49 +342,9 @@ def phase_slice(res, *phases: int):
     return res.select(*phases)
 
 
-#: Display format of each headline number (explicit, so tables are stable).
-HEADLINE_FORMATS = {
-    "t_front_release_s": ".4f",
-    "t_rear_release_s": ".4f",
-    "roll_between_releases_deg": ".1f",
-    "upper_lateral_rate_at_front_release_deg_s": ".3f",
-    "upper_lateral_rate_peak_deg_s": ".2f",
-    "upper_lateral_rate_at_rear_release_deg_s": ".2f",
-    "lower_lateral_rate_at_rear_release_deg_s": ".2f",
-    "relative_angle_at_rear_release_deg": ".3f",
-    "separation_velocity_decrease_pct": ".2f",
-    "friction_peak_phase1_lb": ".4g",
-    "friction_peak_phase2_lb": ".4g",
-    "tipoff_moment_peak_ft_lb": ".4g",
-    "coning_angle_at_rear_release_deg": ".2f",
-    "upper_momentum_pointing_deg": ".2f",
-    "upper_coning_half_angle_deg": ".2f",
-    "aft_end_radial_excursion_max_ft": ".4f",
-    "clearance_min_ft": ".4f",
-    "t_aft_end_exit_s": ".4f",
-}
-
-#: Short labels of the headline keys for tables (symbols, no units).
-HEADLINE_LABELS = {
-    "t_front_release_s": "front-shoe release time",
-    "t_rear_release_s": "rear-shoe release time",
-    "roll_between_releases_deg": "roll between the releases",
-    "upper_lateral_rate_at_front_release_deg_s": "rate at front release",
-    "upper_lateral_rate_peak_deg_s": "peak rate, phase 2",
-    "upper_lateral_rate_at_rear_release_deg_s": "rate at rear release",
-    "lower_lateral_rate_at_rear_release_deg_s": "lower-stage rate at rear release",
-    "relative_angle_at_rear_release_deg": "relative angle at rear release",
-    "separation_velocity_decrease_pct": r"$\Delta\dot x$ decrease",
-    "friction_peak_phase1_lb": "friction peak, phase 1",
-    "friction_peak_phase2_lb": "friction peak, phase 2",
-    "tipoff_moment_peak_ft_lb": "tip-off moment peak",
-    "coning_angle_at_rear_release_deg": "coning angle at rear release",
-    "upper_momentum_pointing_deg": "angular-momentum pointing error",
-    "upper_coning_half_angle_deg": "coning half-angle at rear release",
-    "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
-    "clearance_min_ft": "minimum clearance",
-    "t_aft_end_exit_s": "aft-end exit time",
-}
+#: Display format and table label of each headline number (the outputs registry).
+HEADLINE_FORMATS = {o.key: o.fmt for o in OUTPUTS}
+HEADLINE_LABELS = {o.key: o.table for o in OUTPUTS}
 
 
 def fmt(value, spec: str) -> str:

@@ -12,24 +12,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .models.headline import HEADLINE_UNITS
+from .outputs import OUTPUTS
 from .plots import WIDTH, cv, fmt, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
            "short_label"]
 
-#: Short labels of the outputs and inputs the study shows.
-SHORT = {
-    "upper_lateral_rate_at_rear_release_deg_s": "upper lateral rate at rear release",
-    "coning_angle_at_rear_release_deg": "coning angle, Eq. (60)",
-    "relative_angle_at_rear_release_deg": "relative angle at rear release",
-    "tipoff_moment_peak_ft_lb": "tip-off moment peak",
-    "friction_peak_phase1_lb": "friction peak, phase 1",
-    "separation_velocity_decrease_pct": "separation velocity decrease",
-    "upper_momentum_pointing_deg": "angular-momentum pointing error",
-    "upper_coning_half_angle_deg": "coning half-angle",
-    "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
-    "clearance_min_ft": "minimum clearance",
-}
+#: Short labels of the outputs the study shows (the outputs registry).
+SHORT = {o.key: o.chart for o in OUTPUTS}
 
 
 #: Labels of the Monte Carlo input columns (stagesep_core.montecarlo.INPUT_COLUMNS).

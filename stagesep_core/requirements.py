@@ -1,6 +1,6 @@
 """Separation requirements: limits on headline outputs, read from TOML.
 
-Format (issue 10, item 3; units as in each key's name)::
+Format (units as in each key's name)::
 
     [limits]
     upper_lateral_rate_at_rear_release_deg_s = { max = 10.0, source = "ACS capture rate" }
@@ -28,11 +28,10 @@ import tomllib
 from dataclasses import dataclass
 
 from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
-from .result import HEADLINE_KEYS
+from .outputs import HEADLINE_KEYS
 from .vehicle import InputError
 
 __all__ = [
-    "FUTURE_OUTPUT_KEYS",
     "KNOWN_OUTPUT_KEYS",
     "Limit",
     "Requirements",
@@ -40,19 +39,8 @@ __all__ = [
     "load_requirements",
 ]
 
-#: Outputs that issue 10 (items 1-2) adds to ``summary()``; accepted in a
-#: requirements file now, evaluated once the models produce them.
-FUTURE_OUTPUT_KEYS = (
-    "upper_momentum_pointing_deg",
-    "upper_coning_half_angle_deg",
-    "aft_end_radial_excursion_max_ft",
-    "clearance_min_ft",
-    "t_aft_end_exit_s",
-)
-
-#: Keys a requirement may name (when no other list is passed).
-KNOWN_OUTPUT_KEYS = tuple(HEADLINE_KEYS) + tuple(k for k in FUTURE_OUTPUT_KEYS
-                                                 if k not in HEADLINE_KEYS)
+#: Keys a requirement may name (when no other list is passed): the outputs registry's.
+KNOWN_OUTPUT_KEYS = HEADLINE_KEYS
 
 _LIMIT_FIELDS = ("max", "min", "source")
 _STAT_FIELDS = {"probability": DEFAULT_PROBABILITY, "confidence": DEFAULT_CONFIDENCE}

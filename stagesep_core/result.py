@@ -9,13 +9,11 @@ import numpy as np
 
 from .models import headline as _hl
 from .models.headline import HEADLINE_KEYS, HEADLINE_UNITS
+from .units import DEG
 from .models.params import params_from_vehicle
 from .vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
-
-DEG = 180.0 / math.pi
-
 
 def refined_peak(values: np.ndarray) -> float:
     """Maximum of uniformly sampled ``values``, refined by a parabola through the

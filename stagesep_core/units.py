@@ -15,16 +15,21 @@ times in s, in both systems.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .vehicle import InputError
-from .vehicle_io import FT_M, SLUG_KG
+from .outputs import OUTPUTS
+from .parameters import FT_M, SLUG_KG, InputError
 
 __all__ = ["SYSTEMS", "QUANTITIES", "HEADLINE_QUANTITY", "check_system", "unit",
            "factor", "to_display", "from_display", "headline_unit", "headline_value",
-           "LBF_N"]
+           "LBF_N", "DEG", "column", "unit_suffix", "quantity_of", "file_system"]
 
 SYSTEMS = ("US", "SI")
+
+#: degrees per radian (the one conversion factor of angles and rates to their display units)
+DEG = 180.0 / math.pi
 
 #: newtons per pound-force (NIST SP 811: 1 lbf = 4.448 221 615 260 5 N)
 LBF_N = 4.4482216152605
@@ -46,27 +51,8 @@ QUANTITIES = {
     "energy": ("ft lb", "J", LBF_N * FT_M),
 }
 
-#: Quantity of each headline key of :meth:`SeparationResult.summary`.
-HEADLINE_QUANTITY = {
-    "t_front_release_s": "time",
-    "t_rear_release_s": "time",
-    "roll_between_releases_deg": "angle",
-    "upper_lateral_rate_at_front_release_deg_s": "rate",
-    "upper_lateral_rate_peak_deg_s": "rate",
-    "upper_lateral_rate_at_rear_release_deg_s": "rate",
-    "lower_lateral_rate_at_rear_release_deg_s": "rate",
-    "relative_angle_at_rear_release_deg": "angle",
-    "separation_velocity_decrease_pct": "percent",
-    "friction_peak_phase1_lb": "force",
-    "friction_peak_phase2_lb": "force",
-    "tipoff_moment_peak_ft_lb": "moment",
-    "coning_angle_at_rear_release_deg": "angle",
-    "upper_momentum_pointing_deg": "angle",
-    "upper_coning_half_angle_deg": "angle",
-    "aft_end_radial_excursion_max_ft": "length",
-    "clearance_min_ft": "length",
-    "t_aft_end_exit_s": "time",
-}
+#: Quantity of each headline key of :meth:`SeparationResult.summary` (from the outputs registry).
+HEADLINE_QUANTITY = {o.key: o.quantity for o in OUTPUTS}
 
 
 def check_system(system: str) -> str:
@@ -119,10 +105,27 @@ def headline_value(key: str, value, system: str):
     return to_display(np.float64(value), HEADLINE_QUANTITY[key], system).item()
 
 
-#: Unit suffixes of column names (the core's units), longest first, and their quantity.
+#: Unit suffixes of column names (the core's units), longest first: (US suffix,
+#: quantity, SI suffix).  The one table that reads a unit from a name.
 _SUFFIXES = (("_slug_ft2", "inertia", "_kg_m2"), ("_ft_lb", "moment", "_N_m"),
-             ("_ft_s", "speed", "_m_s"), ("_slug", "mass", "_kg"), ("_lb", "force", "_N"),
-             ("_ft", "length", "_m"))
+             ("_deg_s", "rate", "_deg_s"), ("_rad_s", "spin", "_rad_s"), ("_ft_s", "speed", "_m_s"),
+             ("_slug", "mass", "_kg"), ("_deg", "angle", "_deg"), ("_pct", "percent", "_pct"),
+             ("_lb", "force", "_N"), ("_ft", "length", "_m"), ("_s", "time", "_s"))
+
+
+def unit_suffix(name: str) -> tuple:
+    """(US unit suffix, quantity) of a column name (``"dx0_ft_s"`` -> ``("_ft_s", "speed")``),
+    ``("", None)`` for a name without one."""
+    for suffix, quantity, _ in _SUFFIXES:
+        if name.endswith(suffix):
+            return suffix, quantity
+    return "", None
+
+
+def quantity_of(name: str):
+    """Quantity of a headline key (the outputs registry) or, for any other name, of its
+    unit suffix; None for a name without one."""
+    return HEADLINE_QUANTITY.get(name) or unit_suffix(name)[1]
 
 
 def column(name: str, system: str) -> tuple[str, float]:
@@ -133,7 +136,7 @@ def column(name: str, system: str) -> tuple[str, float]:
         return name, 1.0
     for suffix, quantity, si in _SUFFIXES:
         if name.endswith(suffix):
-            return name[: -len(suffix)] + si, factor(quantity, "SI")
+            return name[: -len(suffix)] + si, factor(quantity, "SI")   # 1 for s, deg, %
     return name, 1.0
 
 

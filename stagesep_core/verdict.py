@@ -56,6 +56,7 @@ import numpy as np
 from . import orderstats
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
+from . import units
 from .result import HEADLINE_UNITS
 from .vehicle import InputError, Vehicle
 
@@ -80,19 +81,15 @@ from .exitcodes import EXIT_REQUIREMENT as EXIT_FAIL  # noqa: E402
 FAILED_SAMPLE_RULE = ("failed or non-finite samples are ranked as the worst value (+inf against "
                       "a max-limit, -inf against a min-limit) and counted as exceedances")
 
-_UNIT_SUFFIXES = (("_deg_s", "deg/s"), ("_ft_lb", "ft lb"), ("_deg", "deg"), ("_pct", "%"),
-                  ("_ft", "ft"), ("_lb", "lb"), ("_s", "s"))
-
-
 def label_and_unit(key: str) -> tuple:
     """(label, unit) of an output key: :data:`HEADLINE_UNITS`, else from the
     key's name (``clearance_min_ft`` -> ``("clearance min", "ft")``)."""
     if key in HEADLINE_UNITS:
         return HEADLINE_UNITS[key]
-    for suffix, unit in _UNIT_SUFFIXES:
-        if key.endswith(suffix):
-            return key[: -len(suffix)].replace("_", " "), unit
-    return key.replace("_", " "), ""
+    suffix, quantity = units.unit_suffix(key)      # the one table of unit suffixes
+    if quantity is None:
+        return key.replace("_", " "), ""
+    return key[: -len(suffix)].replace("_", " "), units.unit(quantity, "US")
 
 
 def _margin(side: str, limit: float, value: float) -> float:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from stagesep_core.requirements import (FUTURE_OUTPUT_KEYS, KNOWN_OUTPUT_KEYS, Limit,
+from stagesep_core.requirements import (KNOWN_OUTPUT_KEYS, Limit,
                                         load_requirements, parse_requirements)
 from stagesep_core.result import HEADLINE_KEYS
 from stagesep_core.vehicle import InputError
@@ -58,9 +58,9 @@ confidence = 0.95
     assert (req.probability, req.confidence) == (0.99, 0.95)
 
 
-def test_issue_10_keys_are_known_but_can_be_restricted():
-    for key in FUTURE_OUTPUT_KEYS:
-        assert key in KNOWN_OUTPUT_KEYS and key in HEADLINE_KEYS      # the models produce them now
+def test_every_registry_key_is_known_but_can_be_restricted():
+    assert KNOWN_OUTPUT_KEYS == HEADLINE_KEYS          # from the outputs registry
+    for key in HEADLINE_KEYS[13:]:
         req = parse_requirements({"limits": {key: {"max": 1.0}}})
         assert req.keys == (key,)
         with pytest.raises(InputError, match=f"limits.{key}.*unknown output key"):

@@ -1,6 +1,8 @@
 """The headline numbers: their keys, units and the one function that computes them.
 
-Every path reports the same numbers through :func:`headline_row`: the one-case
+The keys, labels and units come from the outputs registry
+(:mod:`stagesep_core.outputs`); this module holds the formulas.  Every path
+reports the same numbers through :func:`headline_row`: the one-case
 path (:meth:`stagesep_core.SeparationResult.summary`, from the stored histories)
 and the batch engine (each model's adaptor, from the event states and the
 refined peaks).  Both first collect the *event values* :data:`EVENT_VALUES`
@@ -12,10 +14,10 @@ floats, on numpy arrays and inside numba.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from ..outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
+from ..units import DEG, unit
 from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1
 
 __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "headline_row", "event_values",
@@ -23,55 +25,21 @@ __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES",
            "tipoff_moment",
            "relative_angle", "printed_relative_angle"]
 
-#: Keys of ``summary()``, of ``stagesep run --json`` and of the batch engine's columns, in order.
-HEADLINE_KEYS = (
-    "t_front_release_s",
-    "t_rear_release_s",
-    "roll_between_releases_deg",
-    "upper_lateral_rate_at_front_release_deg_s",
-    "upper_lateral_rate_peak_deg_s",
-    "upper_lateral_rate_at_rear_release_deg_s",
-    "lower_lateral_rate_at_rear_release_deg_s",
-    "relative_angle_at_rear_release_deg",
-    "separation_velocity_decrease_pct",
-    "friction_peak_phase1_lb",
-    "friction_peak_phase2_lb",
-    "tipoff_moment_peak_ft_lb",
-    "coning_angle_at_rear_release_deg",
-    "upper_momentum_pointing_deg",
-    "upper_coning_half_angle_deg",
-    "aft_end_radial_excursion_max_ft",
-    "clearance_min_ft",
-    "t_aft_end_exit_s",
-)
+#: Human-readable label and unit (the core's) of each headline key.
+HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 
-#: Keys only the ``exact`` model computes (NaN from the reduced models, which do not
-#: track the stages' absolute attitudes); the last three also need the vehicle's
-#: clearance geometry (NaN without it).
-EXACT_ONLY_KEYS = ("upper_momentum_pointing_deg", "aft_end_radial_excursion_max_ft",
-                   "clearance_min_ft", "t_aft_end_exit_s")
-
-#: Human-readable label and unit of each headline key.
-HEADLINE_UNITS = {
-    "t_front_release_s": ("front-shoe release time", "s"),
-    "t_rear_release_s": ("rear-shoe release time", "s"),
-    "roll_between_releases_deg": ("roll between releases", "deg"),
-    "upper_lateral_rate_at_front_release_deg_s": ("upper lateral rate at front release", "deg/s"),
-    "upper_lateral_rate_peak_deg_s": ("upper lateral rate, phase-2 peak", "deg/s"),
-    "upper_lateral_rate_at_rear_release_deg_s": ("upper lateral rate at rear release", "deg/s"),
-    "lower_lateral_rate_at_rear_release_deg_s": ("lower lateral rate at rear release", "deg/s"),
-    "relative_angle_at_rear_release_deg": ("relative angle at rear release", "deg"),
-    "separation_velocity_decrease_pct": ("separation velocity decrease", "%"),
-    "friction_peak_phase1_lb": ("friction peak, phase 1", "lb"),
-    "friction_peak_phase2_lb": ("friction peak, phase 2", "lb"),
-    "tipoff_moment_peak_ft_lb": ("tip-off moment peak (phase 2)", "ft lb"),
-    "coning_angle_at_rear_release_deg": ("coning angle at rear release, Eq. (60)", "deg"),
-    "upper_momentum_pointing_deg": ("upper momentum pointing", "deg"),
-    "upper_coning_half_angle_deg": ("upper coning half-angle at rear release", "deg"),
-    "aft_end_radial_excursion_max_ft": ("aft-end radial excursion max", "ft"),
-    "clearance_min_ft": ("clearance min", "ft"),
-    "t_aft_end_exit_s": ("aft-end exit time", "s"),
-}
+# Column of each number headline_row writes (numba reads these as constants).
+(H_T_FRONT, H_T_REAR, H_ROLL, H_LAT_FRONT, H_LAT_PEAK, H_LAT_REAR, H_LOWER_LAT_REAR, H_REL_REAR,
+ H_DX_DECREASE, H_FRICTION1, H_FRICTION2, H_TIPOFF, H_CONING, H_POINTING, H_HALF_ANGLE,
+ H_EXCURSION, H_CLEARANCE, H_T_EXIT) = (HEADLINE_KEYS.index(k) for k in (
+    "t_front_release_s", "t_rear_release_s", "roll_between_releases_deg",
+    "upper_lateral_rate_at_front_release_deg_s", "upper_lateral_rate_peak_deg_s",
+    "upper_lateral_rate_at_rear_release_deg_s", "lower_lateral_rate_at_rear_release_deg_s",
+    "relative_angle_at_rear_release_deg", "separation_velocity_decrease_pct",
+    "friction_peak_phase1_lb", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb",
+    "coning_angle_at_rear_release_deg", "upper_momentum_pointing_deg",
+    "upper_coning_half_angle_deg", "aft_end_radial_excursion_max_ft", "clearance_min_ft",
+    "t_aft_end_exit_s"))
 
 #: What :func:`headline_row` needs, in core units, in this order.
 EVENT_VALUES = (
@@ -96,23 +64,17 @@ EVENT_VALUES = (
  EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT
  ) = range(len(EVENT_VALUES))
 
-DEG = 180.0 / math.pi
-
-
 def friction_force(mu, f1, f2, g1, g2):
     """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
     return mu * (np.abs(f1) + np.abs(f2) + np.abs(g1) + np.abs(g2))  # Eq. (26), magnitude
-
 
 def lateral_rate(q, r):
     """(q² + r²)^½, rad/s."""
     return np.sqrt(q * q + r * r)
 
-
 def coning_angle(p, q1, r1, P):
     """Eq. (60): atan[(I_yy1/I_xx1)(q1² + r1²)^½ / p], rad."""
     return np.arctan(P[IYY1] / P[IXX1] * lateral_rate(q1, r1) / p)  # Eq. (60)
-
 
 def coning_half_angle(p, q, r, P):
     """Angle between the upper stage's x axis and its angular momentum about its c.g., rad.
@@ -126,50 +88,44 @@ def coning_half_angle(p, q, r, P):
     hz = -P[IXZ1] * p - P[IYZ1] * q + P[IZZ1] * r
     return np.arctan2(np.sqrt(hy * hy + hz * hz), hx)
 
-
 def vector_angle(ax, ay, az, bx, by, bz):
     """Angle between two vectors, rad: atan2(|a × b|, a · b) (accurate near 0 and π)."""
     cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz)
 
-
 def tipoff_moment(f1, g1, P):
     """Eq. (61): l1 (f1² + g1²)^½, ft lb."""
     return P[L1] * np.sqrt(f1 * f1 + g1 * g1)  # Eq. (61)
-
 
 def relative_angle(thy, thz):
     """Angle between the centerlines from the small relative rotation (θy, θz), rad."""
     return np.sqrt(thy * thy + thz * thz)
 
-
 def printed_relative_angle(int_dq, int_dr):
     """Eqs. (58)-(59): asin(R/l6), R/l6 = {[∫(r2 − r1)]² + [∫(q1 − q2)]²}^½, rad."""
     return np.arcsin(np.minimum(1.0, np.sqrt(int_dq * int_dq + int_dr * int_dr)))
 
-
 def headline_row(ev, P, out):
     """Fill ``out`` (layout :data:`HEADLINE_KEYS`, report units) from the event values ``ev``."""
-    out[0] = ev[EV_T_FRONT]
-    out[1] = ev[EV_T_REAR]
-    out[2] = (ev[EV_ROLL_REAR] - ev[EV_ROLL_FRONT]) * DEG
-    out[3] = lateral_rate(ev[EV_Q1_FRONT], ev[EV_R1_FRONT]) * DEG
-    out[4] = ev[EV_LAT_PEAK] * DEG
-    out[5] = lateral_rate(ev[EV_Q1_REAR], ev[EV_R1_REAR]) * DEG
-    out[6] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
-    out[7] = ev[EV_REL_REAR] * DEG
+    out[H_T_FRONT] = ev[EV_T_FRONT]
+    out[H_T_REAR] = ev[EV_T_REAR]
+    out[H_ROLL] = (ev[EV_ROLL_REAR] - ev[EV_ROLL_FRONT]) * DEG
+    out[H_LAT_FRONT] = lateral_rate(ev[EV_Q1_FRONT], ev[EV_R1_FRONT]) * DEG
+    out[H_LAT_PEAK] = ev[EV_LAT_PEAK] * DEG
+    out[H_LAT_REAR] = lateral_rate(ev[EV_Q1_REAR], ev[EV_R1_REAR]) * DEG
+    out[H_LOWER_LAT_REAR] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
+    out[H_REL_REAR] = ev[EV_REL_REAR] * DEG
     dx0 = P[DX0]
-    out[8] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
-    out[9] = ev[EV_FRICTION1]
-    out[10] = ev[EV_FRICTION2]
-    out[11] = ev[EV_TIPOFF]
-    out[12] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG   # Eq. (60)
-    out[13] = ev[EV_POINTING] * DEG
-    out[14] = coning_half_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG
-    out[15] = ev[EV_EXCURSION]
-    out[16] = P[BORE_RADIUS] - ev[EV_CIRCLE]
-    out[17] = ev[EV_T_EXIT]
-
+    out[H_DX_DECREASE] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
+    out[H_FRICTION1] = ev[EV_FRICTION1]
+    out[H_FRICTION2] = ev[EV_FRICTION2]
+    out[H_TIPOFF] = ev[EV_TIPOFF]
+    out[H_CONING] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG  # Eq. (60)
+    out[H_POINTING] = ev[EV_POINTING] * DEG
+    out[H_HALF_ANGLE] = coning_half_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG
+    out[H_EXCURSION] = ev[EV_EXCURSION]
+    out[H_CLEARANCE] = P[BORE_RADIUS] - ev[EV_CIRCLE]
+    out[H_T_EXIT] = ev[EV_T_EXIT]
 
 def event_values():
     """An empty event-value vector (layout :data:`EVENT_VALUES`): zeros, and NaN for the

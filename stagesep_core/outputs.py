@@ -1,0 +1,161 @@
+"""The outputs registry: one record per headline number.
+
+Every list of outputs in the package derives from :data:`OUTPUTS`: the keys of
+``summary()`` and of the batch engine's columns (:data:`HEADLINE_KEYS`, in this
+order), their labels in CLI tables, report tables and charts, their physical
+quantity (for US/SI conversion, :mod:`stagesep_core.units`), their display
+format, the keys a requirements file may name, and which models and vehicles
+can give them (:func:`unavailable`, the one availability rule).
+
+Adding an output = one :class:`Output` record appended here, plus the code
+that measures it (its event value and its line in
+:func:`stagesep_core.models.headline.headline_row`).
+
+This module imports only :class:`InputError` from the package: every layer may use it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .parameters import InputError
+
+__all__ = ["Output", "OUTPUTS", "BY_KEY", "HEADLINE_KEYS", "EXACT_ONLY_KEYS", "ATTITUDES",
+           "GEOMETRY", "output", "unavailable", "check_available"]
+
+#: What a model or a vehicle must represent for an output to exist:
+#: ``ATTITUDES``: the stages' absolute attitudes (the exact model; the reduced
+#: models track relative rates only); ``GEOMETRY``: the vehicle's clearance
+#: geometry (upper aft end, lower bore).
+ATTITUDES = "attitudes"
+GEOMETRY = "geometry"
+
+_WHY = {ATTITUDES: "needs a model that tracks the stages' attitudes (exact)",
+        GEOMETRY: "needs the vehicle's clearance geometry (upper.aft_end, upper.aft_radius, "
+                  "lower.forward_end, lower.bore_radius)"}
+
+
+@dataclass(frozen=True)
+class Output:
+    """One headline number.
+
+    Attributes
+    ----------
+    key : str
+        Name in ``summary()``, JSON, CSV headers and requirements files; its
+        suffix is its unit in the core's system (``_ft_lb``, ``_deg_s``, ...).
+    label : str
+        Long label (CLI tables, verdicts).
+    table : str
+        Label in the report's tables (may hold LaTeX math).
+    quantity : str
+        Physical quantity, a key of :data:`stagesep_core.units.QUANTITIES`.
+    fmt : str
+        Display format of report tables.
+    requires : frozenset of str
+        What a model/vehicle must represent (:data:`ATTITUDES`, :data:`GEOMETRY`).
+    short : str or None
+        Chart-axis and verdict-table label (None: ``label``).
+    """
+
+    key: str
+    label: str
+    table: str
+    quantity: str
+    fmt: str
+    requires: frozenset = frozenset()
+    short: str | None = None
+
+    @property
+    def chart(self) -> str:
+        """The chart-axis and verdict-table label."""
+        return self.short or self.label
+
+
+_A, _AG = frozenset({ATTITUDES}), frozenset({ATTITUDES, GEOMETRY})
+
+#: Every headline number, in column order.
+OUTPUTS = (
+    Output("t_front_release_s", "front-shoe release time", "front-shoe release time",
+           "time", ".4f"),
+    Output("t_rear_release_s", "rear-shoe release time", "rear-shoe release time", "time", ".4f"),
+    Output("roll_between_releases_deg", "roll between releases", "roll between the releases",
+           "angle", ".1f"),
+    Output("upper_lateral_rate_at_front_release_deg_s", "upper lateral rate at front release",
+           "rate at front release", "rate", ".3f"),
+    Output("upper_lateral_rate_peak_deg_s", "upper lateral rate, phase-2 peak",
+           "peak rate, phase 2", "rate", ".2f"),
+    Output("upper_lateral_rate_at_rear_release_deg_s", "upper lateral rate at rear release",
+           "rate at rear release", "rate", ".2f"),
+    Output("lower_lateral_rate_at_rear_release_deg_s", "lower lateral rate at rear release",
+           "lower-stage rate at rear release", "rate", ".2f"),
+    Output("relative_angle_at_rear_release_deg", "relative angle at rear release",
+           "relative angle at rear release", "angle", ".3f"),
+    Output("separation_velocity_decrease_pct", "separation velocity decrease",
+           r"$\Delta\dot x$ decrease", "percent", ".2f"),
+    Output("friction_peak_phase1_lb", "friction peak, phase 1", "friction peak, phase 1",
+           "force", ".4g"),
+    Output("friction_peak_phase2_lb", "friction peak, phase 2", "friction peak, phase 2",
+           "force", ".4g"),
+    Output("tipoff_moment_peak_ft_lb", "tip-off moment peak (phase 2)", "tip-off moment peak",
+           "moment", ".4g", short="tip-off moment peak"),
+    Output("coning_angle_at_rear_release_deg", "coning angle at rear release, Eq. (60)",
+           "coning angle at rear release", "angle", ".2f", short="coning angle, Eq. (60)"),
+    Output("upper_momentum_pointing_deg", "upper momentum pointing",
+           "angular-momentum pointing error", "angle", ".2f", _A,
+           short="angular-momentum pointing error"),
+    Output("upper_coning_half_angle_deg", "upper coning half-angle at rear release",
+           "coning half-angle at rear release", "angle", ".2f", short="coning half-angle"),
+    Output("aft_end_radial_excursion_max_ft", "aft-end radial excursion max",
+           "aft-end radial excursion", "length", ".4f", _AG, short="aft-end radial excursion"),
+    Output("clearance_min_ft", "clearance min", "minimum clearance", "length", ".4f", _AG,
+           short="minimum clearance"),
+    Output("t_aft_end_exit_s", "aft-end exit time", "aft-end exit time", "time", ".4f", _AG),
+)
+
+#: ``{key: Output}``.
+BY_KEY = {o.key: o for o in OUTPUTS}
+if len(BY_KEY) != len(OUTPUTS):   # pragma: no cover - a registry edit gone wrong
+    raise ValueError("outputs registry: duplicate key")
+
+#: Keys of ``summary()``, of ``stagesep run --json`` and of the batch engine's columns, in order.
+HEADLINE_KEYS = tuple(o.key for o in OUTPUTS)
+
+#: Keys only a model that tracks attitudes gives (NaN from the reduced models); those
+#: that also need the clearance geometry are NaN without it.
+EXACT_ONLY_KEYS = tuple(o.key for o in OUTPUTS if ATTITUDES in o.requires)
+
+
+def output(key: str) -> Output:
+    """The record of ``key``; ``InputError`` naming the known keys if there is none."""
+    try:
+        return BY_KEY[key]
+    except (KeyError, TypeError):
+        raise InputError("output", key, "must be a headline key: " + ", ".join(HEADLINE_KEYS)) \
+            from None
+
+
+def unavailable(key: str, represents, has_geometry: bool) -> str:
+    """Why ``key`` cannot be given ("" if it can): the one availability rule.
+
+    Parameters
+    ----------
+    key : str
+        Output key.
+    represents : iterable of str
+        What the model represents (its entry in the model table).
+    has_geometry : bool
+        Whether the vehicle has its clearance geometry.
+    """
+    have = set(represents) | ({GEOMETRY} if has_geometry else set())
+    missing = sorted(output(key).requires - have)
+    return "; ".join(_WHY[m] for m in missing)
+
+
+def check_available(keys, model: str, represents, has_geometry: bool, what: str = "output"):
+    """``InputError`` for the first of ``keys`` that cannot be given, naming it and why."""
+    for key in keys:
+        why = unavailable(key, represents, has_geometry)
+        if why:
+            raise InputError(what, key, f"is not computed with model {model!r} for this "
+                                        f"vehicle: it {why}")
