@@ -53,6 +53,10 @@ __all__ = [
     "min_samples",
     "bound",
     "exceedance_upper_bound",
+    "exceedance_lower_bound",
+    "decide",
+    "samples_to_decide",
+    "bound_scatter",
 ]
 
 #: Default coverage: the 3-sigma one-sided normal probability, 99.865 %.
@@ -185,3 +189,97 @@ def exceedance_upper_bound(k: int, n: int, c: float) -> float:
     if n == 0:
         return float("nan")
     return 1.0 if k == n else float(betaincinv(k + 1, n - k, c))
+
+
+def exceedance_lower_bound(k: int, n: int, c: float) -> float:
+    """One-sided Clopper-Pearson lower c-confidence bound on a probability
+    observed as k successes in n trials (0 when k = 0; NaN when n = 0)."""
+    from scipy.special import betaincinv
+
+    k, n, c = _count("k", k), _count("n", n), _level("confidence", c)
+    if k > n:
+        raise InputError("k", k, f"must be <= n = {n}")
+    if n == 0:
+        return float("nan")
+    return 0.0 if k == 0 else float(betaincinv(k, n - k + 1, 1.0 - c))
+
+
+def decide(k: int, n: int, p: float, c: float) -> str:
+    """Outcome of "P(exceed) <= 1 - p" from k exceedances in n samples at confidence c.
+
+    ``"pass"`` when the one-sided upper Clopper-Pearson bound is <= 1 - p
+    (demonstrated; the same as the order-statistic bound within the limit),
+    ``"fail"`` when the one-sided lower bound is > 1 - p (violated with
+    confidence c), else ``"undetermined"`` (the data cannot decide).
+    """
+    p = _level("probability", p)
+    if n and exceedance_upper_bound(k, n, c) <= 1.0 - p:
+        return "pass"
+    if n and exceedance_lower_bound(k, n, c) > 1.0 - p:
+        return "fail"
+    return "undetermined"
+
+
+def samples_to_decide(k: int, n: int, p: float, c: float, cap: int = 10**9) -> int | None:
+    """The N that would likely decide an undetermined requirement.
+
+    The smallest N at which the expected count ``round(q N)``, with q the
+    observed rate k/n, decides it (:func:`decide`); with k = 0 that is
+    :func:`min_samples`.  None when already decided, when q = 1 - p exactly
+    (no N decides), or beyond ``cap``.
+    """
+    p, c = _level("probability", p), _level("confidence", c)
+    if decide(k, n, p, c) != "undetermined":
+        return None
+    q = k / n if n else 0.0
+    if q == 1.0 - p:
+        return None
+
+    def decided(m: int) -> bool:
+        return decide(min(m, int(round(q * m))), m, p, c) != "undetermined"
+
+    hi = max(n, 1)
+    while not decided(hi):
+        hi *= 2
+        if hi > cap:
+            return None
+    lo = max(n, 1)                      # undecided here (or n = 0)
+    while hi - lo > max(1, lo // 1000):     # to 0.1 %: the count is rounded anyway
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if decided(mid) else (mid, hi)
+    return int(hi)
+
+
+def bound_scatter(sorted_values, rank: int, level: float = 0.90) -> tuple:
+    """Range of the order-statistic bound over repeated Monte Carlos of the same N.
+
+    The bound X_(r) of N samples is F^-1(U_(r)) with U_(r) ~ Beta(r, N + 1 - r);
+    its central ``level`` range is F^-1 at that Beta's quantiles, estimated
+    here by the samples' own order statistics at those levels.  An end whose
+    level lies beyond the sample extremes cannot be estimated and is None
+    (the upper end of a bound that is the sample maximum).
+
+    Parameters
+    ----------
+    sorted_values : array_like
+        All N samples sorted ascending (failed samples as +-inf).
+    rank : int
+        Rank r of the bound (1-based).
+    level : float
+        Central probability of the range.
+
+    Returns
+    -------
+    (low, high) : tuple of float or None
+    """
+    from scipy.special import betaincinv
+
+    x = np.asarray(sorted_values, dtype=float)
+    n = x.size
+    level = _level("level", level)
+    out = []
+    for tail in ((1.0 - level) / 2.0, (1.0 + level) / 2.0):
+        u = float(betaincinv(rank, n + 1 - rank, tail))
+        j = math.ceil(n * u)            # the empirical u-quantile is X_(ceil(N u))
+        out.append(float(x[j - 1]) if 1 <= j <= n and u < 1.0 - 0.5 / n else None)
+    return tuple(out)

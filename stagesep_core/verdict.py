@@ -22,28 +22,17 @@ Failed samples (rule)
     failures by status.
 
 Outcome and exit code (for ``stagesep check``)
-    A row passes when its nominal value and (with samples) its bound are
-    within the limit.  A row whose bound cannot be formed (N below
-    :func:`~stagesep_core.orderstats.min_samples`) is *undetermined*.  The
-    verdict is ``pass`` (exit 0) when every row passes, otherwise ``fail``
-    (exit 4) -- an undetermined row is not a pass; bad input raises
-    :class:`~stagesep_core.vehicle.InputError` (exit 2).
-
-Example of :meth:`Verdict.format_table`: ``check(scanner(1),
-"examples/scanner-requirements.toml", samples=2000, seed=1, model="corrected")``,
-the output the future ``stagesep check --requirements examples/scanner-requirements.toml
---samples 2000 --seed 1 --model corrected`` prints (exit code 4)::
-
-    Separation verdict: Scanner case 1, model corrected, requirements examples/scanner-requirements.toml
-    Bound: 99.865 % coverage at 90 % confidence (order statistics); 2000 samples, seed 1, 0 failed
-    requirement                             unit    limit  nominal       margin  bound       rank          margin        P(exceed)            90 % CI  verdict
-    upper lateral rate at rear release      deg/s   <= 15    7.578  7.422 (49%)  16.87  2000/2000   -1.872 (-12%)  12/2000 = 0.006   [0.0035, 0.0097]  FAIL
-    coning angle at rear release, Eq. (60)  deg     <= 10     5.33   4.67 (47%)  11.76  2000/2000   -1.762 (-18%)  22/2000 = 0.011    [0.0075, 0.016]  FAIL
-    relative angle at rear release          deg      <= 2   0.8706  1.129 (56%)  2.084  2000/2000  -0.08444 (-4%)  1/2000 = 0.0005  [2.6e-05, 0.0024]  FAIL
-    tip-off moment peak (phase 2)           ft lb  <= 800    349.9  450.1 (56%)  856.9  2000/2000    -56.86 (-7%)  1/2000 = 0.0005  [2.6e-05, 0.0024]  FAIL
-    friction peak, phase 1                  lb     <= 100    31.99  68.01 (68%)  84.24  2000/2000     15.76 (16%)       0/2000 = 0        [0, 0.0015]  pass
-    separation velocity decrease            %       <= 10    3.251  6.749 (67%)  9.159  2000/2000      0.841 (8%)       0/2000 = 0        [0, 0.0015]  pass
-    verdict: FAIL (4 failed of 6 requirements)
+    Each row is ``pass`` (the one-sided Clopper-Pearson upper bound on its
+    exceedance probability is <= 1 - p: demonstrated; the same as the
+    order-statistic bound within the limit), ``fail`` (the nominal is beyond
+    the limit, or the lower bound is > 1 - p: violated with that confidence)
+    or ``undetermined`` (neither; the row says how many samples would likely
+    decide it).  The verdict is ``pass`` (exit 0) when every row passes,
+    ``fail`` when any fails, else ``undetermined``; both exit 4 (a requirement
+    not demonstrated is not met).  Bad input raises
+    :class:`~stagesep_core.vehicle.InputError` (exit 2).  With
+    ``samples="auto"`` the samples come in the planned looks of
+    :mod:`stagesep_core.sequential`.  Examples in ``docs/verdicts.md``.
 """
 
 from __future__ import annotations
@@ -130,9 +119,23 @@ class StatisticalCheck:
     p_exceed, ci_low, ci_high : float
         exceed / n and its two-sided Clopper-Pearson interval at the
         requirements' confidence.
-    p_exceed_upper : float
-        One-sided Clopper-Pearson upper bound at that confidence (the bound
-        passes exactly when this is <= 1 - probability).
+    p_exceed_upper, p_exceed_lower : float
+        One-sided Clopper-Pearson upper and lower bounds at the deciding
+        confidence (the bound is within the limit exactly when the upper one
+        is <= 1 - probability).
+    outcome : str
+        ``"pass"`` (upper bound <= 1 - p), ``"fail"`` (lower bound > 1 - p)
+        or ``"undetermined"`` (:func:`stagesep_core.orderstats.decide`).
+    samples_to_decide : int or None
+        For an undetermined row, the N at which the observed exceedance rate
+        would decide it (:func:`~stagesep_core.orderstats.samples_to_decide`).
+    scatter : tuple
+        (low, high) 90 % range of the bound over repeated Monte Carlos of n
+        samples (:func:`~stagesep_core.orderstats.bound_scatter`; None ends
+        lie beyond the samples).
+    confidence : float
+        Confidence the outcome and the one-sided bounds use (the requirements'
+        own, or the per-look confidence of a sequential run).
     note : str
     """
 
@@ -149,6 +152,11 @@ class StatisticalCheck:
     ci_low: float
     ci_high: float
     p_exceed_upper: float
+    p_exceed_lower: float = math.nan
+    outcome: str = "undetermined"
+    samples_to_decide: int | None = None
+    scatter: tuple = (None, None)
+    confidence: float = math.nan
     note: str = ""
 
 
@@ -183,15 +191,12 @@ class VerdictRow:
 
     @property
     def outcome(self) -> str:
-        """``"pass"``, ``"fail"`` or ``"undetermined"`` (bound not formed)."""
+        """``"pass"``, ``"fail"`` or ``"undetermined"``: a nominal value beyond the
+        limit fails; with samples, the statistics decide (:class:`StatisticalCheck`)."""
         if not self.nominal_passed:
             return "fail"
         st = self.statistics
-        if st is None:
-            return "pass"
-        if st.passed is None:
-            return "undetermined"
-        return "pass" if st.passed else "fail"
+        return "pass" if st is None else st.outcome
 
     @property
     def passed(self) -> bool:
@@ -222,6 +227,10 @@ class Verdict:
         ``{status text: count}`` of the samples that did not complete.
     seed : int or None
     notes : list of str
+    joint : dict or None
+        With samples: the all-requirements statement (:func:`_joint`).
+    sequential : dict or None
+        With ``samples="auto"``: the looks, the per-look confidence, where it stopped.
     """
 
     rows: list
@@ -233,11 +242,17 @@ class Verdict:
     status_counts: dict = field(default_factory=dict)
     seed: int | None = None
     notes: list = field(default_factory=list)
+    joint: dict | None = None
+    sequential: dict | None = None
 
     @property
     def outcome(self) -> str:
-        """``"pass"`` when every row passes, else ``"fail"``."""
-        return "pass" if all(r.passed for r in self.rows) else "fail"
+        """``"pass"`` when every row passes, ``"fail"`` when any fails, else
+        ``"undetermined"`` (not demonstrated: more samples could decide)."""
+        outcomes = {r.outcome for r in self.rows}
+        if outcomes <= {"pass"}:
+            return "pass"
+        return "fail" if "fail" in outcomes else "undetermined"
 
     @property
     def passed(self) -> bool:
@@ -248,39 +263,50 @@ class Verdict:
         return EXIT_PASS if self.passed else EXIT_FAIL
 
     def to_json(self) -> dict:
-        """A plain, JSON-able dict (units as in the key names; inf/NaN -> None)."""
+        """A plain, JSON-able dict (units as in the key names; inf/NaN -> None).
+
+        Per row: ``outcome``, ``bound`` (the order statistic), ``bound_scatter``,
+        ``limit``, ``margin`` (of the bound with samples, else of the nominal;
+        ``nominal_margin`` always), ``exceedances``, ``samples``,
+        ``p_exceed_estimate``, ``p_exceed_upper``, ``p_exceed_lower`` (one-sided,
+        at ``confidence``), ``samples_to_decide`` (null when decided).
+        """
         req = self.requirements
         rows = []
         for r in self.rows:
             label, unit = label_and_unit(r.key)
             d = {"key": r.key, "label": label, "unit": unit, "side": r.side, "limit": r.limit,
                  "source": r.source, "nominal": _json_float(r.nominal),
-                 "margin": _json_float(r.margin),
+                 "margin": _json_float(r.margin), "nominal_margin": _json_float(r.margin),
                  "relative_margin": _json_float(r.relative_margin),
                  "nominal_passed": r.nominal_passed, "outcome": r.outcome, "passed": r.passed,
                  "note": r.note}
             st = r.statistics
             if st is not None:
-                d["bound"] = {"value": _json_float(st.value), "rank": st.rank, "n": st.n,
-                              "n_failed": st.n_failed, "min_samples": st.min_samples,
-                              "margin": _json_float(st.margin),
-                              "relative_margin": _json_float(st.relative_margin),
-                              "passed": st.passed, "note": st.note,
-                              "infinite": st.value is not None and not math.isfinite(st.value)}
-                d["exceedance"] = {"count": st.exceed, "n": st.n, "p": _json_float(st.p_exceed),
-                                   "ci_low": _json_float(st.ci_low),
-                                   "ci_high": _json_float(st.ci_high),
-                                   "ci_confidence": req.confidence,
-                                   "ci_method": "clopper-pearson",
-                                   "upper_one_sided": _json_float(st.p_exceed_upper)}
+                d.update({
+                    "bound": _json_float(st.value), "bound_rank": st.rank,
+                    "bound_infinite": st.value is not None and not math.isfinite(st.value),
+                    "bound_scatter": [_json_float(x) for x in st.scatter],
+                    "bound_within_limit": st.passed, "min_samples": st.min_samples,
+                    "margin": _json_float(st.margin),
+                    "relative_margin": _json_float(st.relative_margin),
+                    "exceedances": st.exceed, "samples": st.n, "failed_samples": st.n_failed,
+                    "p_exceed_estimate": _json_float(st.p_exceed),
+                    "p_exceed_upper": _json_float(st.p_exceed_upper),
+                    "p_exceed_lower": _json_float(st.p_exceed_lower),
+                    "confidence": st.confidence, "samples_to_decide": st.samples_to_decide,
+                    "statistics_outcome": st.outcome, "statistics_note": st.note,
+                    "p_exceed_two_sided": [_json_float(st.ci_low), _json_float(st.ci_high)]})
             rows.append(d)
+        joint = None if self.joint is None else {k: (_json_float(v) if isinstance(v, float) else v)
+                                                 for k, v in self.joint.items()}
         return {"requirements": req.source, "vehicle": self.vehicle, "model": self.model,
                 "probability": req.probability, "confidence": req.confidence,
                 "samples": self.n_samples, "seed": self.seed, "failed_samples": self.n_failed,
                 "status_counts": dict(self.status_counts),
                 "failed_sample_rule": FAILED_SAMPLE_RULE, "outcome": self.outcome,
-                "passed": self.passed, "exit_code": self.exit_code(), "rows": rows,
-                "notes": list(self.notes)}
+                "passed": self.passed, "exit_code": self.exit_code(), "joint": joint,
+                "sequential": self.sequential, "rows": rows, "notes": list(self.notes)}
 
     def format_table(self) -> str:
         """Aligned text: one line per requirement, then the overall verdict."""
@@ -291,30 +317,68 @@ class Verdict:
 # Evaluation
 # ==========================================================================
 def _statistics(side: str, limit: float, values: np.ndarray, failed: np.ndarray,
-                p: float, c: float) -> StatisticalCheck:
-    """Order-statistic bound and exceedance of one requirement side."""
+                p: float, c: float, c_decide: float | None = None) -> StatisticalCheck:
+    """Order-statistic bound, exceedance and outcome of one requirement side
+    (``c_decide``: the confidence of the outcome and one-sided bounds, default c)."""
+    c_decide = c if c_decide is None else c_decide
     n = int(values.size)
     f = int(failed.sum())
     worst = math.inf if side == "max" else -math.inf
     x = np.where(failed, worst, values)
-    n_min = orderstats.min_samples(p, c)
+    n_min = orderstats.min_samples(p, c_decide)
     beyond = (x > limit) if side == "max" else (x < limit)
     k = int(beyond.sum())                       # failed samples are beyond by construction
     lo, hi = binomial_interval(k, n, c) if n else (math.nan, math.nan)
-    up = orderstats.exceedance_upper_bound(k, n, c) if n else math.nan
-    rank = (orderstats.upper_bound_rank if side == "max" else orderstats.lower_bound_rank)(n, p, c)
+    up = orderstats.exceedance_upper_bound(k, n, c_decide) if n else math.nan
+    down = orderstats.exceedance_lower_bound(k, n, c_decide) if n else math.nan
+    outcome = orderstats.decide(k, n, p, c_decide)
+    to_decide = orderstats.samples_to_decide(k, n, p, c_decide)
+    common = dict(p_exceed_lower=down, outcome=outcome, samples_to_decide=to_decide,
+                  confidence=c_decide)
+    rank = (orderstats.upper_bound_rank if side == "max" else orderstats.lower_bound_rank)(
+        n, p, c_decide)
     if rank is None:
         return StatisticalCheck(n, f, None, None, n_min, None, None, None, k,
                                 k / n if n else math.nan, lo, hi, up,
-                                note=f"N too small: need >= {n_min} samples (have {n})")
-    value = float(np.sort(x)[rank - 1])
+                                note=f"N too small: need >= {n_min} samples (have {n})", **common)
+    xs = np.sort(x)
+    value = float(xs[rank - 1])
+    scatter = orderstats.bound_scatter(xs, rank)
+    if side == "min":                           # the mirror image: scatter of -X at rank n+1-s
+        hi_lo = orderstats.bound_scatter(-xs[::-1], n + 1 - rank)
+        scatter = tuple(None if v is None else -v for v in hi_lo[::-1])
     margin = _margin(side, limit, value)
     note = ""
     if not math.isfinite(value):
         note = f"the bound's rank {rank} of {n} falls on a failed sample ({f} failed)"
     passed = bool(margin >= 0.0)
     return StatisticalCheck(n, f, rank, value, n_min, margin, _relative(margin, limit), passed,
-                            k, k / n, lo, hi, up, note=note)
+                            k, k / n, lo, hi, up, scatter=scatter, note=note, **common)
+
+
+def _joint(requirements: Requirements, samples, c_decide: float) -> dict:
+    """The all-requirements statement: samples beyond at least one limit (failed ones
+    included), its one-sided bounds and outcome against 1 - p, and the Bonferroni
+    confidence that every requirement holds when every row passes."""
+    p, c = requirements.probability, requirements.confidence
+    status = np.asarray(samples.status)
+    any_beyond = np.zeros(status.size, bool)
+    n_sides = 0
+    for lim in requirements.limits:
+        vals = np.asarray(samples.column(lim.key), dtype=float)
+        failed = (status != 0) | ~np.isfinite(vals)
+        for side in lim.sides:
+            limit = float(getattr(lim, side))
+            any_beyond |= failed | ((vals > limit) if side == "max" else (vals < limit))
+            n_sides += 1
+    n, k = int(status.size), int(any_beyond.sum())
+    return {"exceedances": k, "samples": n,
+            "p_exceed_estimate": k / n if n else math.nan,
+            "p_exceed_upper": orderstats.exceedance_upper_bound(k, n, c_decide) if n else math.nan,
+            "p_exceed_lower": orderstats.exceedance_lower_bound(k, n, c_decide) if n else math.nan,
+            "outcome": orderstats.decide(k, n, p, c_decide), "confidence": c_decide,
+            "requirements": n_sides,
+            "bonferroni_confidence": max(0.0, 1.0 - n_sides * (1.0 - c))}
 
 
 def _available(nominal, samples) -> set:
@@ -333,7 +397,8 @@ def _status_counts(status: np.ndarray) -> dict:
     return {_status_text(int(c)): int(n) for c, n in zip(codes, counts)}
 
 
-def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req) -> VerdictRow:
+def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
+         c_decide=None) -> VerdictRow:
     limit = float(getattr(lim, side))
     value = math.nan if not nominal or nominal.get(lim.key) is None else float(nominal[lim.key])
     note = nominal_note
@@ -348,13 +413,14 @@ def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req) -> Ver
     if samples is not None:
         vals = np.asarray(samples.column(lim.key), dtype=float)
         failed = (np.asarray(samples.status) != 0) | ~np.isfinite(vals)
-        st = _statistics(side, limit, vals, failed, req.probability, req.confidence)
+        st = _statistics(side, limit, vals, failed, req.probability, req.confidence, c_decide)
     return VerdictRow(lim.key, side, limit, lim.source, value, margin, rel, ok, st, note)
 
 
 def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
              vehicle: str = "", model: str = "", seed: int | None = None,
-             nominal_error: str = "") -> Verdict:
+             nominal_error: str = "", confidence: float | None = None,
+             sequential: dict | None = None) -> Verdict:
     """Check requirements against a nominal summary and optional samples.
 
     Parameters
@@ -372,6 +438,11 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
         Monte Carlo seed, for the report (default ``samples.seed``).
     nominal_error : str
         Why the nominal run has no numbers (shown in each row's note).
+    confidence : float, optional
+        Confidence of the outcomes and one-sided bounds (default the
+        requirements'; a sequential run passes its per-look confidence).
+    sequential : dict, optional
+        How a sequential run stopped (kept in :attr:`Verdict.sequential`).
 
     Returns
     -------
@@ -392,7 +463,8 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
                              "is not an output of this model and version; available: "
                              + ", ".join(sorted(avail)))
     note = f"nominal run failed: {nominal_error}" if not nominal else ""
-    rows = [_row(lim, side, nominal, note, samples, requirements)
+    c_decide = requirements.confidence if confidence is None else confidence
+    rows = [_row(lim, side, nominal, note, samples, requirements, c_decide)
             for lim in requirements.limits for side in lim.sides]
     v = Verdict(rows=rows, requirements=requirements,
                 vehicle=vehicle or str((nominal or {}).get("vehicle", "")),
@@ -402,6 +474,8 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
         status = np.asarray(samples.status)
         v.n_samples, v.n_failed = int(status.size), int(np.sum(status != 0))
         v.status_counts = _status_counts(status)
+        v.joint = _joint(requirements, samples, c_decide)
+        v.sequential = sequential
         if v.n_failed:
             v.notes.append(f"{v.n_failed} of {v.n_samples} samples failed "
                            f"({', '.join(f'{t}: {n}' for t, n in v.status_counts.items())}); "
@@ -409,8 +483,9 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
     return v
 
 
-def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=None,
-          model: str = "exact", executor=None, progress=None) -> Verdict:
+def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
+          model: str = "exact", executor=None, progress=None,
+          max_samples: int | None = None) -> Verdict:
     """Run the nominal separation (and a Monte Carlo) and check requirements.
 
     Parameters
@@ -419,8 +494,10 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
         Nominal vehicle (a TOML path is read with ``load_vehicle``).
     requirements : Requirements or path
         Limits (a TOML path is read with :func:`load_requirements`).
-    samples : int
-        Monte Carlo samples (0: nominal only).
+    samples : int or "auto"
+        Monte Carlo samples (0: nominal only); ``"auto"``: sequential, in the
+        planned looks of :mod:`stagesep_core.sequential` until every
+        requirement is decided or ``max_samples`` is reached.
     seed : int
         Monte Carlo seed.
     dispersions : dict, path or None
@@ -429,6 +506,9 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
         Model of both the nominal run and the samples.
     executor, progress
         As in :func:`~stagesep_core.montecarlo.monte_carlo`.
+    max_samples : int, optional
+        Largest N of ``samples="auto"`` (default
+        :data:`~stagesep_core.sequential.DEFAULT_MAX_SAMPLES`).
 
     Returns
     -------
@@ -439,7 +519,6 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
     InputError
         Bad vehicle, requirements, dispersions or options (exit code 2).
     """
-    from .montecarlo import monte_carlo
     from .simulate import SeparationStalled, simulate
     from .sweeps import _check_model
 
@@ -450,18 +529,51 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
         vehicle = load_vehicle(vehicle)
     if not isinstance(requirements, Requirements):
         requirements = load_requirements(requirements)
-    if isinstance(samples, bool) or int(samples) != samples or samples < 0:
-        raise InputError("--samples", samples, "must be a whole number >= 0")
+    auto = samples == "auto"
+    if not auto and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer))
+                     or samples < 0):
+        raise InputError("--samples", samples, "must be a whole number >= 0 or 'auto'")
+    if max_samples is not None and not auto:
+        raise InputError("--max-samples", max_samples, "only goes with --samples auto")
     try:
         nominal, error = simulate(vehicle, model=model).summary(), ""
     except SeparationStalled as exc:
         nominal, error = None, str(exc)
+    run = dict(dispersions=dispersions, vehicle=vehicle, model=model, executor=executor,
+               progress=progress)
+    if auto:
+        return _check_sequential(requirements, nominal, error, seed, run, max_samples)
     mc = None
     if samples:
-        mc = monte_carlo(int(samples), seed, dispersions=dispersions, vehicle=vehicle,
-                         model=model, executor=executor, progress=progress)
+        from .montecarlo import monte_carlo
+
+        mc = monte_carlo(int(samples), seed, **run)
     return evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
                     seed=seed if samples else None, nominal_error=error)
+
+
+def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> Verdict:
+    """``check(samples="auto")``: the looks of :func:`sequential.look_schedule`."""
+    from . import sequential
+    from .montecarlo import monte_carlo
+
+    looks, c_look = sequential.look_schedule(
+        requirements.probability, requirements.confidence,
+        sequential.DEFAULT_MAX_SAMPLES if max_samples is None else max_samples)
+    parts, done, v = [], 0, None
+    for n in looks:
+        parts.append(monte_carlo(n - done, seed, first_sample=done, **run))
+        done = n
+        mc = sequential.concatenate(parts) if len(parts) > 1 else parts[0]
+        info = {"looks": list(looks), "confidence_per_look": c_look, "stopped_at": n,
+                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending"}
+        v = evaluate(requirements, nominal, mc, vehicle=run["vehicle"].name, model=run["model"],
+                     seed=seed, nominal_error=error, confidence=c_look, sequential=info)
+        if all(r.outcome != "undetermined" for r in v.rows):
+            info["reason"] = "every requirement decided"
+            return v
+    v.sequential["reason"] = "maximum samples reached"
+    return v
 
 
 # ==========================================================================
@@ -492,11 +604,14 @@ def _cells(r: VerdictRow, with_stats: bool) -> list:
     st = r.statistics
     if with_stats:
         if st is None or st.rank is None:
-            cells += [f"N too small: need >= {st.min_samples}" if st else "", "", ""]
+            cells += [f"N too small: need >= {st.min_samples}" if st else "", "", "", ""]
         else:
-            cells += [_num(st.value), f"{st.rank}/{st.n}", _margin_text(st.margin,
-                                                                        st.relative_margin)]
-        cells += [f"{st.exceed}/{st.n} = {st.p_exceed:.3g}", f"[{st.ci_low:.2g}, {st.ci_high:.2g}]"]
+            lo, hi = st.scatter
+            cells += [_num(st.value), f"[{_num(lo) or '?'}, {_num(hi) or '?'}]",
+                      f"{st.rank}/{st.n}", _margin_text(st.margin, st.relative_margin)]
+        cells += [f"{st.exceed}/{st.n} = {st.p_exceed:.3g}",
+                  f"[{st.p_exceed_lower:.2g}, {st.p_exceed_upper:.2g}]",
+                  "" if st.samples_to_decide is None else f"~{st.samples_to_decide}"]
     cells.append({"pass": "pass", "fail": "FAIL", "undetermined": "undetermined"}[r.outcome])
     return cells
 
@@ -521,8 +636,9 @@ def _format_verdict(v: Verdict) -> str:
     with_stats = any(r.statistics is not None for r in v.rows)
     head = ["requirement", "unit", "limit", "nominal", "margin"]
     if with_stats:
-        head += ["bound", "rank", "margin", "P(exceed)", f"{100 * req.confidence:g} % CI"]
-    head.append("verdict")
+        c = next(r.statistics.confidence for r in v.rows if r.statistics is not None)
+        head += ["bound", "bound 90 % range", "rank", "margin", "P(exceed)",
+                 f"one-sided {100 * c:.4g} %", "N to decide"]
     table = [head] + [_cells(r, with_stats) for r in v.rows]
     widths = [max(len(row[j]) for row in table) for j in range(len(head))]
     left = {0, 1, len(head) - 1}
@@ -536,10 +652,25 @@ def _format_verdict(v: Verdict) -> str:
         lines.append("  ".join(c.ljust(w) if j in left else c.rjust(w)
                                for j, (c, w) in enumerate(zip(row, widths))).rstrip())
     lines += [f"note: {n}" for n in v.notes] + [f"note: {n}" for n in _row_notes(v.rows)]
+    if v.sequential:
+        sq = v.sequential
+        lines.append(f"sequential: looks at N = {', '.join(map(str, sq['looks']))}; each at "
+                     f"{100 * sq['confidence_per_look']:.4g} % (Bonferroni over the looks: "
+                     f"error rates <= {100 * (1 - req.confidence):g} %); stopped at "
+                     f"N = {sq['stopped_at']} ({sq['reason']})")
+    if v.joint:
+        j = v.joint
+        lines.append(f"joint: {j['exceedances']}/{j['samples']} samples beyond at least one "
+                     f"limit, P(any) in [{j['p_exceed_lower']:.2g}, {j['p_exceed_upper']:.2g}] "
+                     f"(one-sided {100 * j['confidence']:.4g} %): {j['outcome']}; all "
+                     f"{j['requirements']} passing would hold together with confidence >= "
+                     f"{100 * j['bonferroni_confidence']:.3g} % (Bonferroni)")
     counts = {o: sum(r.outcome == o for r in v.rows) for o in ("fail", "undetermined")}
-    if v.passed:
+    why = ", ".join(f"{n} {'failed' if o == 'fail' else o}" for o, n in counts.items() if n)
+    if v.outcome == "pass":
         lines.append(f"verdict: PASS (all {len(v.rows)} requirements met)")
-    else:
-        why = ", ".join(f"{n} {'failed' if o == 'fail' else o}" for o, n in counts.items() if n)
+    elif v.outcome == "fail":
         lines.append(f"verdict: FAIL ({why} of {len(v.rows)} requirements)")
+    else:
+        lines.append(f"verdict: NOT DEMONSTRATED ({why} of {len(v.rows)} requirements)")
     return "\n".join(lines)

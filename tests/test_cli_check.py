@@ -11,7 +11,7 @@ REQ = Path(__file__).resolve().parent.parent / "examples" / "scanner-requirement
 
 
 def test_nominal_only_passes(capsys):
-    assert main(["check", "--requirements", str(REQ)]) == 0
+    assert main(["check", "--requirements", str(REQ), "--samples", "0"]) == 0
     out = capsys.readouterr().out
     assert "verdict: PASS" in out and "bound" not in out.splitlines()[1]
 
@@ -35,6 +35,7 @@ def test_failing_bound_exits_4_with_json(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv, flag", [
     (["--samples", "-3"], "--samples"),
+    (["--samples", "many"], "--samples"),
     (["--requirements", "/nonexistent.toml"], "nonexistent"),
 ])
 def test_bad_input_exits_2(argv, flag, capsys):

@@ -104,7 +104,8 @@ def test_too_few_samples_say_how_many_are_needed():
     text = v.format_table()
     assert "N too small: need >= 1705" in text and "undetermined" in text
     d = v.to_json()["rows"][0]
-    assert d["bound"]["value"] is None and d["bound"]["min_samples"] == 1705
+    assert d["bound"] is None and d["min_samples"] == 1705 and d["samples_to_decide"] == 1705
+    assert d["outcome"] == "undetermined" and d["exceedances"] == 0 and d["samples"] == 200
     # lower levels: 200 samples are enough for 99 % at 50 %
     v2 = evaluate(reqs(Limit(RATE, max=10.0), p=0.99, c=0.5), {RATE: 0.5}, table({RATE: x}))
     assert v2.rows[0].statistics.rank == orderstats.upper_bound_rank(200, 0.99, 0.5) and v2.passed
@@ -142,15 +143,24 @@ def test_json_is_strict_and_text_has_units():
                  table({RATE: x, ANGLE: x}))
     d = v.to_json()
     json.dumps(d, allow_nan=False)
+    # the angle row: 1000 samples beyond 1 of 2000 -> fail; the rate row: only the NaN
+    # sample beyond 10, P(exceed) in [5e-5, 2e-3]: undetermined
     assert d["outcome"] == "fail" and d["exit_code"] == 4 and d["probability"] == 0.99865
     assert d["rows"][0]["source"] == "capture rate" and d["rows"][0]["unit"] == "deg/s"
-    assert d["rows"][0]["bound"]["infinite"] is True and d["rows"][0]["bound"]["value"] is None
-    assert d["rows"][1]["exceedance"]["count"] == sum(x[np.isfinite(x)] > 1.0) + 1
+    assert d["rows"][0]["bound_infinite"] is True and d["rows"][0]["bound"] is None
+    assert d["rows"][0]["outcome"] == "undetermined" and d["rows"][0]["samples_to_decide"] > 2000
+    assert d["rows"][1]["exceedances"] == sum(x[np.isfinite(x)] > 1.0) + 1
+    assert d["rows"][1]["outcome"] == "fail" and d["rows"][1]["samples_to_decide"] is None
+    lo, up = d["rows"][0]["p_exceed_lower"], d["rows"][0]["p_exceed_upper"]
+    assert lo == orderstats.exceedance_lower_bound(1, 2000, 0.9) and lo < 1 - 0.99865 < up
+    assert d["joint"]["exceedances"] == d["rows"][1]["exceedances"]
+    assert d["joint"]["outcome"] == "fail" and d["joint"]["bonferroni_confidence"] == pytest.approx(0.8)
     text = v.format_table()
     lines = text.splitlines()
     assert lines[0].startswith("Separation verdict: Scanner case 1, model corrected")
     assert "upper lateral rate at rear release" in text and "deg/s" in text and "<= 10" in text
-    assert lines[-1] == "verdict: FAIL (2 failed of 2 requirements)"
+    assert lines[-1] == "verdict: FAIL (1 failed, 1 undetermined of 2 requirements)"
+    assert "joint: " in text
     assert label_and_unit("clearance_min_ft") == ("clearance min", "ft")
     assert label_and_unit("upper_momentum_pointing_deg") == ("upper momentum pointing", "deg")
 

@@ -26,26 +26,43 @@ key's name) and, optionally, the statistics of the bound:
     probability = 0.99865
     confidence = 0.90
 
-With --samples N the bound is the order statistic of the N Monte Carlo samples that
-bounds the probability at the confidence (rank from the binomial distribution); with too
-few samples the table says how many are needed instead of giving a number.  Example:
-stagesep check --requirements examples/scanner-requirements.toml --samples 2000 --seed 1
+Each requirement is pass (the one-sided Clopper-Pearson upper bound on its exceedance
+probability is <= 1 - p; the same as the order-statistic bound within the limit), FAIL
+(the lower bound is > 1 - p, or the nominal is beyond the limit) or undetermined (the
+samples cannot decide; the table gives the N that likely would).  Failed samples count
+as exceedances.  --samples auto (the default) draws in planned looks (N1, 2 N1, ...,
+--max-samples) until every requirement is decided, each look at the confidence
+1 - (1 - c)/K so that over the K looks the error rates stay <= 1 - c (docs/verdicts.md).
+--samples N: one fixed N; --samples 0: nominal only.  Example:
+stagesep check --requirements examples/scanner-requirements.toml --samples auto
 """
+
+
+def _samples(text: str):
+    """``auto`` or a whole number >= 0."""
+    from ..parameters import InputError
+
+    if text == "auto":
+        return "auto"
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise InputError("--samples", text, "must be 'auto' or a whole number >= 0")
+    return n
 
 
 def _cmd_check(args) -> int:
     check_run_options(args)
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
-    if args.samples < 0:
-        from ..parameters import InputError
-
-        raise InputError("--samples", args.samples, "must be a whole number >= 0")
+    samples = _samples(args.samples)
     dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
     with executor_for(args) as ex:
-        verdict = check(vehicle, requirements, samples=args.samples, seed=args.seed,
+        verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
-                        progress=not args.no_progress)
+                        progress=not args.no_progress, max_samples=args.max_samples)
     if args.json:
         print(json.dumps(verdict.to_json(), allow_nan=False))
     else:
@@ -64,8 +81,11 @@ def register(sub) -> None:
     batch_model_help(p)
     p.add_argument("--requirements", metavar="FILE.toml", required=True,
                    help="limits (and statistics) to check")
-    p.add_argument("--samples", type=int, default=0, metavar="N",
-                   help="Monte Carlo samples for the statistical bound (default 0: nominal only)")
+    p.add_argument("--samples", default="auto", metavar="N|auto",
+                   help="Monte Carlo samples: auto (default: sequential until decided), "
+                        "N, or 0 (nominal only)")
+    p.add_argument("--max-samples", type=int, default=None, metavar="M",
+                   help="largest N of --samples auto (default 100000)")
     p.add_argument("--seed", type=int, default=1, metavar="S",
                    help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
     p.add_argument("--dispersions", metavar="FILE.toml",
