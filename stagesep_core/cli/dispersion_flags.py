@@ -14,7 +14,7 @@ import dataclasses
 
 from .. import parameters as reg
 from ..vehicle import InputError
-from .common import VEHICLE_FLAGS
+from .common import VEHICLE_FLAGS, flag_value, study_units
 
 __all__ = ["centre_on_flags"]
 
@@ -28,12 +28,14 @@ def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
     """``dispersions`` with every absolute dispersion of a flag's parameter moved onto
     the flag (``defaults``: they are the built-in ones) or refused (a file's)."""
     out = dict(dispersions)
+    system = study_units(args)
     for flag, name in VEHICLE_FLAGS.items():
-        value = getattr(args, flag[2:].replace("-", "_"), None)
+        text = getattr(args, flag[2:].replace("-", "_"), None)
         p = reg.get(name)
         d = out.get(p.name)
-        if value is None or d is None or not _absolute(d):
+        if text is None or d is None or not _absolute(d):
             continue
+        value = flag_value(flag, text, system)[0]      # core units, whatever the flag's
         if not defaults or d.dist != "uniform":
             raise InputError(flag, value, f"conflicts with the dispersion {p.name} = "
                              f"{{ dist = \"{d.dist}\", ... }} of --dispersions, whose values do "
