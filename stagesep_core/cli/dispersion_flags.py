@@ -37,7 +37,7 @@ def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
             continue
         value = flag_value(flag, text, system)[0]      # core units, whatever the flag's
         if not defaults or d.dist != "uniform":
-            raise InputError(flag, value, f"conflicts with the dispersion {p.name} = "
+            raise InputError(flag, text, f"conflicts with the dispersion {p.name} = "
                              f"{{ dist = \"{d.dist}\", ... }} of --dispersions, whose values do "
                              "not depend on the nominal; drop the flag, or make the dispersion "
                              "relative (normal without mean, fixed without value)")
@@ -45,7 +45,7 @@ def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
         shift = float(value) - p.default
         low, high = max(p.low, d.low + shift), min(p.high, d.high + shift)
         if not low < high:
-            raise InputError(flag, value, f"leaves no room for the default dispersion of "
+            raise InputError(flag, text, f"leaves no room for the default dispersion of "
                              f"{p.name} (uniform {d.low:g}-{d.high:g} about {p.default:g})")
         out[p.name] = dataclasses.replace(d, low=low, high=high)
     return out
