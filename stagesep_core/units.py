@@ -148,6 +148,6 @@ def file_system(path) -> str:
 
     try:
         system = tomllib.loads(Path(path).read_text(encoding="utf-8")).get("units")
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
         return "US"
     return system if system in SYSTEMS else "US"

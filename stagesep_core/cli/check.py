@@ -12,7 +12,7 @@ from ..montecarlo import default_dispersions, load_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
 from .dispersion_flags import centre_on_flags
-from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
+from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
 __all__ = ["register"]
@@ -49,8 +49,9 @@ def _samples(text: str):
         n = int(text)
     except ValueError:
         n = -1
-    if n < 0:
-        raise InputError("--samples", text, "must be 'auto' or a whole number >= 0")
+    if not 0 <= n <= MAX_COUNT:
+        shown = text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
+        raise InputError("--samples", shown, "must be 'auto' or a whole number in [0, 2^63 - 1]")
     return n
 
 

@@ -296,6 +296,8 @@ def check_counts(args, flags=("--samples", "--seed")) -> None:
     number once ended as "internal error: OverflowError")."""
     for flag in flags:
         value = getattr(args, _dest(flag), None)
+        if isinstance(value, str):          # check's --samples may be "auto" (checked there)
+            continue
         if value is not None and not 0 <= value <= MAX_COUNT:
             text = str(value)
             shown = text if len(text) <= 24 else f"{text[:12]}...({len(text)} digits)"
