@@ -273,20 +273,15 @@ class Vehicle:
 
     def _check_clearance_geometry(self) -> None:
         """The aft end starts inside the bore and is still inside it at rear release."""
-        up, lo, g = self.upper, self.lower, self.guide
+        up, lo = self.upper, self.lower
         if not up.aft_radius < lo.bore_radius:
             raise InputError("upper.aft_radius", up.aft_radius,
                              f"must be < lower.bore_radius = {lo.bore_radius:g} ft (the aft end "
                              "starts inside the bore, on its axis)")
-        # at t = 0 the rear shoe sits at l30: the aft end is l30 + l1 - aft_end ahead of
-        # the lower c.g.; the bore's forward end must lie beyond it
-        start = g.l30 + g.l1 - up.aft_end
-        if not lo.forward_end > start:
-            raise InputError("lower.forward_end", lo.forward_end,
-                             f"must be > the aft end's position at t = 0, l30 + l1 - "
-                             f"upper.aft_end = {start:g} ft (the aft end starts inside the bore)")
         # The aft end must still be inside the bore when the rear shoes come free
         # (the rails end on the lower stage): the clearance window ends in free flight.
+        # This also puts it inside at t = 0, l30 + l1 - aft_end ahead of the lower c.g.
+        # (shoe_spacing + phase1_travel further aft), and the forward end beyond it.
         need = self.guide.rail_end + max(0.0, self.guide.l1 - self.upper.aft_end)
         if self.lower.forward_end < need:
             raise InputError("lower.forward_end", self.lower.forward_end,

@@ -378,3 +378,405 @@ def test_upper_stage_product_of_inertia_refused_by_the_reduced_models():
     for model in ("corrected", "longren"):
         with pytest.raises(InputError, match="upper.ixz"):
             simulate(v, model=model)
+
+
+# ==========================================================================
+# 5. Issue 14 (hardening-2): geometry, files, flags, outputs, reports, API
+# ==========================================================================
+from stagesep_core.atomicio import check_distinct  # noqa: E402
+from stagesep_core.plausibility import PlausibilityWarning, plausibility_problems  # noqa: E402
+from stagesep_core.textsafe import html_text, latex_text, markdown_text, terminal_text  # noqa: E402
+
+KESTREL = (ROOT / "examples" / "kestrel.toml").read_text()
+REQ = ROOT / "examples" / "scanner-requirements.toml"
+#: A valid clearance geometry for Scanner: rail end 17.47 ft, aft end 3.5 ft behind the c.g.
+GEOM = dict(upper_aft_end=3.5, upper_aft_radius=0.5, lower_forward_end=18.0, lower_bore_radius=0.6)
+sys.path.insert(0, str(ROOT / "reports"))
+
+
+@pytest.fixture(scope="module")
+def files2(tmp_path_factory):
+    """Files of the hardening-2 cases."""
+    d = tmp_path_factory.mktemp("adv2")
+    (d / "ok.toml").write_text(US)
+    (d / "binary.toml").write_bytes(b"\x00\x01\xff\xfe\x00 binary")
+    (d / "kestrel_as_us.toml").write_text(KESTREL.replace('units = "SI"', 'units = "US"'))
+    (d / "scanner_as_si.toml").write_text(US.replace('units = "US"', 'units = "SI"'))
+    (d / "evil.toml").write_text(US.replace('name = "', 'name = "<script>alert(1)</script>\\u001b[2J\\n', 1))
+    (d / "disp_mu_abs.toml").write_text('[conditions]\nmu = { dist = "uniform", low = 0.05, high = 0.15 }\n')
+    (d / "disp_mu_rel.toml").write_text('[conditions]\nmu = { dist = "normal", sigma_pct = 1.0 }\n')
+    (d / "disp_far.toml").write_text('[conditions]\ndx0 = { dist = "normal", mean = 20.0, sigma = 1.0, low = 80.0 }\n')
+    return d
+
+
+def test_geometry_aft_radius_must_be_inside_the_bore():
+    assert V.replace(**GEOM).has_clearance_geometry
+    with pytest.raises(InputError, match=r"upper.aft_radius = 0.6: must be < lower.bore_radius = 0.6 ft"):
+        V.replace(**{**GEOM, "upper_aft_radius": 0.6})
+    with pytest.raises(InputError, match="upper.aft_radius = 0.9: must be < lower.bore_radius"):
+        V.replace(**{**GEOM, "upper_aft_radius": 0.9})
+
+
+def test_geometry_aft_end_inside_the_bore_and_forward_end_beyond_it():
+    # the aft end 1 ft behind the upper c.g.: at t = 0 it is 11.6 ft ahead of the lower
+    # c.g., at rear release 19.4 ft; a forward end at 12 ft is beyond it only at t = 0
+    with pytest.raises(InputError, match=r"lower.forward_end = 12.0: must be >= rail end"):
+        V.replace(**{**GEOM, "upper_aft_end": 1.0, "lower_forward_end": 12.0})
+    with pytest.raises(InputError, match=r"lower.forward_end = 5.0: must be >= rail end"):
+        V.replace(**{**GEOM, "lower_forward_end": 5.0})
+
+
+def test_vehicle_check_refuses_impossible_geometry(tmp_path, capsys):
+    bad = tmp_path / "geom.toml"
+    bad.write_text(US.replace("[lower]", "aft_end = 3.5\naft_radius = 0.8\n[lower]", 1)
+                   .replace("[guide]", "forward_end = 18.0\nbore_radius = 0.6\n[guide]", 1))
+    assert main(["vehicle", "--check", str(bad)]) == 2
+    assert "upper.aft_radius = 0.8: must be < lower.bore_radius" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kw, fragment", [
+    (dict(izz=1.0), "upper.izz = 1.0: breaks the triangle inequality of the moments: iyy <= ixx + izz"),
+    (dict(izz=500.0), "upper.izz = 500.0: breaks the triangle inequality of the moments: izz <= ixx + iyy"),
+    (dict(ixx=500.0), "upper.ixx = 500.0: breaks the triangle inequality of the moments: ixx <= 2*iyy"),
+    (dict(ixy=60.0), "upper.ixy = 60.0: must keep the inertia tensor positive-definite"),
+    (dict(iyz=200.0), "upper.iyz = 200.0: must keep the inertia tensor positive-definite"),
+    (dict(ixz=50.0), "upper.ixz = 50.0: must keep the inertia tensor positive-definite"),
+], ids=lambda x: str(x)[:30])
+def test_inertia_errors_blame_the_key_that_breaks_the_rule(kw, fragment):
+    with pytest.raises(InputError) as info:
+        Stage(name="upper", **{**dict(mass=28.53, ixx=9.22, iyy=193.8), **kw})
+    assert fragment in str(info.value), str(info.value)
+
+
+def test_monte_carlo_rejection_names_the_key_too():
+    from stagesep_core.parameters import check_arrays
+
+    ok, why = check_arrays({"upper.ixx": np.array([9.22, 9.22]), "upper.iyy": np.array([193.8] * 2),
+                            "upper.izz": np.array([np.nan, 1.0])})
+    assert list(ok) == [True, False] and why[1].startswith("upper.izz = 1: breaks the triangle")
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("mass = 28.53", "mass = -1.0", "upper.mass = -1.0: must be > 0 kg (allowed [0.0145939, 1.45939e+07] kg)"),
+    ("l1 = 2.966", "l1 = 500.0", "guide.l1 = 500.0: must be <= 304.8 m (allowed [0.0003048, 304.8] m)"),
+])
+def test_si_range_errors_are_in_the_files_units(old, new, fragment):
+    text = (DATA / "scanner_si.toml").read_text()
+    key = old.split(" = ")[0]
+    import re
+
+    text = re.sub(rf"(?m)^({key} = )[^\n#]*", rf"\g<1>{new.split(' = ')[1]} ", text, count=1)
+    import tomllib
+
+    with pytest.raises(InputError) as info:
+        vehicle_from_dict(tomllib.loads(text))
+    assert fragment in str(info.value), str(info.value)
+
+
+def test_numbers_of_the_other_unit_system_are_warned_about(files2, capsys):
+    assert plausibility_problems(V) == [] and plausibility_problems(load_vehicle(ROOT / "examples/kestrel.toml"), "SI") == []
+    with pytest.warns(PlausibilityWarning) as rec:
+        load_vehicle(files2 / "kestrel_as_us.toml")
+    said = [str(r.message) for r in rec]
+    assert said[0].startswith("upper.mass = 38: ") and said[1].startswith("lower.mass = 52: ")
+    assert all("are the numbers in SI (kg, kg m^2, m)" in x for x in said)
+    with pytest.warns(PlausibilityWarning, match=r"are the numbers in US"):
+        load_vehicle(files2 / "scanner_as_si.toml")
+    assert main(["vehicle", "--check", str(files2 / "kestrel_as_us.toml")]) == 0
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out.endswith(": ok\n") and len(lines) == 2
+    assert all(x.startswith("stagesep: warning: ") and "kg/m^3" in x for x in lines), err
+
+
+def test_names_are_safe_on_the_terminal_and_in_html_and_latex(files2, capsys):
+    v = load_vehicle(files2 / "evil.toml")
+    assert "\x1b" not in v.name and "\n" not in v.name and v.name.startswith("<script>")
+    assert terminal_text("a\x1b[31mred\x1b[0m\r\nb\x1b]0;title\x07c\u202e") == "ared bc"
+    assert html_text("<script>alert(1)</script>") == "&lt;script&gt;alert(1)&lt;/script&gt;"
+    assert latex_text(r"R&D_1 $x$ #\ ") == r"R\&D\_1 \$x\$ \#\textbackslash{}"
+    assert markdown_text("<b>_x_</b>") == r"&lt;b&gt;\_x\_&lt;/b&gt;"
+    assert main(RUN + ["--vehicle", str(files2 / "evil.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and out.splitlines()[0].startswith("stagesep: <script>")
+
+
+def test_report_escapes_the_vehicle_name():
+    import nbformat
+    from report_safety import escape_name
+
+    name = "<script>alert(1)</script> $x$"
+    cells = [nbformat.v4.new_markdown_cell(f"# The {name} vehicle"),
+             nbformat.v4.new_code_cell("")]
+    cells[1].outputs = [nbformat.v4.new_output("display_data", data={
+        "text/markdown": f"**Table 1.** {name}", "text/html": f"<p>{name}</p>"})]
+    escape_name(cells, name)
+    assert "<script>" not in cells[0].source and r"&lt;script&gt;" in cells[0].source
+    assert r"\$x\$" in cells[0].source
+    assert "<script>" not in cells[1].outputs[0]["data"]["text/html"]
+    assert "<script>" not in cells[1].outputs[0]["data"]["text/markdown"]
+
+
+def test_check_rtol_is_honoured(capsys):
+    assert main(["check", "--requirements", str(REQ), "--model", "corrected", "--json"]) in (0, 4)
+    fine = json.loads(capsys.readouterr().out)
+    assert main(["check", "--requirements", str(REQ), "--model", "corrected", "--json",
+                 "--rtol", "1e-3"]) in (0, 4)
+    coarse = json.loads(capsys.readouterr().out)
+    assert json.dumps(fine) != json.dumps(coarse)      # the flag changes the nominal numbers
+
+
+def test_flag_moves_the_default_dispersion_of_its_parameter(tmp_path, capsys):
+    out = tmp_path / "m.csv"
+    assert main(["montecarlo", "--samples", "4", "--seed", "1", "--mu", "0.5", "--model", "corrected",
+                 "--out", str(out), "--no-progress", "--workers", "1"]) == 0
+    mu = [float(r["mu"]) for r in csv.DictReader(out.open())]
+    assert all(0.45 <= x <= 0.55 for x in mu), mu       # before: 0.05-0.15, the flag ignored
+
+
+def test_flag_and_relative_dispersion_centre_on_the_flag(files2, tmp_path):
+    out = tmp_path / "m.csv"
+    assert main(["montecarlo", "--samples", "3", "--seed", "1", "--mu", "0.5", "--model", "corrected",
+                 "--dispersions", str(files2 / "disp_mu_rel.toml"), "--out", str(out),
+                 "--no-progress", "--workers", "1"]) == 0
+    assert all(abs(float(r["mu"]) - 0.5) < 0.05 for r in csv.DictReader(out.open()))
+
+
+HARDENING_CLI_CASES = [
+    (["montecarlo", "--samples", "5", "--seed", "1", "--mu", "1.5", "--dispersions",
+      "disp_mu_abs.toml", "--out", "m.csv"], "--mu = 1.5: conflicts with the dispersion conditions.mu"),
+    (["check", "--requirements", str(REQ), "--mu", "0.5", "--samples", "5", "--dispersions",
+      "disp_mu_abs.toml"], "--mu = 0.5: conflicts with the dispersion conditions.mu"),
+    (["montecarlo", "--samples", "5", "--seed", "1", "--out", "m.csv", "--summary", "m.csv"],
+     "--summary = 'm.csv': is the same file as --out"),
+    (["montecarlo", "--samples", "5", "--seed", "1", "--out", "ok.toml", "--vehicle", "ok.toml"],
+     "--out = 'ok.toml': is the same file as --vehicle (an input)"),
+    (["sweep", "--spin", "20,30", "--vehicle", "ok.toml", "--out", "./ok.toml"],
+     "--out = './ok.toml': is the same file as --vehicle"),
+    (["montecarlo", "--samples", "1" * 400, "--seed", "1", "--out", "m.csv"],
+     "--samples = '111111111111...(400 digits)': must be a whole number in [0, 2^63 - 1]"),
+    (["check", "--requirements", str(REQ), "--samples", "3", "--seed", "9" * 400],
+     "--seed = '999999999999...(400 digits)': must be a whole number"),
+    (["check", "--requirements", "binary.toml"], "--requirements = 'binary.toml': is not UTF-8"),
+    (["vehicle", "--template", "--out", ""], "--out = '': must be a file name"),
+    (["vehicle", "--check", "ok.toml", "--out", "x.toml"], "--out = 'x.toml': is for --template"),
+]
+
+
+@pytest.mark.parametrize("argv, fragment", HARDENING_CLI_CASES, ids=[f[:40] for _, f in HARDENING_CLI_CASES])
+def test_hardening_cli_refuses_in_one_line(files2, argv, fragment, capsys, monkeypatch):
+    monkeypatch.chdir(files2)
+    before = (files2 / "ok.toml").read_text()
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    _check_one_line(rc, err, fragment)
+    assert out == "" and not (files2 / "m.csv").exists() and (files2 / "ok.toml").read_text() == before
+
+
+def test_dispersion_truncated_outside_its_mass_is_refused(files2):
+    with pytest.raises(InputError, match=r"conditions.dx0.low = 80.0: keeps 0 of the normal's"):
+        mc.monte_carlo(3, 1, dispersions=mc.load_dispersions(files2 / "disp_far.toml"),
+                       model="corrected", progress=False)
+
+
+def test_full_stdout_is_one_line():
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "stagesep_core", "vehicle", "--template"],
+                              stdout=full, stderr=subprocess.PIPE, text=True, env=env, timeout=60)
+    assert proc.returncode == 1 and proc.stderr.strip() == \
+        "stagesep: error: cannot write to standard output: No space left on device"
+
+
+def test_writing_through_a_symlink_keeps_the_link(tmp_path):
+    target, link = tmp_path / "real.csv", tmp_path / "link.csv"
+    target.write_text("old\n")
+    link.symlink_to(target)
+    with atomic_open(link) as fh:
+        fh.write("new\n")
+    assert link.is_symlink() and target.read_text() == "new\n"
+    assert sorted(os.listdir(tmp_path)) == ["link.csv", "real.csv"]
+
+
+def test_distinct_outputs_compare_resolved_files(tmp_path):
+    (tmp_path / "a").write_text("x")
+    (tmp_path / "l").symlink_to(tmp_path / "a")
+    with pytest.raises(InputError, match="--summary = .*is the same file as --out"):
+        check_distinct({"--out": tmp_path / "a", "--summary": tmp_path / "l"})
+    check_distinct({"--out": tmp_path / "a", "--summary": tmp_path / "b", "--x": "/dev/null",
+                    "--y": "/dev/null"})
+
+
+def _sweep_then_signal(tmp_path, sig):
+    out = tmp_path / "map.csv"
+    out.write_text("the old table\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "stagesep_core", "sweep", "--spin", "20:40:400",
+         "--shoe-spacing", "2:6:500", "--workers", "1", "--out", str(out)],
+        stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    seen, t0 = "", time.monotonic()
+    while "case" not in seen and time.monotonic() - t0 < 60:
+        seen += os.read(proc.stderr.fileno(), 4096).decode()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, (seen + err), out
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143),
+                                       pytest.param(signal.SIGHUP, 129, marks=SLOW)])
+def test_sigterm_and_sighup_are_handled_like_ctrl_c(tmp_path, warm_engine, sig, code):
+    rc, text, out = _sweep_then_signal(tmp_path, sig)
+    assert rc == code, text
+    name = signal.Signals(sig).name
+    assert text.strip().splitlines()[-1].endswith(f"stagesep: terminated ({name}); no output file was written")
+    assert "Traceback" not in text
+    assert out.read_text() == "the old table\n" and sorted(os.listdir(tmp_path)) == ["map.csv"]
+
+
+def _children(pid: int) -> set:
+    try:
+        return {int(x) for x in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()}
+    except OSError:
+        return set()
+
+
+@SLOW
+def test_sigterm_ends_process_executor_workers(tmp_path, warm_engine):
+    if not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").exists():
+        pytest.skip("no /proc children list")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "stagesep_core", "montecarlo", "--samples", "200000", "--seed", "1",
+         "--executor", "process", "--workers", "2", "--chunk-size", "2000",
+         "--out", str(tmp_path / "m.csv")],
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    seen, t0 = "(no workers)", time.monotonic()
+    while len(_children(proc.pid)) < 2 and time.monotonic() - t0 < 120:
+        time.sleep(0.2)
+    time.sleep(2.0)                                 # the workers are busy with chunks
+    workers = _children(proc.pid)
+    assert len(workers) >= 2, seen
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)          # the pipes close: no worker holds them
+    assert proc.returncode == 143, err
+    time.sleep(1.0)
+    alive = [w for w in workers if Path(f"/proc/{w}").exists()
+             and Path(f"/proc/{w}/stat").read_text().split()[2] != "Z"]
+    assert not alive and not (tmp_path / "m.csv").exists()
+
+
+# --- notebooks and the report builder
+def test_notebook_values_are_read_as_yaml_1_2():
+    from run_notebook import yaml_value
+
+    assert yaml_value("1e6") == 1e6 and yaml_value("-2.5E-3") == -2.5e-3
+    assert yaml_value('"1e6"') == "1e6" and yaml_value("[2]") == [2] and yaml_value("null") is None
+    with pytest.raises(ValueError, match="is empty"):
+        yaml_value("")
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["NB", "NB"], "is the input notebook"),
+    (["NB", "out.ipynb", "-p", "vehicle", ""], "error: vehicle = '': is empty"),
+])
+def test_run_notebook_refuses_in_one_line(tmp_path, argv, fragment, capsys):
+    import run_notebook
+
+    nb = tmp_path / "nb.ipynb"
+    src = (ROOT / "notebooks" / "02_phase2_hinging.ipynb").read_bytes()
+    nb.write_bytes(src)
+    argv = [str(nb) if a == "NB" else a for a in argv]
+    assert run_notebook.main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0], err
+    assert nb.read_bytes() == src and sorted(os.listdir(tmp_path)) == ["nb.ipynb"]
+
+
+def test_report_cache_entry_corrupt_is_discarded(tmp_path):
+    from report_safety import read_cached
+
+    bad = tmp_path / "01-abc.ipynb"
+    bad.write_text('{"cells": [{"cell_type": "code", "sou')      # a truncated copy
+    assert read_cached(bad) is None and not bad.exists()
+
+
+def test_report_reuse_needs_a_build_of_the_same_vehicle(tmp_path):
+    from report_safety import reusable, vehicle_identity
+
+    nbs = ["a.ipynb"]
+    assert "no complete earlier build" in reusable(tmp_path / "build-info.json", tmp_path, None, nbs)
+    v1, v2 = tmp_path / "one" / "k.toml", tmp_path / "two" / "k.toml"     # the same stem
+    for v, text in ((v1, US), (v2, KESTREL)):
+        v.parent.mkdir()
+        v.write_text(text)
+    (tmp_path / "executed").mkdir()
+    (tmp_path / "executed" / "a.ipynb").write_text("{}")
+    (tmp_path / "build-info.json").write_text(json.dumps(
+        {"epoch": 1, "commit": "x", "vehicle": vehicle_identity(v1)}))
+    assert reusable(tmp_path / "build-info.json", tmp_path, vehicle_identity(v1), nbs) == ""
+    assert "another vehicle" in reusable(tmp_path / "build-info.json", tmp_path,
+                                         vehicle_identity(v2), nbs)
+
+
+def test_report_files_replaced_together_or_not_at_all(tmp_path):
+    from report_safety import replace_together
+
+    html, pdf = tmp_path / "r.html", tmp_path / "r.pdf"
+    html.write_text("old html")
+    pdf.write_text("old pdf")
+    (tmp_path / "blocker").write_text("a file where a folder should be")
+    with pytest.raises(OSError):
+        replace_together({html: b"new html", tmp_path / "blocker" / "r.pdf": b"new pdf"})
+    assert html.read_text() == "old html"
+    replace_together({html: b"new html", pdf: b"new pdf"})
+    assert (html.read_text(), pdf.read_text()) == ("new html", "new pdf")
+    assert sorted(os.listdir(tmp_path)) == ["blocker", "r.html", "r.pdf"]
+
+
+def test_models_and_scans_say_what_a_vehicle_admits():
+    from stagesep_core.model_scope import admitted_values, model_refusal
+
+    exact_only = V.replace(upper_ixz=1.0)
+    assert model_refusal([V], "longren") == "" and model_refusal([exact_only], "exact") == ""
+    assert "upper.ixz" in model_refusal([exact_only], "longren")
+    kept, why = admitted_values(V.replace(**GEOM), "shoe_spacing", [1.0, 2.541, 5.0])
+    assert kept == [1.0, 2.541] and why.startswith("shoe_spacing = 5: lower.forward_end")
+
+
+# --- the Python API: the CLI's InputError, not AttributeError/TypeError deep inside
+def _req():
+    from stagesep_core.requirements import parse_requirements
+
+    return parse_requirements({"limits": {"coning_angle_at_rear_release_deg": {"max": 10.0}}})
+
+
+def _api2():
+    from stagesep_core import engine
+    from stagesep_core.requirements import Limit, Requirements, parse_requirements
+    from stagesep_core.verdict import evaluate
+
+    return [
+        (lambda: parse_requirements([]), "requirements = 'list': must be a dict"),
+        (lambda: evaluate(_req(), [1, 2]), "nominal = 'list': must be a dict"),
+        (lambda: evaluate(_req(), {}, samples=[1]), "samples = 'list': must be a MonteCarloResult"),
+        (lambda: engine.simulate_batch("x"), "vehicles_or_params = 'x': must be a sequence of Vehicle"),
+        (lambda: engine.simulate_batch(np.zeros((3, 2))), "must be a float array of shape"),
+        (lambda: mc.binomial_interval(10, 5), "k = 10: must be <= n = 5"),
+        (lambda: mc.binomial_interval(1.5, 5), "k = 1.5: must be a whole number"),
+        (lambda: Limit("coning_angle_at_rear_release_deg"), "needs max, min or both"),
+        (lambda: Limit("x", max=1.0, min=2.0), "limits.x.max = 1.0: must be > min = 2"),
+        (lambda: Limit("x", max="1"), "limits.x.max = '1': must be a number"),
+        (lambda: Requirements(()), "Requirements.limits = []: must be a non-empty tuple of Limit"),
+        (lambda: Requirements((Limit("x", max=1.0),), probability=1.5), "statistics.probability = 1.5"),
+    ]
+
+
+@pytest.mark.parametrize("i", range(12))
+def test_api_edges_raise_input_error(i):
+    call, fragment = _api2()[i]
+    with pytest.raises(InputError) as info:
+        call()
+    assert fragment in str(info.value), str(info.value)
