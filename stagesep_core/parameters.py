@@ -354,7 +354,7 @@ def _stage_rules(g: str) -> list:
         rhs = (f"{names[o[0]]} + {names[o[1]]}" if names[o[0]] != names[o[1]]
                else f"2*{names[o[0]]} (izz not given: = iyy)")
         return (f"breaks the triangle inequality of the moments: {names[i]} <= {rhs} "
-                f"({d[i]:g} > {d[o[0]]:g} + {d[o[1]]:g}), slug ft^2")
+                f"({d[i]:g} slug ft^2 > {d[o[0]] + d[o[1]]:g} slug ft^2)")
 
     def definite(c):
         return np.linalg.eigvalsh(_tensor(c, g))[..., 0] > 0.0

@@ -39,6 +39,7 @@ core's slug-ft-s system.  Example (Scanner, case 1)::
 
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 
@@ -103,13 +104,46 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
         if g in data and not isinstance(data[g], dict):
             _section(data, g, units)
     parts = {g: _section(data, g, units) for g in _reg.GROUPS}
-    return Vehicle(
-        upper=Stage(name="upper", **parts["upper"]),
-        lower=Stage(name="lower", **parts["lower"]),
-        guide=GuideGeometry(**parts["guide"]),
-        conditions=SeparationConditions(**parts["conditions"]),
-        name=name,
-    )
+    try:
+        return Vehicle(
+            upper=Stage(name="upper", **parts["upper"]),
+            lower=Stage(name="lower", **parts["lower"]),
+            guide=GuideGeometry(**parts["guide"]),
+            conditions=SeparationConditions(**parts["conditions"]),
+            name=name,
+        )
+    except InputError as exc:
+        if units != "SI":
+            raise
+        raise _in_si(exc) from None
+
+
+#: Core units in a message and their SI factors (longest first: "slug ft^2" before "ft").
+_SI_TEXT = (("slug ft^2", "kg m^2", _reg.SLUGFT2_KGM2), ("ft/s", "m/s", FT_M),
+            ("slug", "kg", SLUG_KG), ("ft", "m", FT_M))
+_NUMBER_UNIT = re.compile(r"(-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?) (slug ft\^2|ft/s|slug|ft)\b")
+
+
+def _in_si(exc: InputError) -> InputError:
+    """A rule's message for a file in SI: the value and the numbers in SI units
+    (the rules between values are checked in the core's US units)."""
+    factor = {us: (si, f) for us, si, f in _SI_TEXT}
+
+    def conv(m):
+        si, f = factor[m.group(2)]
+        return f"{float(m.group(1)) * f:.6g} {si}"
+
+    value = exc.value
+    try:
+        p = _reg.get(exc.parameter)
+        if isinstance(value, float):
+            value = float(f"{value * p.si_factor:.10g}")
+    except KeyError:
+        pass
+    text = _NUMBER_UNIT.sub(conv, exc.allowed)
+    for us, si, _ in _SI_TEXT:          # unit names left without a number ("..., slug ft^2")
+        text = re.sub(rf"(?<![\w/]){re.escape(us)}(?![\w/^])", si, text)
+    return InputError(exc.parameter, value, text)
 
 
 def read_toml(path, what: str = "vehicle") -> dict:

@@ -780,3 +780,21 @@ def test_api_edges_raise_input_error(i):
     with pytest.raises(InputError) as info:
         call()
     assert fragment in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("aft_radius = 0.2", "aft_radius = 0.3", "upper.aft_radius = 0.3: must be < lower.bore_radius = 0.25 m"),
+    ("forward_end = 3.0", "forward_end = 1.5",
+     "lower.forward_end = 1.5: must be >= rail end + max(0, l1 - upper.aft_end) = 1.65 m"),
+    ("iyy = 9.6", "iyy = 9.6\nizz = 0.1", "upper.izz = 0.1: breaks the triangle inequality of the "
+     "moments: iyy <= ixx + izz (9.6 kg m^2 > 0.52 kg m^2)"),
+])
+def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
+    import tomllib
+
+    geo = (KESTREL.replace("[lower]", "aft_end = 1.0\naft_radius = 0.2\n[lower]", 1)
+           .replace("[guide]", "forward_end = 3.0\nbore_radius = 0.25\n[guide]", 1))
+    assert vehicle_from_dict(tomllib.loads(geo)).has_clearance_geometry
+    with pytest.raises(InputError) as info:
+        vehicle_from_dict(tomllib.loads(geo.replace(old, new, 1)))
+    assert fragment in str(info.value), str(info.value)
