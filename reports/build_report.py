@@ -322,13 +322,14 @@ def _number_and_resolve(cells: list, secmap: dict) -> dict:
 def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
     """Title (HTML), summary page, vehicle section."""
     from stagesep_core import plots
+    from stagesep_core.textsafe import html_text
 
     b = study.base
     travel = study.fmt(b.guide.phase1_travel, "length", ".3g")
     summary = _md("# Summary\n\n" + _summary.summary_markdown(findings, study.name,
                                                                f"phase-1 travel {travel}"))
     title_html = _md(
-        f'<div class="report-title"><h1 class="report-title">{title}</h1>\n'
+        f'<div class="report-title"><h1 class="report-title">{html_text(title)}</h1>\n'
         f'<p class="report-subtitle">{SUBTITLE}</p>\n'
         f'<p class="report-meta">{AUTHOR} &middot; commit <code>{commit}</code> &middot; {date}</p></div>',
         [HTML_ONLY])
@@ -407,7 +408,7 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
     # the vehicle table is the first table: label it so the text can refer to it
     front.source = front.source.replace("{tab:vehicle}", "1")
     cells = head + [toc_cell, front] + body + [conclusions, appendix]
-    escape_name(cells, study.name)
+    escape_name(cells[1:], study.name)          # cells[0], the HTML title: escaped in _front
     counts = _number_and_resolve(cells, secmap)
     for i, cell in enumerate(cells):
         cell.id = f"cell-{i:04d}"
@@ -601,6 +602,9 @@ def main(argv=None) -> int:
         executed = [nbformat.read(build_dir / "executed" / n, as_version=4) for n in NOTEBOOKS]
     else:
         epoch, commit = source_date_epoch(), git_commit()
+        # until this build completes there is no build to reuse (an interrupted one would
+        # leave half-executed notebooks under the old build's info)
+        info_path.unlink(missing_ok=True)
         try:
             executed = execute_all(args.jobs, params, build_dir, use_cache=not args.no_cache)
         except run_notebook.UnknownParameter as exc:
@@ -648,8 +652,11 @@ def _main_guarded(argv=None) -> int:
     except KeyboardInterrupt as exc:
         what = f"terminated ({exc.name})" if isinstance(exc, Terminated) else "interrupted"
         print(f"error: {what}; the report was not replaced (its HTML and PDF are those of "
-              "the last complete build)", file=sys.stderr)
-        return exit_code(exc)
+              "the last complete build)", file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        # notebooks still executing on the pool's threads would be waited for at exit;
+        # their kernels end by themselves when this process is gone (ipykernel's parent poller)
+        os._exit(exit_code(exc))
 
 
 if __name__ == "__main__":

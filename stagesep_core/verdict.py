@@ -416,7 +416,8 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
 
 
 def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=None,
-          model: str = "exact", executor=None, progress=None, rtol=None) -> Verdict:
+          model: str = "exact", executor=None, progress=None, rtol=None,
+          chunk_size=None) -> Verdict:
     """Run the nominal separation (and a Monte Carlo) and check requirements.
 
     Parameters
@@ -433,7 +434,7 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
         As in :func:`stagesep_core.montecarlo.monte_carlo` (None: defaults).
     model : str
         Model of both the nominal run and the samples.
-    executor, progress
+    executor, progress, chunk_size
         As in :func:`~stagesep_core.montecarlo.monte_carlo`.
     rtol : float, optional
         Integrator relative tolerance of the nominal run and the samples (None: each
@@ -469,7 +470,8 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
     mc = None
     if samples:
         mc = monte_carlo(int(samples), seed, dispersions=dispersions, vehicle=vehicle,
-                         model=model, executor=executor, progress=progress, rtol=rtol)
+                         model=model, executor=executor, progress=progress, rtol=rtol,
+                         chunk_size=chunk_size)
     return evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
                     seed=seed if samples else None, nominal_error=error)
 

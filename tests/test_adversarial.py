@@ -560,6 +560,7 @@ HARDENING_CLI_CASES = [
     (["check", "--requirements", "binary.toml"], "--requirements = 'binary.toml': is not UTF-8"),
     (["vehicle", "--template", "--out", ""], "--out = '': must be a file name"),
     (["vehicle", "--check", "ok.toml", "--out", "x.toml"], "--out = 'x.toml': is for --template"),
+    (["vehicle", "--check", "ok.toml", "--units", "si"], "--units = 'si': is for --template"),
 ]
 
 

@@ -52,7 +52,8 @@ def _cmd_check(args) -> int:
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=args.samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
-                        progress=not args.no_progress, rtol=args.rtol)
+                        progress=not args.no_progress, rtol=args.rtol,
+                        chunk_size=args.chunk_size)
     if args.json:
         print(json.dumps(verdict.to_json(), allow_nan=False))
     else:

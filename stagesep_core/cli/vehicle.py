@@ -13,6 +13,7 @@ __all__ = ["register"]
 
 def _cmd_vehicle(args) -> int:
     if args.template:
+        args.units = args.units or "us"
         text = template(args.units)
         if args.out is not None:
             check_output_path(args.out, "--out")
@@ -23,8 +24,9 @@ def _cmd_vehicle(args) -> int:
         else:
             sys.stdout.write(text)
         return 0
-    if args.out is not None:
-        raise InputError("--out", args.out, "is for --template (--check writes nothing)")
+    for flag, value in (("--out", args.out), ("--units", args.units)):
+        if value is not None:           # --check reads the file's own units, writes nothing
+            raise InputError(flag, value, "is for --template, not --check")
     problems = check_file(args.check)
     if problems:
         for line in problems:
@@ -44,7 +46,7 @@ def register(sub) -> None:
                       help="print (or --out) a commented template with Scanner's values")
     what.add_argument("--check", metavar="FILE.toml",
                       help="check a vehicle file: one line per problem on stderr, exit 2 if any")
-    p.add_argument("--units", choices=("us", "si"), default="us",
+    p.add_argument("--units", choices=("us", "si"), default=None,
                    help="units of the template (default us)")
     p.add_argument("--out", metavar="FILE.toml", help="write the template here")
     p.set_defaults(func=_cmd_vehicle)
