@@ -488,7 +488,7 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
 
 def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
           model: str = "exact", executor=None, progress=None, rtol=None,
-          max_samples: int | None = None) -> Verdict:
+          max_samples: int | None = None, chunk_size=None) -> Verdict:
     """Run the nominal separation (and a Monte Carlo) and check requirements.
 
     Parameters
@@ -507,7 +507,7 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         As in :func:`stagesep_core.montecarlo.monte_carlo` (None: defaults).
     model : str
         Model of both the nominal run and the samples.
-    executor, progress
+    executor, progress, chunk_size
         As in :func:`~stagesep_core.montecarlo.monte_carlo`.
     rtol : float, optional
         Integrator relative tolerance of the nominal run and the samples (None: each
@@ -547,7 +547,7 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
     except SeparationStalled as exc:
         nominal, error = None, str(exc)
     run = dict(dispersions=dispersions, vehicle=vehicle, model=model, executor=executor,
-               progress=progress, rtol=rtol)
+               progress=progress, rtol=rtol, chunk_size=chunk_size)
     if auto:
         return _check_sequential(requirements, nominal, error, seed, run, max_samples)
     mc = None

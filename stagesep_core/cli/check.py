@@ -71,7 +71,7 @@ def _cmd_check(args) -> int:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
                         progress=not args.no_progress, rtol=args.rtol,
-                        max_samples=args.max_samples)
+                        max_samples=args.max_samples, chunk_size=args.chunk_size)
     if args.json:
         print(json.dumps(verdict.to_json(), allow_nan=False))
     else:
