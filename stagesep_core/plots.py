@@ -465,7 +465,7 @@ def style_of(res, key, i: int) -> dict:
     return dict(styles[i % len(styles)])
 
 
-def mark_releases(ax, res, style: dict | None = None) -> None:
+def mark_release_times(ax, res, style: dict | None = None) -> None:
     kw = dict(color="0.55", lw=0.8, ls=":")
     if style and "color" in style:
         kw["color"] = style["color"]
@@ -532,7 +532,7 @@ def history_panels(results: Sequence, panels: Sequence[tuple], *, labels: Sequen
                 ax.plot(res.t, y, label=lab, **st)
             ax.set_ylabel(ylabel)
             if mark_releases:
-                mark_releases(ax, res, st if len(results) > 1 else None)
+                mark_release_times(ax, res, st if len(results) > 1 else None)
     if tmax is not None:
         axs[-1].set_xlim(0.0, tmax)
     if ylims is not None:
@@ -609,7 +609,7 @@ def shoe_forces(res, *, phase: int | None = None) -> Figure:
     axs[1].set_ylabel(f"yaw plane\n$g_1, g_2$ ({f})")
     axs[1].set_xlabel("time t (s)")
     for ax in axs:
-        mark_releases(ax, res)
+        mark_release_times(ax, res)
     axs[0].set_title(f"{res.vehicle.name}, model {res.model}")
     legend_below(fig, axs[:1], ncol=2)
     return fig
@@ -633,7 +633,7 @@ def friction_and_dx(results: Sequence, *, bound: Mapping | None = None,
                         alpha=0.6, label=f"{lab}: Eq. (28) bound")
         axs[1].plot(res.t, cv(res.dx, "speed"), label=lab, **st)
         for ax in axs:
-            mark_releases(ax, res, st)
+            mark_release_times(ax, res, st)
     axs[0].set_ylabel(f"friction force ({unit('force')})")
     axs[1].set_ylabel("separation velocity\n" + rf"$\Delta\dot x$ ({unit('speed')})")
     axs[1].set_xlabel("time t (s)")

@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 
 from . import units as _units
 from .plots import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
-                    mark_releases, mark_x, session_units, show, style_of, unit)
+                    mark_release_times, mark_x, session_units, show, style_of, unit)
 
 __all__ = ["lines", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
            "explorer", "reference_panels", "relative_spread", "max_deviation", "conservation",
@@ -309,7 +309,7 @@ def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
         h = np.asarray(res.angular_momentum)
         axs[2].plot(res.t, np.linalg.norm(h - h[0], axis=1) / np.linalg.norm(h[0]), **st)
         for ax in axs:
-            mark_releases(ax, res, st)
+            mark_release_times(ax, res, st)
     axs[0].set_ylabel(f"energy change\n({e_unit})")
     axs[1].set_ylabel("$(E + W - E_0)/E_0$")
     axs[2].set_ylabel("$|H - H_0|/|H_0|$")
