@@ -261,7 +261,9 @@ def _sections(executed: list, sec: int, toc: list, findings: dict) -> tuple[list
                     toc.append((num, text, level))
                     return f"{m.group(1)} {num} {text}"
 
-                body.append(_md(_HEADING.sub(number, cell.source)))
+                # a JupyterLab-only section (tagged in its notebook) is left out of print
+                body.append(_md(_HEADING.sub(number, cell.source),
+                                [HTML_ONLY] if HTML_ONLY in tags else None))
             elif cell.cell_type == "code":
                 if "injected-parameters" in tags or "parameters" in tags:
                     continue

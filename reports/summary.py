@@ -160,19 +160,18 @@ def findings_list(x: dict, name: str, refs: bool) -> list[str]:
             + _finding_conservation(x, refs))
 
 
-def advice(x: dict, f: dict | None = None) -> list[str]:
+def advice(x: dict, f: dict | None = None, short: bool = False) -> list[str]:
     """What a designer should do, from the numbers (``f``: all findings, for the
     robust tuning of notebook 05 when it ran)."""
     s = x["sens"]
-    out = ["Design with `exact` (the default; about half a millisecond a case on the batch "
-           "engine), never with the printed Eqs. (39)-(51) or a reduced model that keeps the "
-           "forward speed."]
+    out = ["Design with `exact` (the default), never with the printed Eqs. (39)-(51) or a "
+           "reduced model that keeps the forward speed."]
     best, worst = s["best"], s["worst"]
     rob = (f or {}).get("robust")
     tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
             if worst[1]["rate"] > worst[0]["rate"] else "")
-    text = (f"Choose the shoe spacing for the spin range, not the nominal spin: at the nominal "
-            f"spin alone about a whole turn between the releases is best (here "
+    text = (f"Choose the shoe spacing for the spin range: at the nominal spin alone about "
+            f"a whole turn between the releases is best (here "
             f"{best['spacing']:.3f} {s['length_unit']}, Section {{sec:03}}){tail}")
     if rob:
         text += (". Under spin and $\\Delta\\dot x_0$ scatter (the tuning Monte Carlo of "
@@ -182,18 +181,18 @@ def advice(x: dict, f: dict | None = None) -> list[str]:
                     f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} "
                     "deg/s at the nominal spacing): widen the scan (notebook 05's "
                     "`tuning_range`) before choosing" if rob["boundary"] else
-                    f"{rob['best_spacing']:.3g} {rob['length_unit']} is the spacing to choose: "
-                    f"it minimises the bound on the rate at rear release "
-                    f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} "
-                    f"deg/s at the nominal spacing) at a relative-angle bound of "
-                    f"{rob['angle_bound_best']:.2f} deg (from {rob['angle_bound_nominal']:.2f})"))
+                    f"{rob['best_spacing']:.3g} {rob['length_unit']} is the spacing to choose "
+                    f"(bound on the rate at rear release {rob['rate_bound_best']:.2f} against "
+                    f"{rob['rate_bound_nominal']:.2f} deg/s at the nominal spacing; relative-angle "
+                    f"bound {rob['angle_bound_best']:.2f} deg, from "
+                    f"{rob['angle_bound_nominal']:.2f})"))
     out.append(text + "." + (" Widen the scan of Section {sec:03} too: its best spacing is on "
                              "its edge (`spacing_range` of notebook 03)." if best["boundary"]
                              else ""))
     circle = s.get("circle")
     spread = (f" (over the Eq. (63) circle the rate at rear release spans "
               f"{circle['rate_min'][0]:.2f}-{circle['rate_max'][0]:.2f} deg/s)" if circle else "")
-    out.append(f"Fix the rail length in the design data{spread}.")
+    out.append(f"Fix the rail length in the design data{'' if short else spread}.")
     return out
 
 
@@ -209,10 +208,11 @@ def _why_not_passed(m: dict) -> str:
         elif str(nmargin).startswith("-"):
             nominal.append(f"*{name}* ({nom} against {limit})")
         else:
-            tail.append(f"*{name}* (bound {bound} against {limit}; nominal {nom})")
+            tail.append(f"*{name}*")
     lines = []
     if tail:
-        lines.append("Nominal inside, bound outside: " + "; ".join(tail) + ". The scatter "
+        lines.append("Nominal inside the limit, bound outside it: "
+                     + "; ".join(tail) + ". The scatter "
                      "decides: Section {sec:05} ranks the dispersions that drive it; narrowing "
                      "them, or a nominal farther from the limit, would pass.")
     if nominal:
@@ -238,7 +238,7 @@ def verdict_markdown(f: dict) -> str:
         tail += (f" The upper stage's angular momentum after separation points "
                  f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
                  + (f"; bound {pb:.1f} deg" if pb is not None else "")
-                 + "): the thrust-pointing error at upper-stage ignition.")
+                 + "), the thrust-pointing error at ignition.")
     return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
             f"{m['model']} model, {m['samples']} samples, {m['failed']} failed; limits of "
             f"`{m['requirements']}`" + (", illustrative" if m.get("illustrative") else "")
@@ -255,8 +255,8 @@ def _case_statement(f: dict, x: dict) -> str:
     if len(cases) <= 1 or cases == [x["first"]]:
         return x["first"] if x["first"].startswith("case") else "the vehicle's initial rates"
     if all(c.startswith("case ") for c in cases):
-        return (f"one number: {x['first']}; a range: over {cases[0]}-"
-                f"{cases[-1].removeprefix('case ')}")
+        return (f"one number: {x['first']}; a range: over cases "
+                f"{cases[0].removeprefix('case ')}-{cases[-1].removeprefix('case ')}")
     return f"one number: {x['first']}"
 
 
@@ -265,15 +265,14 @@ def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str
     is how to give requirements when the study has none."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=False), 1))
-    todo = "\n".join(f"- {t}" for t in advice(x, f))
+    todo = "\n".join(f"- {t}" for t in advice(x, f, short=True))
     verdict = verdict_markdown(f) or (
         f"**Verdict: none**: no requirements file for {name}, so nothing is judged; give "
         f"one with {requirements_how or '`make report REQUIREMENTS=FILE.toml`'} "
         "(format: `docs/verdicts.md`).\n")
     return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
-            "upper stage turning and how far is it coned, can Longren's printed reduced "
-            "equations predict it, and does the separation meet its requirements at a stated "
-            "probability and confidence?\n\n"
+            "upper stage turning and how far is it coned; can Longren's printed equations "
+            "predict it; does the separation meet its requirements?\n\n"
             f"**Three models** of the same event: {MODELS_TEXT}\n\n"
             f"**Findings** ({_case_statement(f, x)}, {travel_text}; all of them"
             + (", with the paper's own numbers," if x["phys"].get("paper") else "")
