@@ -70,7 +70,7 @@ def bench_models(n, subset):
     print(f"\n== per case: spin x shoe-spacing sweep of {n} cases (Scanner case 1) ==")
     print(f"{'model':<10}{'1 thread':>12}{'2 threads':>12}{'one-case':>12}"
           f"{'x (1 thr)':>11}{'x (2 thr)':>11}{'worst rel':>11}")
-    for model in engine.BATCH_MODELS:
+    for model in engine.batch_models():
         engine.get_engine(model).compile()
         kw = dict(_grid(n), model=model, progress=False)
         t1, res = _best(lambda: sweep(**kw), 2)
@@ -105,7 +105,7 @@ def bench_commands():
 
 def bench_cold():
     print("\n== first compile (empty numba cache, fresh interpreter) ==")
-    for model in engine.BATCH_MODELS:
+    for model in engine.batch_models():
         with tempfile.TemporaryDirectory() as cache:
             code = ("import time; t=time.perf_counter(); from stagesep_core import engine; "
                     f"e = engine.get_engine({model!r}); c = e.compile(); "

@@ -29,7 +29,7 @@ from . import montecarlo as _mc
 from .models.headline import EXACT_ONLY_KEYS
 from .models.params import params_batch
 from .result import HEADLINE_KEYS
-from .sweeps import sweep_cases
+from .runs import sweep_cases
 from .vehicle import InputError, Vehicle, scanner
 
 __all__ = [

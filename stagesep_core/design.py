@@ -193,7 +193,7 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
     import dataclasses
 
     from .models.params import params_batch
-    from .sweeps import sweep_cases
+    from .runs import sweep_cases
 
     if model != "exact":
         raise InputError("model", model, "must be exact (the reduced models do not track the "

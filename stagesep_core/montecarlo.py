@@ -61,9 +61,15 @@ import numpy as np
 
 from .result import HEADLINE_KEYS
 from . import parameters as _reg
-from .sweeps import (BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_chunk_size,
-                     _check_model, _chunk_slices, _default_chunk, integrator_options, plan_work,
-                     run_chunks)
+from .models.table import BATCH_MODELS, DEFAULT_MODEL
+from .runs import Table, integrator_options, plan_work, run_chunks
+from .runs import batch_chunk as _batch_chunk
+from .runs import simulate_chunk as _simulate_chunk
+from .runs import as_executor as _as_executor
+from .runs import check_chunk_size as _check_chunk_size
+from .runs import check_model as _check_model
+from .runs import chunk_slices as _chunk_slices
+from .runs import default_chunk as _default_chunk
 from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
 __all__ = [
@@ -499,8 +505,6 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
 
 def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
     """Worker: samples k0..k1-1 -> (inputs, data, status)."""
-    from .sweeps import _batch_chunk, _simulate_chunk
-
     X = sample_inputs(seed, k0, k1, dispersions, vehicle)
     status, reasons = _validity(X, vehicle)
     data = np.full((k1 - k0, len(HEADLINE_KEYS)), np.nan)

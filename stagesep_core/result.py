@@ -11,6 +11,7 @@ from .models import headline as _hl
 from .models.headline import HEADLINE_KEYS, HEADLINE_UNITS
 from .units import DEG
 from .models.params import params_from_vehicle
+from .statuses import untrusted_row
 from .vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
@@ -185,11 +186,30 @@ class SeparationResult:
         return float(np.interp(time, self.t[mask], values))
 
     # --- headline numbers --------------------------------------------------
-    def summary(self) -> dict:
+    def trust(self) -> tuple:
+        """``(0, "")`` if the headline numbers are trusted, else ``(status code, reason)``:
+        the one trust rule (:func:`stagesep_core.statuses.untrusted_row`)."""
+        return untrusted_row(self._headline_row())
+
+    def summary(self, trusted_only: bool = True) -> dict:
         """Headline numbers in report units (s, deg, deg/s, %, lb, ft lb).
 
-        Keys are :data:`HEADLINE_KEYS`, then ``model`` and ``vehicle``.
+        Keys are :data:`HEADLINE_KEYS`, then ``model``, ``vehicle`` and ``status``
+        (``"ok"``, or why the numbers are not trusted: :meth:`trust`).  An untrusted
+        result's numbers are NaN unless ``trusted_only=False``.
         """
+        row = self._headline_row()
+        code, why = untrusted_row(row)
+        if code and trusted_only:
+            row[:] = np.nan
+        out = {k: float(v) for k, v in zip(HEADLINE_KEYS, row)}
+        out["model"] = self.model
+        out["vehicle"] = self.vehicle.name
+        out["status"] = why or "ok"
+        return out
+
+    def _headline_row(self) -> np.ndarray:
+        """The headline row (layout :data:`HEADLINE_KEYS`) from the stored histories."""
         p1m, p2m = self.in_phase(1), self.in_phase(2)
         last2 = np.flatnonzero(p2m)[-1]
         first2 = np.flatnonzero(p2m)[0]
@@ -218,7 +238,4 @@ class SeparationResult:
             ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
         row = np.empty(len(HEADLINE_KEYS))
         _hl.headline_row(ev, self._params, row)
-        out = {k: float(v) for k, v in zip(HEADLINE_KEYS, row)}
-        out["model"] = self.model
-        out["vehicle"] = self.vehicle.name
-        return out
+        return row

@@ -1,31 +1,25 @@
-"""One separation through phase 1, phase 2 and free flight.
+"""One separation through phase 1, phase 2 and free flight: the solve_ivp driver.
 
-Each flight phase is its own :class:`Phase` (right-hand side, terminal events,
-outputs); phases are joined by named hand-offs (``phase1_to_phase2``,
-``phase2_to_free``), never by ``if t > t_sep`` inside one right-hand side.
-Events are small callables with ``terminal`` and ``direction`` attributes, as
-``scipy.integrate.solve_ivp`` expects, located by its root finder on the dense
-output (to solver precision).
+Each flight phase is its own :class:`~stagesep_core.models.phases.Phase`
+(right-hand side, terminal events, outputs), built by the model's one-case
+adaptor from the model table (:mod:`stagesep_core.models.table`); phases are
+joined by named hand-offs (``phase1_to_phase2``, ``phase2_to_free``), never by
+``if t > t_sep`` inside one right-hand side.  Events are located by solve_ivp's
+root finder on the dense output (to solver precision).  This module knows no model.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .models import reduced as K
-from .models.exact import ExactModel
-from .models.params import check_reduced
-from .parameters import as_number, check_tolerances
+from .models.phases import Phase
+from .models.table import DEFAULT_MODEL, MODELS, model_entry
+from .parameters import InputError, as_number, check_tolerances
 from .result import SeparationResult
-from .vehicle import InputError, Vehicle
+from .vehicle import Vehicle
 
 __all__ = ["simulate", "MODELS", "SeparationStalled", "Phase", "build_phases"]
-
-MODELS = ("exact", "longren", "corrected")
 
 HISTORY_FIELDS = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2",
                   "friction", "dx", "l3", "relative_angle", "roll")
@@ -45,167 +39,10 @@ class SeparationStalled(RuntimeError):
         self.phase = phase
 
 
-def event(fun: Callable, terminal: bool = True, direction: float = 0.0) -> Callable:
-    """Mark ``fun(t, y)`` as a solve_ivp event (bound methods are wrapped)."""
-    if not hasattr(fun, "__dict__") or hasattr(fun, "__self__"):
-        method = fun
-
-        def fun(t, y):
-            return method(t, y)
-        fun.__doc__ = method.__doc__
-    fun.terminal = terminal
-    fun.direction = direction
-    return fun
-
-
-@dataclass
-class Phase:
-    """One flight phase: ``rhs(t, y)``, its events, and ``outputs(t, Y) -> dict``.
-
-    ``release`` is the event that ends the phase normally; ``stall`` (optional)
-    ends it with :class:`SeparationStalled`.
-    """
-
-    number: int
-    name: str
-    rhs: Callable
-    outputs: Callable
-    release: Callable | None = None
-    stall: Callable | None = None
-
-
-# ------------------------------------------------------------- reduced models
-class _Reduced:
-    """``longren`` (printed) or ``corrected`` reduced equations, via :mod:`stagesep_core.models.reduced`."""
-
-    def __init__(self, vehicle: Vehicle, printed: bool):
-        self.vehicle = vehicle
-        self.printed = printed
-        self.P = K.params_from_vehicle(vehicle)
-        kind = "longren" if printed else "corrected"
-        check_reduced(self.P, kind)             # axisymmetric stages on their axes only
-        self.rhs1 = K.compiled(f"{kind}_phase1_rhs")
-        self.rhs2 = K.compiled(f"{kind}_phase2_rhs")
-        self.rhs3 = K.compiled("free_flight_rhs")
-
-    def initial_state(self):
-        return np.array(K.phase1_initial(self.P), dtype=float)
-
-    def phase1(self) -> Phase:
-        P = self.P
-
-        def rhs(t, y):
-            return np.array(self.rhs1(t, y, P))
-
-        def outputs(t, Y):
-            p, q, r, s, dx, roll, work = Y
-            if self.printed:
-                f1, f2, g1, g2 = K.longren_phase1_forces(p, q, r, s, dx, P)
-            else:
-                pd, qd, rd, _ = K.combined_body_rates(p, q, r, s, dx, P)
-                f1, f2, g1, g2 = K.corrected_phase1_forces(p, q, r, s, dx, pd, qd, rd, P)
-            zero = np.zeros_like(t)
-            return dict(p1=p, q1=q, r1=r, p2=p, q2=q, r2=r, f1=f1, f2=f2, g1=g1, g2=g2,
-                        friction=K.friction_force(P[K.MU], f1, f2, g1, g2), dx=dx,
-                        l3=P[K.L30] + s, relative_angle=zero, roll=roll, friction_work=work)
-
-        return Phase(1, "all shoes on the rails", rhs, outputs,
-                     release=event(lambda t, y: K.front_release(t, y, P), True, 1.0),
-                     stall=event(lambda t, y: y[4], True, -1.0))
-
-    def _relative_angle(self, Y):
-        if self.printed:
-            return K.printed_relative_angle(Y[10], Y[11])   # Eqs. (58)-(59)
-        return K.relative_angle(Y[8], Y[9])
-
-    def phase2(self) -> Phase:
-        P = self.P
-        forces = K.longren_phase2_forces if self.printed else K.corrected_phase2_forces
-
-        def rhs(t, y):
-            return np.array(self.rhs2(t, y, P))
-
-        def outputs(t, Y):
-            f1, g1 = forces(Y, P)
-            zero = np.zeros_like(t)
-            return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[0], q2=Y[3], r2=Y[4], f1=f1, f2=zero,
-                        g1=g1, g2=zero, friction=K.friction_force(P[K.MU], f1, zero, g1, zero),
-                        dx=Y[6], l3=P[K.L30] + Y[5], relative_angle=self._relative_angle(Y),
-                        roll=Y[7], friction_work=Y[12])
-
-        return Phase(2, "rear shoes only", rhs, outputs,
-                     release=event(lambda t, y: K.rear_release(t, y, P), True, 1.0),
-                     stall=event(lambda t, y: y[6], True, -1.0))
-
-    def free(self) -> Phase:
-        P = self.P
-
-        def rhs(t, y):
-            return np.array(self.rhs3(t, y, P))
-
-        def outputs(t, Y):
-            zero = np.zeros_like(t)
-            if self.printed:
-                rel = K.printed_relative_angle(Y[12], Y[13])
-            else:
-                rel = K.relative_angle(Y[10], Y[11])
-            return dict(p1=Y[0], q1=Y[1], r1=Y[2], p2=Y[3], q2=Y[4], r2=Y[5], f1=zero, f2=zero,
-                        g1=zero, g2=zero, friction=zero, dx=Y[7], l3=P[K.L30] + Y[6],
-                        relative_angle=rel, roll=Y[8], friction_work=Y[14])
-
-        return Phase(3, "free flight", rhs, outputs)
-
-    def phase1_to_phase2(self, y):
-        return np.array(K.phase1_to_phase2(tuple(y)), dtype=float)
-
-    def phase2_to_free(self, y):
-        return np.array(K.phase2_to_free(tuple(y)), dtype=float)
-
-
-# -------------------------------------------------------------- exact model
-class _Exact:
-    def __init__(self, vehicle: Vehicle):
-        self.m = ExactModel(vehicle)
-        self.vehicle = vehicle
-
-    def initial_state(self):
-        return self.m.initial_state()
-
-    def _outputs(self, phase):
-        return lambda t, Y: self.m.outputs(Y, phase)
-
-    def phase1(self) -> Phase:
-        return Phase(1, "all shoes on the rails", self.m.phase1_rhs, self._outputs(1),
-                     release=event(self.m.front_release, True, 1.0),
-                     stall=event(self.m.stall, True, -1.0))
-
-    def phase2(self) -> Phase:
-        return Phase(2, "rear shoes only", self.m.phase2_rhs, self._outputs(2),
-                     release=event(self.m.rear_release, True, 1.0),
-                     stall=event(self.m.stall, True, -1.0))
-
-    def free(self) -> Phase:
-        # With the clearance geometry, free flight ends when the aft end leaves the bore.
-        exit_event = (event(self.m.aft_end_exit, True, 1.0)
-                      if self.vehicle.has_clearance_geometry else None)
-        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3), release=exit_event)
-
-    def phase1_to_phase2(self, y):
-        return self.m.phase1_to_phase2(y)
-
-    def phase2_to_free(self, y):
-        return self.m.phase2_to_free(y)
-
-
 def build_phases(vehicle: Vehicle, model: str):
-    """The model object whose ``phase1()``, ``phase2()``, ``free()`` build the phases."""
-    if model == "exact":
-        return _Exact(vehicle)
-    if model == "longren":
-        return _Reduced(vehicle, printed=True)
-    if model == "corrected":
-        return _Reduced(vehicle, printed=False)
-    raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
+    """The model's one-case adaptor (from the model table), whose ``phase1()``,
+    ``phase2()``, ``free()`` build the phases."""
+    return model_entry(model).one_case(vehicle)
 
 
 def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
@@ -230,8 +67,8 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     return ts, Y, t1, y1
 
 
-def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float = 0.2,
-             rtol: float = 1e-10, atol: float = 1e-12, max_output_step: float = 1e-3,
+def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: float = 0.2,
+             rtol: float | None = None, atol: float = 1e-12, max_output_step: float = 1e-3,
              t_max: float = 60.0) -> SeparationResult:
     """Simulate one separation: phase 1, phase 2, then free flight.
 
@@ -246,7 +83,7 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
         clearance geometry (``exact`` model), free flight runs at least until the aft
         end leaves the lower stage's bore (``t_aft_end_exit`` of the result).
     rtol, atol : float
-        Integrator tolerances (DOP853).
+        Integrator tolerances (DOP853); ``rtol=None``: the model's (model table, 1e-10).
     max_output_step : float
         Largest spacing of the stored samples, s.
     t_max : float
@@ -265,9 +102,8 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     """
     if not isinstance(vehicle, Vehicle):
         raise InputError("vehicle", type(vehicle).__name__, "must be a stagesep_core.Vehicle")
-    if not isinstance(model, str) or model not in MODELS:
-        raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
-    rtol, atol = check_tolerances(rtol, atol)
+    entry = model_entry(model)
+    rtol, atol = check_tolerances(entry.rtol if rtol is None else rtol, atol)
     # Bounds keep the work finite: at most 1e7 stored samples a phase.
     for name, value, lo, hi in (("free_flight_time", free_flight_time, 0.0, 1e3),
                                 ("max_output_step", max_output_step, 1e-6, 1.0),
@@ -279,7 +115,7 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
         raise InputError("max_output_step", max_output_step,
                          f"must be >= max(t_max, free_flight_time) / 1e7 = "
                          f"{max(t_max, free_flight_time) / 1e7:g} s (stored samples)")
-    m = build_phases(vehicle, model)
+    m = entry.one_case(vehicle)
     pieces = []
     y = m.initial_state()
     t = 0.0

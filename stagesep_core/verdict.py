@@ -53,10 +53,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import orderstats
+from . import orderstats, statuses, units
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
-from . import units
+from .runs import check_model
 from .result import HEADLINE_UNITS
 from .vehicle import InputError, Vehicle
 
@@ -324,10 +324,8 @@ def _available(nominal, samples) -> set:
 
 
 def _status_counts(status: np.ndarray) -> dict:
-    from .sweeps import _status_text
-
     codes, counts = np.unique(status[status != 0], return_counts=True)
-    return {_status_text(int(c)): int(n) for c, n in zip(codes, counts)}
+    return {statuses.text(int(c)): int(n) for c, n in zip(codes, counts)}
 
 
 def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req) -> VerdictRow:
@@ -438,9 +436,7 @@ def check(vehicle, requirements, samples: int = 0, seed: int = 0, dispersions=No
     """
     from .montecarlo import monte_carlo
     from .simulate import SeparationStalled, simulate
-    from .sweeps import _check_model
-
-    _check_model(model)
+    check_model(model)
     if not isinstance(vehicle, Vehicle):
         from .vehicle_io import load_vehicle
 

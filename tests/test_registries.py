@@ -60,3 +60,143 @@ def test_availability_rule_names_the_key_and_why():
         outputs.unavailable("nonesuch", (), True)
     with pytest.raises(InputError, match="clearance_min_ft.*model 'corrected'"):
         outputs.check_available(["t_rear_release_s", "clearance_min_ft"], "corrected", (), True)
+
+
+# --------------------------------------------------------------------------- statuses
+def test_status_codes_are_disjoint_and_each_has_one_text():
+    from stagesep_core import engine, runs, statuses
+
+    assert engine.STATUS_TEXT is statuses.TEXT
+    runner = {statuses.INVALID, statuses.SPIN_REVERSED, statuses.NONFINITE,
+              statuses.INTEGRATION, statuses.FAILED}
+    assert all(90 <= c <= 99 for c in runner)
+    engine_codes = set(statuses.TEXT) - runner - {statuses.OK}
+    assert all(1 <= c <= 29 for c in engine_codes)
+    # the defect: 21 meant both "phase 3: no event" and "non-finite output"
+    assert statuses.text(21).startswith("phase 3") and "not finite" in statuses.text(statuses.NONFINITE)
+    import numpy as np
+
+    t = runs.Table(columns=("x",), data=np.zeros((2, 1)), status=np.array([21, statuses.NONFINITE]))
+    assert t.status_text(0) != t.status_text(1)
+
+
+def test_trust_rule_at_the_source_one_case_and_batch():
+    """Spin reversed before rear release: summary() and simulate_batch say so (were status 0)."""
+    import math
+
+    from stagesep_core import engine, scanner, simulate, statuses
+
+    v = scanner(1, spin=1e-3)
+    r = simulate(v, model="corrected")
+    code, why = r.trust()
+    assert code == statuses.SPIN_REVERSED and "spin at rear release not positive" in why
+    s = r.summary()
+    assert s["status"] == why and math.isnan(s["coning_angle_at_rear_release_deg"])
+    assert r.summary(trusted_only=False)["coning_angle_at_rear_release_deg"] < 0.0
+    out = engine.simulate_batch([v, scanner(1)], model="corrected")
+    assert list(out.status) == [statuses.SPIN_REVERSED, 0]
+    assert math.isnan(out.data[0, 12]) and out.data[1, 12] > 0.0
+    assert simulate(scanner(1), model="corrected").summary()["status"] == "ok"
+
+
+def test_simulate_batch_refuses_a_non_sequence():
+    from stagesep_core import engine
+
+    with pytest.raises(InputError, match="vehicles_or_params = 'str'"):
+        engine.simulate_batch("x")
+
+
+# --------------------------------------------------------------------------- model table
+def test_model_table_is_the_one_list_of_models():
+    from stagesep_core import MODELS, engine, simulate
+    from stagesep_core.models import table
+
+    assert MODELS == table.MODELS == ("exact", "longren", "corrected")
+    assert set(engine.batch_models()) == set(table.BATCH_MODELS) == {"exact", "corrected"}
+    assert engine.default_model() == table.DEFAULT_MODEL == "exact"
+    from stagesep_core import scanner
+
+    with pytest.raises(InputError, match="model = 'nonesuch': must be one of exact, longren"):
+        simulate(scanner(1), model="nonesuch")
+
+
+def test_available_outputs_known_before_a_run():
+    from stagesep_core import scanner
+    from stagesep_core.models.table import available_outputs, check_outputs, unavailable_outputs
+
+    v = scanner(1)
+    assert "upper_momentum_pointing_deg" in available_outputs("exact", v)
+    assert "clearance_min_ft" not in available_outputs("exact", v)          # no geometry
+    assert set(unavailable_outputs("corrected", v)) == set(outputs.EXACT_ONLY_KEYS)
+    with pytest.raises(InputError, match="requirement = 'upper_momentum_pointing_deg'.*'longren'"):
+        check_outputs(["upper_momentum_pointing_deg"], "longren", v, what="requirement")
+
+
+# --------------------------------------------------------------------------- layers
+def _import_graph():
+    """{module: {(imported module, name or None)}} from the code, function-local imports included."""
+    import ast
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1] / "stagesep_core"
+    mods = {}
+    for p in root.rglob("*.py"):
+        parts = list(p.relative_to(root.parent).with_suffix("").parts)
+        mods[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = p
+    graph = {}
+    for m, p in mods.items():
+        pkg = m if p.name == "__init__.py" else m.rsplit(".", 1)[0]
+        edges = set()
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = pkg.split(".")[: len(pkg.split(".")) - node.level + 1]
+                    base = ".".join(base + ([node.module] if node.module else []))
+                elif (node.module or "").startswith("stagesep_core"):
+                    base = node.module
+                else:
+                    continue
+                for a in node.names:
+                    full = f"{base}.{a.name}"
+                    edges.add((full, None) if full in mods else (base, a.name))
+            elif isinstance(node, ast.Import):
+                edges |= {(a.name, None) for a in node.names if a.name.startswith("stagesep_core")}
+        graph[m] = {e for e in edges if e[0] in mods and e[0] != m}
+    return graph, {m for m, p in mods.items() if p.name == "__init__.py"}
+
+
+def test_engine_imports_no_model_and_there_are_no_import_circles():
+    graph, packages = _import_graph()
+    assert not [(m, t) for m, es in graph.items() for t, _ in es
+                if m.startswith("stagesep_core.engine") and t.startswith("stagesep_core.models")]
+    # circles among modules (package __init__ files only re-export)
+    g = {m: {t for t, _ in es if t not in packages} for m, es in graph.items() if m not in packages}
+    seen, stack, cycles = {}, [], []
+
+    def visit(v):
+        seen[v] = "open"
+        stack.append(v)
+        for w in g.get(v, ()):
+            if seen.get(w) == "open":
+                cycles.append(stack[stack.index(w):] + [w])
+            elif w not in seen:
+                visit(w)
+        stack.pop()
+        seen[v] = "done"
+
+    for v in sorted(g):
+        if v not in seen:
+            visit(v)
+    assert cycles == []
+
+
+#: Private imports left in files other helpers own (helper B splits models/exact.py); the
+#: integrator empties this after the merge.
+PENDING_PRIVATE = {("stagesep_core.models.batch_exact", "_rotate")}
+
+
+def test_no_module_imports_another_modules_private_names():
+    graph, _ = _import_graph()
+    private = {(m, n) for m, es in graph.items() for _, n in es
+               if n and n.startswith("_") and not n.startswith("__")}
+    assert private <= PENDING_PRIVATE, private - PENDING_PRIVATE

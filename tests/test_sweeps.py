@@ -9,7 +9,7 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from stagesep_core import engine as batch, scanner, simulate, sweeps
+from stagesep_core import engine as batch, runs, scanner, simulate
 from stagesep_core.cli import main
 from stagesep_core.result import HEADLINE_KEYS
 from stagesep_core.sweeps import INPUT_COLUMNS, parse_values, sweep
@@ -180,7 +180,7 @@ def test_dask_local_cluster(serial_grid):
 def test_progress_bar_only_for_long_runs(capsys, monkeypatch):
     _grid(progress=True)
     assert capsys.readouterr().err == ""           # fast: no bar at all
-    monkeypatch.setattr(sweeps, "PROGRESS_DELAY_S", 0.0)
+    monkeypatch.setattr(runs, "PROGRESS_DELAY_S", 0.0)     # runs: executors, chunks, progress
     _grid(progress=True, chunk_size=7)
     assert "case" in capsys.readouterr().err       # a bar, on stderr
     _grid(progress=False)

@@ -128,7 +128,7 @@ def add_run_options(p) -> None:
 def check_run_options(args) -> None:
     """Check --workers, --chunk-size and --rtol before any work (naming the flag)."""
     from ..parameters import check_tolerances
-    from ..sweeps import MAX_CHUNK
+    from ..runs import MAX_CHUNK
 
     _workers(args.workers)
     if args.chunk_size is not None and not 1 <= args.chunk_size <= MAX_CHUNK:

@@ -6,7 +6,6 @@ import json
 
 from ..result import HEADLINE_KEYS, HEADLINE_UNITS
 from ..simulate import SeparationStalled, simulate
-from ..sweeps import untrusted
 from .common import add_vehicle_arguments, output_units, vehicle_from_args
 from .errors import NoResult
 
@@ -39,7 +38,7 @@ def _cmd_run(args) -> int:
     except RuntimeError as exc:       # solve_ivp failed, or a phase did not end by t_max
         raise NoResult(str(exc)) from exc
     summary = result.summary()
-    code, why = untrusted(result, summary)
+    code, why = result.trust()           # the one trust rule (summary() blanks such numbers)
     if code:
         raise NoResult(why.removeprefix("no result: "))
     if args.json:

@@ -16,7 +16,9 @@ an executor: the compiled code releases the GIL).  Its parts, one module each:
   optional phase 3: ``exact`` flies free until the aft end leaves the lower stage's bore);
 * :mod:`.plugin` -- the slots a model fills; :mod:`.model` -- :class:`BatchModel`;
 * :mod:`.build` -- binding a model, numba compile and cache, :class:`BatchEngine`;
-* :mod:`.registry` -- the built-in models (``exact``, ``corrected``) and their engines.
+* :mod:`.registry` -- the plug-ins by name (the model table,
+  :mod:`stagesep_core.models.table`, registers ``exact`` and ``corrected``) and their engines;
+  the engine imports no model.
 
 Default tolerances: ``rtol = 1e-8`` for ``exact``, 1e-7 (:data:`DEFAULT_RTOL`) for
 ``corrected``: the headline numbers agree with the one-case path (rtol 1e-10) to
@@ -25,5 +27,7 @@ Default tolerances: ``rtol = 1e-8`` for ``exact``, 1e-7 (:data:`DEFAULT_RTOL`) f
 
 from .build import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_T_MAX, BatchEngine, BatchOutput  # noqa: F401
 from .model import BatchModel  # noqa: F401
-from .registry import (BATCH_MODELS, BUILTIN, DEFAULT_MODEL, STALLED, STATUS_TEXT,  # noqa: F401
-                       get_engine, params_for, simulate_batch)
+from ..statuses import STALLED  # noqa: F401
+from ..statuses import TEXT as STATUS_TEXT  # noqa: F401
+from .registry import (batch_models, default_model, get_engine, params_for,  # noqa: F401
+                       register, simulate_batch)

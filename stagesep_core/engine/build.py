@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
+from ..parameters import InputError
 from .model import BatchModel, never_stall, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
@@ -246,8 +247,6 @@ class BatchEngine:
         -------
         BatchOutput
         """
-        from ..vehicle import InputError
-
         P = np.ascontiguousarray(np.asarray(P, dtype=np.float64))
         if P.ndim == 1:
             P = P[:, None]
@@ -272,4 +271,6 @@ class BatchEngine:
         steps = np.zeros(n, np.int64)
         self._solve(P, float(rtol), float(atol), float(t_max), bool(refine_peaks), out,
                     status, steps)
+        if self.model.trust is not None:        # the trust rule, at the source
+            self.model.trust(out, status)
         return BatchOutput(tuple(self.model.columns), out, status, steps)

@@ -69,6 +69,10 @@ class BatchModel:
     check_params : callable or None
         ``check_params(P)`` (plain Python) raises ``InputError`` for a parameter
         array the model cannot represent; called by :meth:`BatchEngine.solve`.
+    trust : callable or None
+        ``trust(out, status)`` (plain Python) marks, in place, the completed rows
+        whose numbers leave the model's domain (their status becomes non-zero,
+        their outputs NaN); called by :meth:`BatchEngine.solve` on every result.
     sources : tuple of str
         Files whose content the compiled engine depends on (fingerprinted).
     param_names : tuple of str
@@ -110,6 +114,7 @@ class BatchModel:
     switch3: Callable | None = None
     n_switch3: int = 0
     check_params: Callable | None = None
+    trust: Callable | None = None
 
 
 def noop_obs(t, y, P, out):

@@ -1,104 +1,132 @@
-"""The built-in models of the batch engine, and the engines built for them.
+"""The engine's plug-ins by name, and the engines built for them.
 
-A model is registered here once, by name, with the function that builds its
-:class:`~stagesep_core.engine.model.BatchModel`; everything else (sweeps,
-Monte Carlo, the CLI) asks for engines by that name.
+The engine imports no model: models register here (the model table,
+:mod:`stagesep_core.models.table`, registers the built-in ones when the package
+is imported), the way scipy's ``solve_ivp`` takes any ``OdeSolver``.  Everything
+else asks for engines by name.
 """
 
 from __future__ import annotations
 
 import threading
-from typing import Sequence
+from typing import Callable
 
 import numpy as np
 
-from ..models.batch_exact import exact_model
-from ..models.batch_reduced import corrected_model
-from ..models.params import params_batch
+from ..parameters import InputError
 from .build import BatchEngine, BatchOutput
 from .model import BatchModel
 
-__all__ = ["BUILTIN", "BATCH_MODELS", "DEFAULT_MODEL", "STATUS_TEXT", "get_engine",
-           "simulate_batch", "params_for"]
+__all__ = ["register", "batch_models", "default_model", "get_engine", "simulate_batch",
+           "params_for"]
 
-#: Built-in batch models: name -> factory of its BatchModel.
-BUILTIN = {"exact": exact_model, "corrected": corrected_model}
-#: Names of the models the batch engine integrates (``longren`` runs case by case).
-BATCH_MODELS = tuple(BUILTIN)
-#: The model every path uses unless told otherwise.
-DEFAULT_MODEL = "exact"
-
-#: Meaning of the per-case status codes returned by the engine.
-STATUS_TEXT = {
-    0: "ok",
-    1: "phase 1: no event before t_max",
-    2: "phase 1: step size underflow",
-    3: "phase 1: separation stalled (binding): sliding stopped before front release",
-    4: "phase 1: step limit reached",
-    11: "phase 2: no event before t_max",
-    12: "phase 2: step size underflow",
-    13: "phase 2: separation stalled (binding): sliding stopped before rear release",
-    14: "phase 2: step limit reached",
-    21: "phase 3: no event (aft-end exit) before t_max",
-    22: "phase 3: step size underflow",
-    24: "phase 3: step limit reached",
-}
-#: Status codes that mean a binding separation (friction stopped the sliding).
-STALLED = (3, 13)
-
+#: name -> (factory of its BatchModel, packer of vehicles into its parameter array)
+_PLUGINS: dict = {}
+_DEFAULT: list = []
 _ENGINES: dict = {}
 _LOCK = threading.Lock()
 
 
-def get_engine(model: BatchModel | str = DEFAULT_MODEL) -> BatchEngine:
+def register(name: str, factory: Callable, pack: Callable | None = None,
+             default: bool = False) -> None:
+    """Register a batch model.
+
+    Parameters
+    ----------
+    name : str
+        Its name (``simulate_batch(..., model=name)``).
+    factory : callable
+        ``factory()`` -> :class:`BatchModel` (called once, when first used).
+    pack : callable or None
+        ``pack(vehicles)`` -> parameter array (n_params, n_cases); None: the
+        model takes parameter arrays only.
+    default : bool
+        Make it the model of :func:`simulate_batch` when none is named.
+    """
+    with _LOCK:
+        _PLUGINS[name] = (factory, pack)
+        _ENGINES.pop(name, None)
+        if default:
+            _DEFAULT[:] = [name]
+
+
+def batch_models() -> tuple:
+    """Names of the registered batch models."""
+    return tuple(_PLUGINS)
+
+
+def default_model() -> str:
+    """The model :func:`simulate_batch` uses when none is named."""
+    if not _DEFAULT:
+        raise InputError("model", None, "no batch model is registered")
+    return _DEFAULT[0]
+
+
+def _plugin(name):
+    if not isinstance(name, str) or name not in _PLUGINS:
+        raise InputError("model", name, f"the batch engine has: {', '.join(_PLUGINS)}")
+    return _PLUGINS[name]
+
+
+def get_engine(model: BatchModel | str | None = None) -> BatchEngine:
     """The (process-wide, lazily built) engine of a model.
 
     Parameters
     ----------
-    model : BatchModel or str
-        A model, or the name of a built-in one (:data:`BATCH_MODELS`).
+    model : BatchModel or str or None
+        A model, or the name of a registered one (:func:`batch_models`);
+        None: :func:`default_model`.
     """
-    from ..vehicle import InputError
-
-    with _LOCK:
-        if isinstance(model, str):
-            if model not in BUILTIN:
-                raise InputError("model", model,
-                                 f"the batch engine has: {', '.join(BATCH_MODELS)}")
+    if model is None:
+        model = default_model()
+    if isinstance(model, str):
+        factory, _ = _plugin(model)
+        with _LOCK:
             eng = _ENGINES.get(model)
             if eng is None:
-                eng = _ENGINES[model] = BatchEngine(BUILTIN[model]())
+                eng = _ENGINES[model] = BatchEngine(factory())
             return eng
+    if not isinstance(model, BatchModel):
+        raise InputError("model", type(model).__name__, "must be a model name or a BatchModel")
+    with _LOCK:
         eng = _ENGINES.get(model.name)
         if eng is None or (eng.model is not model and eng.model != model):
             eng = _ENGINES[model.name] = BatchEngine(model)
         return eng
 
 
-def params_for(vehicles: Sequence) -> np.ndarray:
-    """Parameter array (n_params, n_cases) of vehicles, layout :data:`~stagesep_core.models.params.PARAM_NAMES`."""
-    return params_batch(vehicles)
+def params_for(vehicles, model: str | None = None) -> np.ndarray:
+    """Parameter array (n_params, n_cases) of vehicles for a registered model."""
+    _, pack = _plugin(default_model() if model is None else model)
+    if pack is None:
+        raise InputError("model", model, "takes parameter arrays only")
+    return pack(vehicles)
 
 
-def simulate_batch(vehicles_or_params, model: str = DEFAULT_MODEL, **options) -> BatchOutput:
+def simulate_batch(vehicles_or_params, model: str | None = None, **options) -> BatchOutput:
     """Headline numbers of many cases with the batch engine.
 
     Parameters
     ----------
     vehicles_or_params : sequence of Vehicle, or ndarray (n_params, n_cases)
         The cases.
-    model : {"exact", "corrected"}
-        Model (default ``exact``).
+    model : str or None
+        A registered model (``"exact"``, the default, or ``"corrected"``).
     **options
         ``rtol``, ``atol``, ``t_max``, ``refine_peaks`` of :meth:`BatchEngine.solve`.
 
     Returns
     -------
     BatchOutput
-        Columns :data:`~stagesep_core.models.headline.HEADLINE_KEYS`.
+        Columns of the model (the outputs registry's headline keys); a case whose
+        numbers the trust rule refuses has a non-zero status and NaN outputs.
     """
+    name = default_model() if model is None else model
     if isinstance(vehicles_or_params, np.ndarray):
         P = vehicles_or_params
+    elif hasattr(vehicles_or_params, "__iter__") and not isinstance(vehicles_or_params, (str, bytes)):
+        P = params_for(list(vehicles_or_params), name)
     else:
-        P = params_for(vehicles_or_params)
-    return get_engine(model).solve(P, **options)
+        raise InputError("vehicles_or_params", type(vehicles_or_params).__name__,
+                         "must be a list of Vehicle or an ndarray (n_params, n_cases)")
+    return get_engine(name).solve(P, **options)

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import threading
 
+from .._jit import jit_module
+from . import headline, reduced
+
 _COMPILED: dict = {}
 _LOCK = threading.Lock()
 
@@ -17,8 +20,5 @@ def kernel(name: str):
     """Kernel ``name`` of :mod:`.reduced` or :mod:`.headline`, compiled (cached on disk)."""
     with _LOCK:
         if not _COMPILED:
-            from .._jit import jit_module
-            from . import headline, reduced
-
             _COMPILED.update(jit_module(reduced, headline))
     return _COMPILED[name]

@@ -310,11 +310,3 @@ def front_release(t, y, P):
 def rear_release(t, y, P):
     """Phase-2 event: rear shoes pass the rail end, s − (phase1_travel + spacing) (rising)."""
     return y[5] - (P[TRAVEL] + P[SPACING])
-
-
-def compiled(name: str):
-    """Kernel ``name`` compiled with numba (cached on disk), or the plain one
-    (see :func:`stagesep_core.models.compiled.kernel`)."""
-    from .compiled import kernel
-
-    return kernel(name)
