@@ -57,7 +57,7 @@ REPORT_SLUG := $(shell printf '%s' "$(basename $(notdir $(VEHICLE)))" | tr 'A-Z'
 REPORT_ARGS := --vehicle $(VEHICLE)
 endif
 REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
-REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py stagesep_core/*/*.py) \
+REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(shell find stagesep_core -type f -not -path "*/__pycache__/*") \
 	reports/build_report.py reports/summary.py reports/run_notebook.py $(wildcard examples/*.toml) \
 	$(wildcard reports/templates/*/*)) $(VEHICLE)
 # The report names its commit: rebuild when HEAD moves.

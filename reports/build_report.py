@@ -82,14 +82,22 @@ HTML_ONLY = "report-html-only"
 # ---------------------------------------------------------------------------
 # sources and reproducibility
 # ---------------------------------------------------------------------------
+def core_files() -> list[Path]:
+    """Every file of the package, recursively (not the byte-code and numba caches)."""
+    return sorted(p for p in (ROOT / "stagesep_core").rglob("*")
+                  if p.is_file() and "__pycache__" not in p.parts and p.suffix not in (".pyc", ".nbi", ".nbc"))
+
+
+def report_code_files() -> list[Path]:
+    """The report's own code and templates, and the lock file of the environment."""
+    files = [Path(__file__).resolve(), ROOT / "reports" / "summary.py",
+             ROOT / "reports" / "run_notebook.py", ROOT / "requirements.lock"]
+    return files + sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file())
+
+
 def source_files() -> list[Path]:
     """Every file whose change should rebuild the report (also used by tests)."""
-    files = [NOTEBOOK_DIR / n for n in NOTEBOOKS]
-    files += sorted((ROOT / "stagesep_core").glob("*.py"))
-    files += [Path(__file__).resolve(), ROOT / "reports" / "summary.py",
-              ROOT / "reports" / "run_notebook.py"]
-    files += sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file())
-    return files
+    return [NOTEBOOK_DIR / n for n in NOTEBOOKS] + core_files() + report_code_files()
 
 
 def source_date_epoch() -> int:
@@ -127,17 +135,41 @@ def _log(msg: str) -> None:
 # ---------------------------------------------------------------------------
 # 1. execute
 # ---------------------------------------------------------------------------
+def _shown_path(f: Path) -> str:
+    """A file's path in a cache key: relative to the checkout when inside it."""
+    f = Path(f).resolve()
+    try:
+        return f.relative_to(ROOT).as_posix()
+    except ValueError:
+        return str(f)
+
+
+def _input_files(name: str, params: dict) -> list[Path]:
+    """The vehicle and requirements files notebook ``name`` reads (given, or its defaults)."""
+    files = []
+    vehicle = Path(params["vehicle"]).resolve() if params.get("vehicle") else None
+    if vehicle is not None:
+        files.append(vehicle)
+    if params.get("requirements"):
+        files.append(Path(params["requirements"]).resolve())
+    elif "requirements" in run_notebook.declared_parameters(NOTEBOOK_DIR / name):
+        # declared, not given: the study's default file (study.requirements_path)
+        files.append(ROOT / "examples" / "scanner-requirements.toml" if vehicle is None
+                     else vehicle.with_name(vehicle.stem + "-requirements.toml"))
+    return files
+
+
 def _cache_key(name: str, params: dict) -> str:
-    """Hash of everything an executed notebook depends on (its outputs are deterministic)."""
+    """Hash of everything an executed notebook depends on (its outputs are deterministic):
+    the notebook, every file of the package, the report's code and templates, the lock file,
+    the vehicle and requirements files (path and content), the parameters, kernel and Python."""
     h = hashlib.sha256()
-    files = [NOTEBOOK_DIR / name, ROOT / "requirements.lock"]
-    files += sorted((ROOT / "stagesep_core").glob("*.py"))
-    if params.get("vehicle"):
-        files.append(Path(params["vehicle"]))
+    files = [NOTEBOOK_DIR / name] + core_files() + report_code_files() + _input_files(name, params)
     for f in files:
-        h.update(f.name.encode() + b"\0" + (f.read_bytes() if f.exists() else b"") + b"\0")
-    shown = {k: (Path(v).name if k == "vehicle" else v) for k, v in params.items()}
-    h.update(json.dumps([KERNEL, shown, sys.version], sort_keys=True).encode())
+        h.update(_shown_path(f).encode() + b"\0" + (f.read_bytes() if f.is_file() else b"") + b"\0")
+    shown = {k: (_shown_path(v) if k in ("vehicle", "requirements") and v else v)
+             for k, v in params.items()}
+    h.update(json.dumps([KERNEL, shown, sys.version], sort_keys=True, default=str).encode())
     return h.hexdigest()[:20]
 
 
