@@ -70,7 +70,7 @@ REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 # when they change, so another file of the same stem -- older than the built report --
 # rebuilds it instead of "nothing to do".
 VEHICLE_STAMP := .build/report/$(REPORT_SLUG)-study.vehicle
-REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core/*.py stagesep_core/*/*.py) \
+REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(shell find stagesep_core -type f -not -path "*/__pycache__/*") \
 	reports/build_report.py reports/summary.py reports/run_notebook.py reports/report_safety.py \
 	$(wildcard examples/*.toml) $(wildcard reports/templates/*/*)) $(VEHICLE_STAMP)
 # The report names its commit: rebuild when HEAD moves.

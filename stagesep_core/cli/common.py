@@ -277,7 +277,7 @@ def add_run_options(p) -> None:
 def check_run_options(args) -> None:
     """Check --workers, --chunk-size and --rtol before any work (naming the flag)."""
     from ..parameters import check_tolerances
-    from ..sweeps import MAX_CHUNK
+    from ..runs import MAX_CHUNK
 
     _workers(args.workers)
     check_counts(args)
