@@ -50,7 +50,9 @@ __all__ = [
 #: are those rotated back).  Regressing on what the model integrates keeps the
 #: regressors functionally distinct.
 DERIVED_INPUT_COLUMNS = ("sample", "lower_ixz_direction_deg", "rate_phase_deg",
-                         "rate_radius_rad_s", "q0_rad_s", "r0_rad_s")
+                         "rate_radius_rad_s", "q0_rad_s", "r0_rad_s",
+                         "upper_izz_slug_ft2", "lower_izz_slug_ft2",      # scale with iyy
+                         "rate_center_q_rad_s", "rate_center_r_rad_s")    # act through the rates
 
 
 # ==========================================================================

@@ -3,64 +3,54 @@
 Every sample k draws its random numbers from its own generator,
 ``numpy.random.default_rng([seed, k])``: sample k is the same whatever the
 number of samples, the chunking or the executor.  Each generator yields one
-uniform variate per *slot* of :data:`SLOTS` (always all of them, in this fixed
-order), and a dispersion turns its slot's variate into a value by its inverse
-CDF: switching one dispersion on or off does not change the draws of the others.
-
-Dispersions
------------
-A dispersion TOML file has one table per group (``upper``, ``lower``,
-``guide``, ``conditions``, ``rates``) and one inline table per parameter::
-
-    [conditions]
-    spin = { dist = "normal", sigma_pct = 2.0 }          # mean = nominal
-    mu   = { dist = "uniform", low = 0.05, high = 0.15 }
-    dx0  = { dist = "normal", mean = 20.0, sigma = 1.0, low = 15.0 }   # truncated
-    u1   = { dist = "fixed", value = 7433.0 }
-
-``dist`` is ``normal`` (``mean`` default nominal; ``sigma`` or ``sigma_pct``
-of the mean; optional truncation ``low``/``high``), ``uniform`` (``low``,
-``high``) or ``fixed`` (``value``, default nominal).  Parameters not in the
-file are not dispersed (they keep the nominal vehicle's value).
-:data:`DEFAULT_DISPERSIONS_TOML` is the default set (``docs/sweeps.md``
-explains the choices).
+uniform variate per slot of :data:`~stagesep_core.dispersions.SLOTS` (always all
+of them, in this fixed order): switching one dispersion on or off does not
+change the draws of the others.  The dispersions and their defaults live in
+:mod:`stagesep_core.dispersions`.
 
 Product of inertia direction
 ----------------------------
-The models carry the lower stage's product of inertia in the pitch plane
-(``I_xz2``).  A real stage has it at some azimuth ψ: in body axes its
-products are ``(I_xy, I_xz) = |I_xz2| (−sin ψ, cos ψ)``, i.e. ψ is the
-right-handed rotation about the roll axis from +z to the product's
-direction.  In axes rotated by ψ about x the product lies in the x-z plane
-and the body rates read ``(q', r') = R(−ψ) (q, r)``:
-``q' = q cos ψ + r sin ψ``, ``r' = −q sin ψ + r cos ψ``.  Every other part of
-the models is symmetric about the roll axis except friction, Eq. (26)
-``μ(|f| + |g|)``, whose rails are at 0°/90°: the equivalence is exact for
-ψ a multiple of 90° or μ = 0, and for other ψ it moves the rails by −ψ
-relative to the product of inertia (checked in ``tests/test_montecarlo.py``:
-ψ = 180° against the one-case path, any ψ on the torque-free lower stage).
-So each sample of a reduced model integrates the pitch-plane model with
-``|I_xz2|`` and the rates rotated by −ψ.  The ``exact`` model has the full
-tensor: its samples integrate the body-axis products themselves,
-``(I_xy2, I_xz2) = |I_xz2| (−sin ψ, cos ψ)``, and the body-axis rates, so ψ
-moves the product relative to the rails as it does on a real vehicle.
+The lower stage's product of inertia has an azimuth ψ about the roll axis:
+in body axes ``(I_xy2, I_xz2) = |I_xz2| (−sin ψ, cos ψ)``.  It is drawn either
+as a magnitude and ψ, or as the vector itself (two normal components: a
+Rayleigh magnitude, a uniform ψ).  The ``exact`` model integrates the
+body-axis products and rates, so ψ moves the product relative to the rails as
+on a real vehicle.  The reduced models carry the product in the pitch plane and
+integrate each sample in axes rotated by ψ, ``(q', r') = R(−ψ) (q, r)``; every
+part of them is symmetric about the roll axis except friction, Eq. (26),
+``μ(|f| + |g|)``, so with friction they refuse a dispersed ψ
+(:func:`~stagesep_core.dispersions.check_representable`).
 
-Mass-property slots appended for the exact model (issue 10): the c.g. offsets
-of both stages (``[upper]``/``[lower]`` ``cg_offset_y``, ``cg_offset_z``, ft)
-and the upper stage's products of inertia (``[upper]`` ``ixy``, ``ixz``,
-``iyz``, slug ft²).  The reduced models refuse samples that use them.
+Initial rates
+-------------
+Each sample starts at its own steady-coning centre plus a nutation vector.
+The centre is where a spinning combined vehicle with a product of inertia has
+its angular velocity on a principal axis: Eq. (2) with Eqs. (5), (7) and
+q̇ = ṙ = 0 (no İ term) gives ``r_c = p0 |I_xz2| / (I_T − I_xxT)`` in the
+product's plane, I_T the combined transverse inertia at t = 0, so in body
+axes ``R(ψ) (0, r_c)``.  For Scanner's cases the paper's Langley simulation
+gives the centre, Eq. (63): (0, 0.0285); the formula gives 0.0276 for the
+nominal, so for a vehicle whose rates lie on that circle the formula is scaled
+by 0.0285/0.0276 and Scanner's nominal cases sit exactly on Eq. (63).  The
+nutation vector is ``a R(ψ) (sin φ, cos φ)``, φ measured from the product's
+direction, the amplitude a about the vehicle's own nominal amplitude.  So a
+sample at ψ is the sample at ψ = 0 turned about the roll axis (tested: with
+no friction, offsets or upper products every scalar output is the same at any
+ψ).
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .result import HEADLINE_KEYS
+from . import dispersions as _disp
 from . import parameters as _reg
+from .dispersions import (DEFAULT_DISPERSIONS_TOML, SLOTS, VECTOR_SLOTS, Dispersion,
+                          default_dispersions, load_dispersions)
+from .result import HEADLINE_KEYS
 from .sweeps import (BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_chunk_size,
                      _check_model, _chunk_slices, _default_chunk, integrator_options, plan_work,
                      run_chunks)
@@ -69,7 +59,6 @@ from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 __all__ = [
     "SLOTS",
     "DEFAULT_DISPERSIONS_TOML",
-    "DEFAULT_EXACT_DISPERSIONS_TOML",
     "DEFAULT_CONING_LIMIT_DEG",
     "Dispersion",
     "load_dispersions",
@@ -79,19 +68,8 @@ __all__ = [
     "MonteCarloResult",
     "binomial_interval",
     "INPUT_COLUMNS",
+    "coning_centre",
 ]
-
-#: Dispersable parameters, in slot order (slot = index of the sample's variate).
-SLOTS = (
-    "upper.mass", "upper.ixx", "upper.iyy",
-    "lower.mass", "lower.ixx", "lower.iyy", "lower.ixz", "lower.ixz_direction_deg",
-    "guide.l1", "guide.shoe_spacing", "guide.l30", "guide.phase1_travel",
-    "conditions.spin", "conditions.dx0", "conditions.mu", "conditions.u1",
-    "rates.phase_deg", "rates.radius", "rates.center_q", "rates.center_r",
-    # appended (existing draws unchanged): exact-model mass properties
-    "upper.cg_offset_y", "upper.cg_offset_z", "lower.cg_offset_y", "lower.cg_offset_z",
-    "upper.ixy", "upper.ixz", "upper.iyz",
-)
 
 #: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
 INPUT_COLUMNS = (
@@ -107,255 +85,75 @@ INPUT_COLUMNS = (
     "upper_cg_offset_y_ft", "upper_cg_offset_z_ft", "lower_cg_offset_y_ft", "lower_cg_offset_z_ft",
     "upper_ixy_slug_ft2", "upper_ixz_slug_ft2", "upper_iyz_slug_ft2",
     "lower_ixy_body_slug_ft2", "lower_ixz_body_slug_ft2",   # |I_xz2| at psi: what exact integrates
+    "upper_izz_slug_ft2", "lower_izz_slug_ft2",             # scaled with iyy (one rigid body)
+    "rate_center_q_rad_s", "rate_center_r_rad_s",           # the sample's steady-coning centre
 )
-#: The appended mass-property slots and their input columns.
-_MASS_SLOTS = SLOTS[20:]
+#: The exact-model mass-property slots (their values are input columns as drawn).
+_MASS_SLOTS = SLOTS[20:27]
 
 #: Default limit of the coning angle at rear release (Eq. 60) for the
 #: exceedance probability, deg.  The paper gives none; 10 deg is a round
 #: number above the nominal Scanner cases.
 DEFAULT_CONING_LIMIT_DEG = 10.0
 
-#: The default dispersions (see docs/sweeps.md for the reasoning).
-DEFAULT_DISPERSIONS_TOML = """\
-# stagesep Monte Carlo dispersions (defaults).  Nominal values come from the
-# vehicle (Scanner, Table 1, unless --vehicle/--case/... say otherwise).
-# dist = "normal" (mean = nominal unless given; sigma or sigma_pct; optional
-# truncation low/high), "uniform" (low, high) or "fixed" (value).
-
-[upper]                                   # upper stage, slug and slug ft^2
-mass = { dist = "normal", sigma_pct = 1.0 }
-ixx  = { dist = "normal", sigma_pct = 3.0 }
-iyy  = { dist = "normal", sigma_pct = 3.0 }
-
-[lower]                                   # lower stage
-mass = { dist = "normal", sigma_pct = 1.0 }
-ixx  = { dist = "normal", sigma_pct = 3.0 }
-iyy  = { dist = "normal", sigma_pct = 3.0 }
-# |I_xz2|, slug ft^2: nominal 3.4 (Table 1), 30 % scatter, never negative
-ixz  = { dist = "normal", sigma_pct = 30.0, low = 0.0 }
-# azimuth psi of the product of inertia about the roll axis, deg (unknown: any)
-ixz_direction_deg = { dist = "uniform", low = 0.0, high = 360.0 }
-
-[conditions]
-spin = { dist = "normal", sigma_pct = 3.0 }                 # p0, rad/s
-dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocity, ft/s
-mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # friction coefficient
-
-[rates]
-# initial rates q0 = center_q + radius sin(phase), r0 = center_r + radius cos(phase).
-# Centre: for Scanner's cases (rates on the Eq. (63) circle) the circle's centre (0, 0.0285),
-# so samples lie on and around q0^2 + (r0 - 0.0285)^2 = 24.5e-4; for any other vehicle its
-# own nominal (q0, r0): an initial-rate error of about 0.0495 rad/s in any direction.
-phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
-radius    = { dist = "normal", mean = 0.04949747468305833, sigma_pct = 10.0, low = 0.0 }
-"""
-
-
-# ==========================================================================
-# Dispersions
-# ==========================================================================
-@dataclass(frozen=True)
-class Dispersion:
-    """One dispersed parameter.
-
-    Parameters
-    ----------
-    name : str
-        A slot of :data:`SLOTS` (``"conditions.spin"``).
-    dist : {"normal", "uniform", "fixed"}
-    mean, sigma, sigma_pct, low, high, value : float or None
-        Distribution parameters (None = not given / nominal).
-    """
-
-    name: str
-    dist: str
-    mean: float | None = None
-    sigma: float | None = None
-    sigma_pct: float | None = None
-    low: float | None = None
-    high: float | None = None
-    value: float | None = None
-
-    def draw(self, u: np.ndarray, nominal: float) -> np.ndarray:
-        """Values for uniform variates ``u`` in (0, 1) (inverse CDF)."""
-        if self.dist == "fixed":
-            v = nominal if self.value is None else self.value
-            return np.full(u.shape, float(v))
-        if self.dist == "uniform":
-            return self.low + (self.high - self.low) * u
-        from scipy.special import ndtr, ndtri
-
-        mean = nominal if self.mean is None else self.mean
-        sigma = self.sigma if self.sigma is not None else abs(mean) * self.sigma_pct / 100.0
-        if sigma == 0.0:
-            return np.full(u.shape, float(mean))
-        a = 0.0 if self.low is None else float(ndtr((self.low - mean) / sigma))
-        b = 1.0 if self.high is None else float(ndtr((self.high - mean) / sigma))
-        x = mean + sigma * ndtri(a + (b - a) * u)
-        if self.low is not None:
-            x = np.maximum(x, self.low)
-        if self.high is not None:
-            x = np.minimum(x, self.high)
-        return x
-
-
-_DIST_KEYS = {"normal": {"mean", "sigma", "sigma_pct", "low", "high"},
-              "uniform": {"low", "high"}, "fixed": {"value"}}
-
-
-def _parse_one(name, spec) -> Dispersion:
-    if not isinstance(spec, dict):
-        raise InputError(name, spec, 'must be an inline table, e.g. { dist = "normal", sigma_pct = 2.0 }')
-    spec = dict(spec)
-    dist = spec.pop("dist", None)
-    if dist not in _DIST_KEYS:
-        raise InputError(f"{name}.dist", dist, "must be normal, uniform or fixed")
-    unknown = set(spec) - _DIST_KEYS[dist]
-    if unknown:
-        raise InputError(f"{name}.{sorted(unknown)[0]}", spec[sorted(unknown)[0]],
-                         f"not a parameter of dist = {dist!r}; allowed: "
-                         f"{', '.join(sorted(_DIST_KEYS[dist]))}")
-    vals = {}
-    for k, v in spec.items():
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(f"{name}.{k}", v, "must be a finite number")
-        vals[k] = float(v)
-    if dist == "uniform":
-        if "low" not in vals or "high" not in vals:
-            raise InputError(name, spec, "uniform needs low and high")
-        if not vals["low"] <= vals["high"]:
-            raise InputError(f"{name}.high", vals["high"], f"must be >= low = {vals['low']:g}")
-    if dist == "normal":
-        if ("sigma" in vals) == ("sigma_pct" in vals):
-            raise InputError(name, spec, "normal needs exactly one of sigma, sigma_pct")
-        s = vals.get("sigma", vals.get("sigma_pct"))
-        if s < 0:
-            raise InputError(f"{name}.{'sigma' if 'sigma' in vals else 'sigma_pct'}", s,
-                             "must be >= 0")
-        if "low" in vals and "high" in vals and not vals["low"] < vals["high"]:
-            raise InputError(f"{name}.high", vals["high"], f"must be > low = {vals['low']:g}")
-    _check_support(name, dist, vals)
-    return Dispersion(name=name, dist=dist, **vals)
-
-
-def _check_support(name, dist, vals):
-    """A dispersion of a registry parameter must be able to give values it allows.
-
-    ``mean``, ``value`` and a uniform's ``low``/``high`` must lie in the
-    parameter's range (:mod:`stagesep_core.parameters`); a normal's truncation
-    interval must overlap it.  Samples that still fall outside are rejected
-    one by one (status 90, with the reason).
-    """
-    if name not in _reg.names():
-        return
-    p = _reg.get(name)
-    inside = ("mean", "value") + (("low", "high") if dist == "uniform" else ())
-    for k in inside:
-        if k in vals and not bool(p.contains(vals[k])):
-            raise InputError(f"{name}.{k}", vals[k], p.violation(vals[k]))
-    lo, hi = vals.get("low", -math.inf), vals.get("high", math.inf)
-    if dist == "normal" and (lo > p.high or hi < p.low):
-        raise InputError(f"{name}.{'low' if lo > p.high else 'high'}", lo if lo > p.high else hi,
-                         f"truncates every value out of the allowed range {p.range_text()}")
-
-
-def _as_dispersion(name, d) -> Dispersion:
-    """Check one entry of a dispersions dict given to the API (same rules as a file)."""
-    if name not in SLOTS:
-        raise InputError("dispersions", name, f"unknown slot; allowed: {', '.join(SLOTS)}")
-    if not isinstance(d, Dispersion):
-        raise InputError(f"dispersions[{name!r}]", d, "must be a Dispersion")
-    if d.name != name:
-        raise InputError(f"dispersions[{name!r}]", d.name, f"is the Dispersion of another slot")
-    spec = {k: v for k, v in vars(d).items() if v is not None and k not in ("name",)}
-    return _parse_one(name, spec)
-
-
-def _parse_dispersions(doc: dict, source: str) -> dict:
-    out = {}
-    groups = sorted({s.split(".")[0] for s in SLOTS})
-    for group, table in doc.items():
-        if group not in groups:
-            raise InputError(f"{source}: [{group}]", group, f"unknown group; allowed: {', '.join(groups)}")
-        if not isinstance(table, dict):
-            raise InputError(f"{source}: {group}", table, "must be a table")
-        for key, spec in table.items():
-            name = f"{group}.{key}"
-            if name not in SLOTS:
-                allowed = ", ".join(s.split(".")[1] for s in SLOTS if s.startswith(group + "."))
-                raise InputError(f"{source}: {name}", key, f"unknown parameter; [{group}] has {allowed}")
-            out[name] = _parse_one(name, spec)
-    return out
-
-
-#: Default dispersions the exact model adds (the reduced models cannot represent them:
-#: c.g. offsets and the upper stage's products of inertia; issue "design").
-DEFAULT_EXACT_DISPERSIONS_TOML = """\
-# exact model only: lateral c.g. offsets from the geometric axis (ft, body axes): 0.001 ft
-# (0.3 mm) is a tight balance tolerance; per 0.001 ft the imbalance m12 e p^2 is about
-# 12 lb on Scanner's rails.
-[upper]
-cg_offset_y = { dist = "normal", sigma = 0.001 }
-cg_offset_z = { dist = "normal", sigma = 0.001 }
-# and the upper stage's products of inertia ixy, ixz, iyz: normal about the vehicle's with
-# sigma = 5e-4 x (iyy - ixx) of the upper stage, a 5e-4 rad (0.03 deg) scatter of the
-# principal axis's tilt, whatever the stage's size (Scanner: 0.092 slug ft^2)
-
-[lower]
-cg_offset_y = { dist = "normal", sigma = 0.001 }
-cg_offset_z = { dist = "normal", sigma = 0.001 }
-"""
-#: Scatter of the upper stage's principal-axis tilt behind the default product dispersions, rad.
-PRODUCT_TILT_SIGMA_RAD = 5e-4
-
-
-def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = None) -> dict:
-    """The default dispersions, ``{slot: Dispersion}``: :data:`DEFAULT_DISPERSIONS_TOML`,
-    plus for the exact model :data:`DEFAULT_EXACT_DISPERSIONS_TOML` and the upper stage's
-    products of inertia, sized by ``vehicle`` (default Scanner case 1)."""
-    out = _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
-    if model == "exact":
-        out.update(_parse_dispersions(tomllib.loads(DEFAULT_EXACT_DISPERSIONS_TOML),
-                                      "defaults (exact)"))
-        up = (vehicle or scanner(1)).upper
-        sigma = PRODUCT_TILT_SIGMA_RAD * abs(up.iyy - up.ixx)       # tilt ~ I_xz / (I_yy - I_xx)
-        for f in ("ixy", "ixz", "iyz"):
-            out[f"upper.{f}"] = Dispersion(f"upper.{f}", "normal", sigma=sigma)
-    return out
-
-
-def load_dispersions(path) -> dict:
-    """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
-    from .vehicle_io import read_toml
-
-    return _parse_dispersions(read_toml(path, "--dispersions"), str(path))
-
 
 # ==========================================================================
 # Sampling
 # ==========================================================================
-def rate_centre(vehicle: Vehicle) -> tuple:
-    """Centre (q, r) of the initial-rate dispersion, rad/s: the paper's Eq. (63) centre
-    (0, 0.0285) when the vehicle's initial rates lie on that circle (Scanner's cases, to
-    the 0.1 % of the radius their printed values hold), else the vehicle's own nominal
-    (q0, r0), so that samples scatter about it."""
+def _on_eq63(vehicle: Vehicle) -> bool:
+    """The vehicle's rates lie on the Eq. (63) circle (Scanner's cases, to the 0.1 % of
+    the radius their printed values hold)."""
     c = vehicle.conditions
-    if abs(math.hypot(c.q0, c.r0 - EQ63_CENTER_R) - EQ63_RADIUS) <= 1e-3 * EQ63_RADIUS:
-        return 0.0, EQ63_CENTER_R
-    return c.q0, c.r0
+    return abs(math.hypot(c.q0, c.r0 - EQ63_CENTER_R) - EQ63_RADIUS) <= 1e-3 * EQ63_RADIUS
+
+
+def _coning_r(mass1, mass2, ixx1, ixx2, it1, it2, l1, l30, spin, product):
+    """Steady-coning rate r_c = p0 |I_xz2| / (I_T - I_xxT) (Eq. 2 with Eqs. 5, 7 and
+    q' = r' = 0), I_T the combined transverse inertia at t = 0 (it = (iyy + izz)/2)."""
+    m12 = mass1 * mass2 / (mass1 + mass2)
+    lever = l1 + l30                                        # Eq. (8) at s = 0
+    den = it1 + it2 + m12 * lever * lever - (ixx1 + ixx2)   # Eqs. (5), (7)
+    return spin * product / den
+
+
+def _vehicle_coning_r(vehicle: Vehicle) -> float:
+    up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
+    it = [(s.iyy + (s.iyy if s.izz is None else s.izz)) / 2.0 for s in (up, lo)]
+    return float(_coning_r(up.mass, lo.mass, up.ixx, lo.ixx, it[0], it[1], g.l1, g.l30,
+                           c.spin, math.hypot(lo.ixy, lo.ixz)))
+
+
+def coning_centre(vehicle: Vehicle) -> tuple:
+    """Nominal steady-coning centre (q, r) of the initial rates in body axes, rad/s:
+    Eq. (63)'s (0, 0.0285) for Scanner's cases, else ``R(psi) (0, r_c)`` from the
+    vehicle's own mass properties, spin and imbalance (module docs)."""
+    lo = vehicle.lower
+    psi = math.atan2(-lo.ixy, lo.ixz)
+    rc = EQ63_CENTER_R if _on_eq63(vehicle) else _vehicle_coning_r(vehicle)
+    return -rc * math.sin(psi), rc * math.cos(psi)
+
+
+def _centre_scale(vehicle: Vehicle) -> float:
+    """Factor on the formula's r_c: Eq. (63)'s centre over the formula's for Scanner."""
+    if not _on_eq63(vehicle):
+        return 1.0
+    rc = _vehicle_coning_r(vehicle)
+    return EQ63_CENTER_R / rc if rc else 1.0
 
 
 def _nominals(vehicle: Vehicle) -> dict:
     up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
-    cq, cr = rate_centre(vehicle)
+    cq, cr = coning_centre(vehicle)
+    psi = math.atan2(-lo.ixy, lo.ixz)
     dq, dr = c.q0 - cq, c.r0 - cr
+    # the nutation phase is measured from the product's direction: rotate by -psi
+    dq, dr = dq * math.cos(psi) + dr * math.sin(psi), -dq * math.sin(psi) + dr * math.cos(psi)
     return {
         "upper.mass": up.mass, "upper.ixx": up.ixx, "upper.iyy": up.iyy,
         "lower.mass": lo.mass, "lower.ixx": lo.ixx, "lower.iyy": lo.iyy,
         # (I_xy2, I_xz2) = |I| (−sin ψ, cos ψ)
         "lower.ixz": math.hypot(lo.ixy, lo.ixz),
-        "lower.ixz_direction_deg": math.degrees(math.atan2(-lo.ixy, lo.ixz)) % 360.0,
+        "lower.ixz_direction_deg": math.degrees(psi) % 360.0,
         "guide.l1": g.l1, "guide.shoe_spacing": g.shoe_spacing, "guide.l30": g.l30,
         "guide.phase1_travel": g.phase1_travel,
         "conditions.spin": c.spin, "conditions.dx0": c.dx0, "conditions.mu": c.mu,
@@ -366,6 +164,7 @@ def _nominals(vehicle: Vehicle) -> dict:
         "upper.cg_offset_y": up.cg_offset_y, "upper.cg_offset_z": up.cg_offset_z,
         "lower.cg_offset_y": lo.cg_offset_y, "lower.cg_offset_z": lo.cg_offset_z,
         "upper.ixy": up.ixy, "upper.ixz": up.ixz, "upper.iyz": up.iyz,
+        "lower.ixy_body": lo.ixy, "lower.ixz_body": lo.ixz,
     }
 
 
@@ -379,18 +178,49 @@ def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
     return out
 
 
-def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehicle) -> np.ndarray:
-    """Input table of samples k0..k1-1, columns :data:`INPUT_COLUMNS`."""
+def _draw(seed, k0, k1, dispersions, nom) -> dict:
+    """``{slot: values}`` of samples k0..k1-1 (undispersed slots at the nominal)."""
     u = uniforms(seed, k0, k1)
-    nom = _nominals(vehicle)
     vals = {}
     for j, slot in enumerate(SLOTS):
         d = dispersions.get(slot)
         vals[slot] = d.draw(u[:, j], nom[slot]) if d is not None else np.full(k1 - k0, nom[slot])
-    phi = np.radians(vals["rates.phase_deg"])
-    q0 = vals["rates.center_q"] + vals["rates.radius"] * np.sin(phi)   # eq63_rates convention
-    r0 = vals["rates.center_r"] + vals["rates.radius"] * np.cos(phi)
+    if any(s in dispersions for s in VECTOR_SLOTS):      # the vector form of the imbalance
+        py, pz = vals["lower.ixy_body"], vals["lower.ixz_body"]
+        vals["lower.ixz"] = np.hypot(py, pz)
+        vals["lower.ixz_direction_deg"] = np.degrees(np.arctan2(-py, pz)) % 360.0
+    return vals
+
+
+def _transverse(vals, vehicle, stage) -> tuple:
+    """(iyy, izz) of a stage: izz, when the vehicle gives it, scales with the sampled iyy
+    (one rigid body's tensor: the triangle inequality of the nominal is kept)."""
+    iyy = vals[f"{stage}.iyy"]
+    izz0 = getattr(vehicle, stage).izz
+    nominal_iyy = getattr(vehicle, stage).iyy
+    return iyy, (iyy if izz0 is None else iyy * (izz0 / nominal_iyy))
+
+
+def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehicle) -> np.ndarray:
+    """Input table of samples k0..k1-1, columns :data:`INPUT_COLUMNS`."""
+    nom = _nominals(vehicle)
+    vals = _draw(seed, k0, k1, dispersions, nom)
     psi = np.radians(vals["lower.ixz_direction_deg"])
+    (iyy1, izz1), (iyy2, izz2) = _transverse(vals, vehicle, "upper"), _transverse(vals, vehicle,
+                                                                                  "lower")
+    phi = np.radians(vals["rates.phase_deg"])
+    a = vals["rates.radius"]
+    if "rates.center_q" in dispersions or "rates.center_r" in dispersions:
+        cq, cr = vals["rates.center_q"], vals["rates.center_r"]      # an absolute centre
+        q0, r0 = cq + a * np.sin(phi), cr + a * np.cos(phi)
+    else:                                                            # the sample's own centre
+        rc = _centre_scale(vehicle) * _coning_r(
+            vals["upper.mass"], vals["lower.mass"], vals["upper.ixx"], vals["lower.ixx"],
+            (iyy1 + izz1) / 2.0, (iyy2 + izz2) / 2.0, vals["guide.l1"], vals["guide.l30"],
+            vals["conditions.spin"], vals["lower.ixz"])
+        dq, dr = a * np.sin(phi), rc + a * np.cos(phi)               # in the product's axes
+        cq, cr = -rc * np.sin(psi), rc * np.cos(psi)                 # R(psi) (0, r_c)
+        q0, r0 = dq * np.cos(psi) - dr * np.sin(psi), dq * np.sin(psi) + dr * np.cos(psi)
     qm = q0 * np.cos(psi) + r0 * np.sin(psi)        # R(-psi) (q0, r0)
     rm = -q0 * np.sin(psi) + r0 * np.cos(psi)
     cols = [np.arange(k0, k1, dtype=float)]
@@ -398,6 +228,7 @@ def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehic
     cols += [vals["rates.phase_deg"], vals["rates.radius"], q0, r0, qm, rm]
     cols += [vals[s] for s in _MASS_SLOTS]
     cols += [-vals["lower.ixz"] * np.sin(psi), vals["lower.ixz"] * np.cos(psi)]
+    cols += [izz1, izz2, np.broadcast_to(cq, psi.shape), np.broadcast_to(cr, psi.shape)]
     return np.stack(cols, axis=1)
 
 
@@ -426,7 +257,8 @@ def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
     # principal moments as its body-axis products at any direction psi)
     cols = {name: X[:, INPUT_COLUMNS.index(col)] for col, name in _COLUMN_PARAM.items()}
     for g, stage in (("upper", vehicle.upper), ("lower", vehicle.lower)):
-        cols[f"{g}.izz"] = np.full(X.shape[0], np.nan if stage.izz is None else stage.izz)
+        cols[f"{g}.izz"] = (np.full(X.shape[0], np.nan) if stage.izz is None
+                            else X[:, INPUT_COLUMNS.index(f"{g}_izz_slug_ft2")])
         if f"{g}.ixy" not in cols:
             cols[f"{g}.ixy"] = np.full(X.shape[0], stage.ixy)
         if f"{g}.iyz" not in cols:
@@ -438,8 +270,8 @@ def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
 
 def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.ndarray:
     """Kernel parameter array (n_params, n) of sample rows (slots the dispersions do not
-    reach keep the template's values; I_zz = I_yy of the sample unless the template
-    gives I_zz)."""
+    reach keep the template's values; I_zz is the sample's: I_yy, or the template's
+    I_zz scaled with I_yy)."""
     from .models.params import PARAM_NAMES, params_from_vehicle
 
     c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
@@ -458,10 +290,7 @@ def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.
     }
     if exact:
         rows["ixy2"] = "lower_ixy_body_slug_ft2"
-    if template.upper.izz is None:
-        rows["izz1"] = "upper_iyy_slug_ft2"
-    if template.lower.izz is None:
-        rows["izz2"] = "lower_iyy_slug_ft2"
+    rows["izz1"], rows["izz2"] = "upper_izz_slug_ft2", "lower_izz_slug_ft2"
     nominal = params_from_vehicle(template)
     P = np.empty((len(PARAM_NAMES), X.shape[0]))
     for i, name in enumerate(PARAM_NAMES):
@@ -482,13 +311,15 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
                              iyy=c["upper_iyy_slug_ft2"], ixy=c["upper_ixy_slug_ft2"],
                              ixz=c["upper_ixz_slug_ft2"], iyz=c["upper_iyz_slug_ft2"],
                              cg_offset_y=c["upper_cg_offset_y_ft"],
-                             cg_offset_z=c["upper_cg_offset_z_ft"])
+                             cg_offset_z=c["upper_cg_offset_z_ft"],
+                             izz=None if template.upper.izz is None else c["upper_izz_slug_ft2"])
     lo = dataclasses.replace(
         template.lower, mass=c["lower_mass_slug"], ixx=c["lower_ixx_slug_ft2"],
         iyy=c["lower_iyy_slug_ft2"],
         ixz=c["lower_ixz_body_slug_ft2"] if exact else c["lower_ixz_slug_ft2"],
         ixy=c["lower_ixy_body_slug_ft2"] if exact else 0.0,
-        cg_offset_y=c["lower_cg_offset_y_ft"], cg_offset_z=c["lower_cg_offset_z_ft"])
+        cg_offset_y=c["lower_cg_offset_y_ft"], cg_offset_z=c["lower_cg_offset_z_ft"],
+        izz=None if template.lower.izz is None else c["lower_izz_slug_ft2"])
     rates = ("q0_rad_s", "r0_rad_s") if exact else ("q0_model_rad_s", "r0_model_rad_s")
     return template.replace(
         upper=up, lower=lo, l1=c["l1_ft"], shoe_spacing=c["shoe_spacing_ft"], l30=c["l30_ft"],
@@ -666,12 +497,13 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     if dispersions is None:
         dispersions = default_dispersions(model, vehicle if isinstance(vehicle, Vehicle) else None)
     elif isinstance(dispersions, dict):
-        dispersions = {k: _as_dispersion(k, d) for k, d in dispersions.items()}
+        dispersions = {k: _disp.as_dispersion(k, d) for k, d in dispersions.items()}
     else:
         dispersions = load_dispersions(dispersions)
     vehicle = scanner(1) if vehicle is None else vehicle
     if not isinstance(vehicle, Vehicle):
         raise InputError("vehicle", type(vehicle).__name__, "must be a Vehicle")
+    _disp.check_representable(dispersions, model, vehicle)
     executor = _as_executor(executor)
     options = integrator_options(rtol, atol)
     chunk_size = _check_chunk_size(chunk_size)

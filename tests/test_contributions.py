@@ -68,7 +68,11 @@ def test_regression_on_monte_carlo_samples():
     (Galilean invariance), so its share is ~0."""
     disp = {"conditions.mu": mc.Dispersion("conditions.mu", "uniform", low=0.05, high=0.15),
             "conditions.spin": mc.Dispersion("conditions.spin", "normal", sigma_pct=3.0),
-            "conditions.u1": mc.Dispersion("conditions.u1", "normal", sigma_pct=10.0)}
+            "conditions.u1": mc.Dispersion("conditions.u1", "normal", sigma_pct=10.0),
+            # an absolute rate centre: the spin then does not move the initial rates
+            # (with the default, each sample's steady-coning centre, r0 is linear in spin)
+            "rates.center_q": mc.Dispersion("rates.center_q", "fixed", value=0.0),
+            "rates.center_r": mc.Dispersion("rates.center_r", "fixed", value=0.0285)}
     run = mc.monte_carlo(150, 4, dispersions=disp, model="corrected", progress=False)
     res = regression_contributions(run)
     fric = res["friction_peak_phase1_lb"]
@@ -105,14 +109,22 @@ def test_one_at_a_time_matches_direct_sweeps():
     res = one_at_a_time(scanner(1), disp, model="corrected", progress=False)
     p0 = scanner(1).conditions.spin
     ref = sweep(spin=[p0 - 0.03 * p0, p0, p0 + 0.03 * p0], model="corrected", progress=False)
+    # the spin also moves the steady-coning centre (0, 0.0285 p/p0): the rates follow it
+    from stagesep_core.models.params import params_batch
+    from stagesep_core.result import HEADLINE_KEYS
+    from stagesep_core.sweeps import sweep_cases
+    vs = [scanner(1, spin=p, r0=0.0285 * p / p0 + (0.078 - 0.0285))
+          for p in (p0 - 0.03 * p0, p0 + 0.03 * p0)]
+    data = sweep_cases(params_batch(vs), vs, "corrected", progress=False)[0]
+    spun = [dict(zip(HEADLINE_KEYS, row)) for row in data]
     s_mu = 0.1 / math.sqrt(12)
     ref_mu = sweep(mu=[0.1 - s_mu, 0.1 + s_mu], model="corrected", progress=False)
     for key, r in res.items():
         by = {row.dispersion: row for row in r.rows}
         assert r.skipped == ["conditions.dx0"]
         assert r.nominal == pytest.approx(ref.column(key)[1], rel=1e-12, abs=1e-12)
-        assert by["conditions.spin"].minus == pytest.approx(ref.column(key)[0], rel=1e-12, abs=1e-12)
-        assert by["conditions.spin"].plus == pytest.approx(ref.column(key)[2], rel=1e-12, abs=1e-12)
+        assert by["conditions.spin"].minus == pytest.approx(spun[0][key], rel=1e-12, abs=1e-12)
+        assert by["conditions.spin"].plus == pytest.approx(spun[1][key], rel=1e-12, abs=1e-12)
         assert by["conditions.mu"].plus == pytest.approx(ref_mu.column(key)[1], rel=1e-12, abs=1e-12)
         u1 = by["conditions.u1"]
         assert u1.delta_minus == 0.0 and u1.delta_plus == 0.0      # u1 does not enter

@@ -48,14 +48,18 @@ def test_variates_come_from_default_rng_seed_k():
 
 def test_switching_a_dispersion_off_keeps_the_other_draws():
     full = mc.default_dispersions()
-    fewer = {k: v for k, v in full.items() if k != "conditions.spin"}
-    a = mc.sample_inputs(3, 0, 10, full, scanner(1))
-    b = mc.sample_inputs(3, 0, 10, fewer, scanner(1))
     cols = list(mc.INPUT_COLUMNS)
-    js = cols.index("spin_rad_s")
-    assert np.all(b[:, js] == scanner(1).conditions.spin)
-    keep = [j for j in range(N_IN) if j != js]
-    np.testing.assert_array_equal(a[:, keep], b[:, keep])
+    # the spin also sets each sample's steady-coning centre, hence its rates
+    rates = [cols.index(c) for c in ("q0_rad_s", "r0_rad_s", "q0_model_rad_s", "r0_model_rad_s",
+                                     "rate_center_q_rad_s", "rate_center_r_rad_s")]
+    for slot, col in (("conditions.spin", "spin_rad_s"), ("conditions.dx0", "dx0_ft_s")):
+        fewer = {k: v for k, v in full.items() if k != slot}
+        a = mc.sample_inputs(3, 0, 10, full, scanner(1))
+        b = mc.sample_inputs(3, 0, 10, fewer, scanner(1))
+        js = cols.index(col)
+        assert np.all(b[:, js] == getattr(scanner(1).conditions, slot.split(".")[1]))
+        keep = [j for j in range(N_IN) if j != js and (slot == "conditions.dx0" or j not in rates)]
+        np.testing.assert_array_equal(a[:, keep], b[:, keep])
 
 
 # --------------------------------------------------------------- dispersions
@@ -68,13 +72,29 @@ def test_default_dispersions_statistics():
     assert c["lower_ixz_slug_ft2"].min() >= 0.0
     assert c["dx0_ft_s"].min() >= 1.0
     assert 0.0 <= c["lower_ixz_direction_deg"].min() and c["lower_ixz_direction_deg"].max() <= 360.0
-    # rates on and around the Eq. (63) circle
-    radius = np.hypot(c["q0_rad_s"], c["r0_rad_s"] - 0.0285)
+    # the imbalance vector: Rayleigh magnitude with mean 3.4, uniform direction
+    assert np.mean(c["lower_ixz_slug_ft2"]) == pytest.approx(3.4, rel=0.03)
+    assert np.median(c["lower_ixz_slug_ft2"]) == pytest.approx(3.4 * math.sqrt(
+        2 / math.pi) * math.sqrt(2 * math.log(2)), rel=0.04)             # Rayleigh median
+    assert np.mean(c["lower_ixz_direction_deg"] < 90.0) == pytest.approx(0.25, abs=0.03)
+    assert np.std(c["spin_rad_s"]) / 29.8 == pytest.approx(0.07, rel=0.06)
+    # rates about each sample's own steady-coning centre, at the nominal amplitude 0.0495
+    cq, cr = c["rate_center_q_rad_s"], c["rate_center_r_rad_s"]
+    radius = np.hypot(c["q0_rad_s"] - cq, c["r0_rad_s"] - cr)
     assert np.median(radius) == pytest.approx(math.sqrt(24.5e-4), rel=0.01)
     assert 0.05 < np.std(radius) / math.sqrt(24.5e-4) < 0.15
+    # the centre lies in the product's direction, |centre| ~ |I| (0.0285 at 3.4)
+    psi = np.radians(c["lower_ixz_direction_deg"])
+    np.testing.assert_allclose(np.arctan2(-cq, cr) % (2 * np.pi), psi % (2 * np.pi), atol=1e-9)
+    assert np.median(np.hypot(cq, cr) / c["lower_ixz_slug_ft2"]) == pytest.approx(0.0285 / 3.4, rel=0.02)
     # model-frame rates: the body rates rotated by -psi (same magnitude)
     np.testing.assert_allclose(np.hypot(c["q0_model_rad_s"], c["r0_model_rad_s"]),
                                np.hypot(c["q0_rad_s"], c["r0_rad_s"]), rtol=1e-12)
+    # the reduced models' default: the old magnitude form, psi at the nominal
+    R = mc.sample_inputs(0, 0, 2000, mc.default_dispersions("corrected"), scanner(1))
+    r = {k: R[:, i] for i, k in enumerate(mc.INPUT_COLUMNS)}
+    assert np.all(r["lower_ixz_direction_deg"] == 0.0) and r["lower_ixz_slug_ft2"].min() >= 0.0
+    assert np.std(r["lower_ixz_slug_ft2"]) == pytest.approx(1.02, rel=0.08)
 
 
 def test_dispersion_file(tmp_path):
@@ -143,11 +163,13 @@ def test_product_direction_equals_rotated_rates(psi_deg):
     c, s = math.cos(psi), math.sin(psi)
     R = np.array([[1, 0, 0], [0, c, s], [0, -s, c]])          # body -> model components
     np.testing.assert_allclose(R @ body @ R.T, model, atol=1e-12)
-    w_body = np.array([29.8, 0.03, 0.078])
-    w_model = R @ w_body
     X = mc.sample_inputs(0, 0, 1, {"lower.ixz_direction_deg": mc.Dispersion(
         "lower.ixz_direction_deg", "fixed", value=psi_deg)}, scanner(1).replace(q0=0.03))
     cols = list(mc.INPUT_COLUMNS)
+    w_body = np.array([29.8, X[0, cols.index("q0_rad_s")], X[0, cols.index("r0_rad_s")]])
+    w_model = R @ w_body
+    # the sample at psi is the nominal turned by psi: its model-frame rates are the nominal's
+    np.testing.assert_allclose(w_model[1:], [0.03, 0.078], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose([X[0, cols.index("q0_model_rad_s")], X[0, cols.index("r0_model_rad_s")]],
                                w_model[1:], rtol=1e-12, atol=1e-15)
     ts = np.linspace(0.0, 0.3, 7)
@@ -243,17 +265,116 @@ def test_cli_montecarlo_errors(tmp_path, capsys):
 
 
 def test_samples_scatter_about_the_vehicles_own_rates():
-    """A vehicle whose initial rates are off the Eq. (63) circle gets samples centred on
-    its own (q0, r0); Scanner's cases keep the paper's circle."""
+    """A vehicle whose initial rates are off the Eq. (63) circle gets its own steady-coning
+    centre and its own nutation amplitude about it; Scanner's cases keep the paper's circle."""
     own = scanner(1, q0=0.2, r0=-0.1)
+    cq0, cr0 = mc.coning_centre(own)
+    assert cq0 == 0.0 and cr0 == pytest.approx(0.02764, rel=1e-3)     # p0 I_xz2 / (I_T - I_xxT)
+    amp = math.hypot(0.2 - cq0, -0.1 - cr0)
     X = mc.sample_inputs(5, 0, 400, mc.default_dispersions(), own)
     cols = list(mc.INPUT_COLUMNS)
     q, r = X[:, cols.index("q0_rad_s")], X[:, cols.index("r0_rad_s")]
-    assert abs(q.mean() - 0.2) < 0.01 and abs(r.mean() + 0.1) < 0.01
-    np.testing.assert_allclose(np.hypot(q - 0.2, r + 0.1).mean(), 0.0495, rtol=0.05)
+    cq, cr = X[:, cols.index("rate_center_q_rad_s")], X[:, cols.index("rate_center_r_rad_s")]
+    np.testing.assert_allclose(np.hypot(q - cq, r - cr).mean(), amp, rtol=0.02)
     none = mc.sample_inputs(5, 0, 1, {}, own)          # nothing dispersed: the nominal itself
     assert none[0, cols.index("q0_rad_s")] == pytest.approx(0.2, abs=1e-15)
     assert none[0, cols.index("r0_rad_s")] == pytest.approx(-0.1, abs=1e-15)
+    for case in (1, 2, 3):                              # Scanner's cases sit on Eq. (63)
+        nom = mc.sample_inputs(5, 0, 1, {}, scanner(case))[0]
+        assert nom[cols.index("rate_center_r_rad_s")] == pytest.approx(0.0285, rel=1e-12)
+        assert (nom[cols.index("q0_rad_s")], nom[cols.index("r0_rad_s")]) == pytest.approx(
+            tuple(getattr(scanner(case).conditions, k) for k in ("q0", "r0")), abs=1e-15)
     X = mc.sample_inputs(5, 0, 400, mc.default_dispersions(), scanner(2))
     q, r = X[:, cols.index("q0_rad_s")], X[:, cols.index("r0_rad_s")]
-    np.testing.assert_allclose(np.hypot(q, r - 0.0285).mean(), 0.0495, rtol=0.05)
+    cq, cr = X[:, cols.index("rate_center_q_rad_s")], X[:, cols.index("rate_center_r_rad_s")]
+    np.testing.assert_allclose(np.hypot(q - cq, r - cr).mean(), 0.0495, rtol=0.05)
+
+
+def test_kestrel_amplitude_comes_from_kestrel():
+    from stagesep_core.vehicle_io import load_vehicle
+    from pathlib import Path
+
+    k = load_vehicle(Path(__file__).resolve().parent.parent / "examples" / "kestrel.toml")
+    cq, cr = mc.coning_centre(k)
+    amp = math.hypot(k.conditions.q0 - cq, k.conditions.r0 - cr)
+    X = mc.sample_inputs(1, 0, 2000, mc.default_dispersions("exact", k), k)
+    cols = list(mc.INPUT_COLUMNS)
+    a = X[:, cols.index("rate_radius_rad_s")]
+    assert np.mean(a) == pytest.approx(amp, rel=0.01) and amp < 0.03      # not Scanner's 0.0495
+    assert np.std(a) / amp == pytest.approx(0.10, rel=0.1)
+
+
+def test_explicit_izz_gives_the_same_valid_samples(tmp_path):
+    """iyy and izz are dispersed together: writing izz = iyy changes nothing."""
+    v = scanner(1)
+    w = v.replace(upper=dataclasses.replace(v.upper, izz=v.upper.iyy),
+                  lower=dataclasses.replace(v.lower, izz=v.lower.iyy))
+    d = mc.default_dispersions("exact", v)
+    a = mc.sample_inputs(4, 0, 3000, d, v)
+    b = mc.sample_inputs(4, 0, 3000, d, w)
+    np.testing.assert_array_equal(a, b)
+    sa, _ = mc._validity(a, v)
+    sb, _ = mc._validity(b, w)
+    assert np.sum(sa == 0) == np.sum(sb == 0) == 3000
+    np.testing.assert_array_equal(mc._params(a, v), mc._params(b, w))
+    # an explicit izz != iyy scales with the sampled iyy
+    u = v.replace(upper=dataclasses.replace(v.upper, izz=1.03 * v.upper.iyy))
+    c = mc.sample_inputs(4, 0, 50, d, u)
+    cols = list(mc.INPUT_COLUMNS)
+    np.testing.assert_allclose(c[:, cols.index("upper_izz_slug_ft2")],
+                               1.03 * c[:, cols.index("upper_iyy_slug_ft2")], rtol=1e-14)
+
+
+def test_reduced_models_refuse_a_dispersed_psi_with_friction():
+    psi = {"lower.ixz_direction_deg": mc.Dispersion("lower.ixz_direction_deg", "uniform",
+                                                    low=0.0, high=360.0)}
+    with pytest.raises(InputError, match="lower.ixz_direction_deg.*friction.*84 lb"):
+        mc.monte_carlo(5, 1, dispersions=psi, model="corrected", progress=False)
+    at45 = {"lower.ixz_direction_deg": mc.Dispersion("lower.ixz_direction_deg", "fixed", value=45.0)}
+    with pytest.raises(InputError, match="multiple of 90"):
+        mc.monte_carlo(5, 1, dispersions=at45, model="corrected", progress=False)
+    at180 = {"lower.ixz_direction_deg": mc.Dispersion("lower.ixz_direction_deg", "fixed", value=180.0)}
+    assert mc.monte_carlo(3, 1, dispersions=at180, model="corrected", progress=False).ok.all()
+    no_mu = dict(psi, **{"conditions.mu": mc.Dispersion("conditions.mu", "fixed", value=0.0)})
+    assert mc.monte_carlo(3, 1, dispersions=no_mu, model="corrected", progress=False).ok.all()
+    vec = {s: mc.Dispersion(s, "normal", mean=0.0, sigma=1.0) for s in ("lower.ixy_body", "lower.ixz_body")}
+    with pytest.raises(InputError, match="lower.ixy_body.*--model exact"):
+        mc.monte_carlo(3, 1, dispersions=vec, model="corrected", progress=False)
+
+
+def test_help_dispersions_are_valid_toml_and_the_defaults():
+    import tomllib
+
+    doc = tomllib.loads(mc.DEFAULT_DISPERSIONS_TOML)      # raises on a repeated [upper]
+    parsed = mc._disp._parse_dispersions(doc, "help")
+    defaults = mc.default_dispersions("exact", scanner(1))
+    assert set(parsed) == set(defaults)                   # the text shows Scanner's defaults
+    for k, d in defaults.items():
+        assert (parsed[k].dist, parsed[k].sigma_pct, parsed[k].low) == (d.dist, d.sigma_pct, d.low), k
+        if d.sigma is not None:
+            assert parsed[k].sigma == pytest.approx(d.sigma, rel=1e-5), k
+
+
+@pytest.mark.parametrize("model, rel", [("corrected", 1e-12), ("exact", 5e-4)])
+def test_psi_rotation_leaves_every_scalar_output_unchanged(model, rel):
+    """With friction off, no c.g. offsets or upper-stage products, and zero nutation
+    amplitude, a sample at azimuth psi is the same separation turned about the roll axis:
+    every scalar output is the same whatever psi.  (Before the per-sample centre the rates
+    stayed at (0, 0.078) in body axes whatever psi: the outputs moved by tens of %.)
+    The exact model agrees to ~1e-4, not to round-off: phase 1 is invariant to 1e-10 (the
+    rates at front release), the rest appears from phase 2 on, whose rear-shoe joint is a
+    Cardan joint R_y(beta) R_z(gamma) fixed to the rails, not symmetric about the roll
+    axis at second order in the hinge angles (~1e-2 rad)."""
+    D = mc.Dispersion
+    disp = {"lower.ixz_direction_deg": D("lower.ixz_direction_deg", "uniform", low=0.0, high=360.0),
+            "rates.radius": D("rates.radius", "fixed", value=0.0),
+            "conditions.mu": D("conditions.mu", "fixed", value=0.0)}
+    res = mc.monte_carlo(12, 3, dispersions=disp, model=model, progress=False)
+    assert res.ok.all() and np.ptp(res.column("lower_ixz_direction_deg")) > 180.0
+    for key in HEADLINE_KEYS:
+        x = res.column(key)
+        if np.all(np.isnan(x)):
+            continue
+        assert np.ptp(x) <= rel * max(1.0, np.max(np.abs(x))), (key, x)
+    front = res.column("upper_lateral_rate_at_front_release_deg_s")
+    assert np.ptp(front) <= 1e-9 * np.max(front)

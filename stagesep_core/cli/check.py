@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 
+from ..dispersions import dispersions_beside
 from ..montecarlo import load_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
@@ -58,7 +59,9 @@ def _cmd_check(args) -> int:
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
-    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
+    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
+    dispersions = None if own is None else load_dispersions(own)
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,

@@ -7,8 +7,8 @@ import json
 import math
 
 from ..atomicio import atomic_open
-from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML,
-                          DEFAULT_EXACT_DISPERSIONS_TOML, check_limit,
+from ..dispersions import dispersions_beside
+from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
 from ..result import HEADLINE_UNITS
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
@@ -35,7 +35,9 @@ def _cmd_montecarlo(args) -> int:
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    dispersions = None if args.dispersions is None else load_dispersions(args.dispersions)
+    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
+    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
+    dispersions = None if own is None else load_dispersions(own)
     with executor_for(args) as ex:
         res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                           model=args.model, executor=ex, chunk_size=args.chunk_size,
@@ -79,7 +81,7 @@ def register(sub) -> None:
     mc = sub.add_parser(
         "montecarlo", help="Monte Carlo dispersion analysis -> CSV, percentiles, P(coning > limit)",
         epilog="Default dispersions (--dispersions FILE.toml replaces them):\n\n"
-               + DEFAULT_DISPERSIONS_TOML + "\n" + DEFAULT_EXACT_DISPERSIONS_TOML,
+               + DEFAULT_DISPERSIONS_TOML,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     add_vehicle_arguments(mc)
     batch_model_help(mc)

@@ -1,0 +1,334 @@
+"""Dispersions of the Monte Carlo: the slots, their distributions, the defaults.
+
+Every sample draws one uniform variate per *slot* of :data:`SLOTS` (always all of
+them, in this fixed order) and a dispersion turns its slot's variate into a value
+by its inverse CDF (:meth:`Dispersion.draw`).  A dispersion TOML file has one
+table per group (``upper``, ``lower``, ``guide``, ``conditions``, ``rates``) and
+one inline table per parameter::
+
+    [conditions]
+    spin = { dist = "normal", sigma_pct = 7.0 }          # mean = nominal
+    mu   = { dist = "uniform", low = 0.05, high = 0.15 }
+    dx0  = { dist = "normal", mean = 20.0, sigma = 1.0, low = 15.0 }   # truncated
+    u1   = { dist = "fixed", value = 7433.0 }
+
+``dist`` is ``normal`` (``mean`` default nominal; ``sigma`` or ``sigma_pct``
+of the mean; optional truncation ``low``/``high``), ``uniform`` (``low``,
+``high``) or ``fixed`` (``value``, default nominal).  Parameters not in the
+file are not dispersed.  :data:`DEFAULT_DISPERSIONS_TOML` is the default set
+with each choice's rationale (also in ``docs/sweeps.md``); a vehicle file may
+have its own set beside it (:func:`dispersions_beside`).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import parameters as _reg
+from .vehicle import InputError, Vehicle, scanner
+
+__all__ = [
+    "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS", "DEFAULT_DISPERSIONS_TOML", "Dispersion",
+    "load_dispersions", "default_dispersions", "dispersions_beside", "check_representable",
+    "as_dispersion", "PRODUCT_TILT_SIGMA_RAD",
+]
+
+#: Dispersable parameters, in slot order (slot = index of the sample's variate;
+#: slots are only ever appended, so existing draws never change).
+SLOTS = (
+    "upper.mass", "upper.ixx", "upper.iyy",
+    "lower.mass", "lower.ixx", "lower.iyy", "lower.ixz", "lower.ixz_direction_deg",
+    "guide.l1", "guide.shoe_spacing", "guide.l30", "guide.phase1_travel",
+    "conditions.spin", "conditions.dx0", "conditions.mu", "conditions.u1",
+    "rates.phase_deg", "rates.radius", "rates.center_q", "rates.center_r",
+    # exact-model mass properties
+    "upper.cg_offset_y", "upper.cg_offset_z", "lower.cg_offset_y", "lower.cg_offset_z",
+    "upper.ixy", "upper.ixz", "upper.iyz",
+    # the lower stage's product of inertia as a body-axis vector (I_xy2, I_xz2)
+    "lower.ixy_body", "lower.ixz_body",
+)
+#: The vector form of the lower stage's product of inertia (else magnitude + azimuth).
+VECTOR_SLOTS = ("lower.ixy_body", "lower.ixz_body")
+#: Slots only the exact model represents (c.g. offsets, upper products, the vector form).
+EXACT_ONLY_SLOTS = SLOTS[20:27]
+
+#: The default dispersions; numbers shown for Scanner case 1 (vehicle-sized entries say so).
+DEFAULT_DISPERSIONS_TOML = """\
+# stagesep Monte Carlo dispersions (the defaults, valid TOML: copy and edit).  Nominal
+# values come from the vehicle.  dist = "normal" (mean = nominal unless given; sigma or
+# sigma_pct; optional truncation low/high), "uniform" (low, high) or "fixed" (value).
+# Entries marked (sized by the vehicle) show Scanner's numbers; for another vehicle the
+# default computes them from that vehicle as stated.  Illustrative engineering choices:
+# the paper gives no tolerances.
+
+[upper]                   # upper stage, slug, slug ft^2
+mass = { dist = "normal", sigma_pct = 1.0 }    # weighed stage: 1 %
+ixx  = { dist = "normal", sigma_pct = 3.0 }    # computed/measured inertia: 3 %
+iyy  = { dist = "normal", sigma_pct = 3.0 }    # izz (if written) scales with iyy: one rigid body
+# exact model only: c.g. offsets from the geometric axis, ft: 0.001 ft (0.3 mm), a tight
+# balance tolerance
+cg_offset_y = { dist = "normal", sigma = 0.001 }
+cg_offset_z = { dist = "normal", sigma = 0.001 }
+# exact model only: products of inertia, normal about the vehicle's, sigma = 5e-4 x
+# (iyy - ixx) of the upper stage: a 5e-4 rad (0.03 deg) principal-axis tilt (sized by the
+# vehicle; Scanner 0.09229 slug ft^2)
+ixy = { dist = "normal", sigma = 0.09229 }
+ixz = { dist = "normal", sigma = 0.09229 }
+iyz = { dist = "normal", sigma = 0.09229 }
+
+[lower]                   # lower stage (the spent booster)
+mass = { dist = "normal", sigma_pct = 1.0 }
+ixx  = { dist = "normal", sigma_pct = 3.0 }
+iyy  = { dist = "normal", sigma_pct = 3.0 }
+cg_offset_y = { dist = "normal", sigma = 0.001 }   # exact model only
+cg_offset_z = { dist = "normal", sigma = 0.001 }
+# The imbalance, the product of inertia (I_xy2, I_xz2) in body axes, as an unknown vector:
+# two normal components about 0 with sigma = |I_xz2| sqrt(2/pi), so that its magnitude is
+# Rayleigh with mean |I_xz2| (Table 1: 3.4) and its direction uniform (sized by the vehicle;
+# Scanner 2.7128).  Exact model only.  The old form, a magnitude and an azimuth (also the
+# default of the reduced models, whose azimuth stays at the nominal):
+#   ixz = { dist = "normal", sigma_pct = 30.0, low = 0.0 }
+#   ixz_direction_deg = { dist = "uniform", low = 0.0, high = 360.0 }
+ixy_body = { dist = "normal", mean = 0.0, sigma = 2.7128 }
+ixz_body = { dist = "normal", mean = 0.0, sigma = 2.7128 }
+
+[conditions]
+# spin 7 %: a fin-spun stage's spin varies widely (the paper stresses it; notebook 3 scans
+# +-33 %); 7 % puts +-21 % at 3 sigma
+spin = { dist = "normal", sigma_pct = 7.0 }                 # p0, rad/s
+dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocity, ft/s
+mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction (unknown)
+
+[rates]
+# Initial rates = the sample's own steady-coning centre (from its sampled mass properties,
+# spin and imbalance direction; Scanner: the Eq. (63) centre (0, 0.0285) at the nominal)
+# + a nutation vector of amplitude `radius` and phase `phase_deg` measured from the
+# imbalance's direction.  radius: mean = the vehicle's own nominal amplitude (its (q0, r0)
+# about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter.
+phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
+radius    = { dist = "normal", sigma_pct = 10.0, low = 0.0 }
+"""
+
+#: Scatter of the upper stage's principal-axis tilt behind the default product dispersions, rad.
+PRODUCT_TILT_SIGMA_RAD = 5e-4
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """One dispersed parameter.
+
+    Parameters
+    ----------
+    name : str
+        A slot of :data:`SLOTS` (``"conditions.spin"``).
+    dist : {"normal", "uniform", "fixed"}
+    mean, sigma, sigma_pct, low, high, value : float or None
+        Distribution parameters (None = not given / nominal).
+    """
+
+    name: str
+    dist: str
+    mean: float | None = None
+    sigma: float | None = None
+    sigma_pct: float | None = None
+    low: float | None = None
+    high: float | None = None
+    value: float | None = None
+
+    def draw(self, u: np.ndarray, nominal: float) -> np.ndarray:
+        """Values for uniform variates ``u`` in (0, 1) (inverse CDF)."""
+        if self.dist == "fixed":
+            v = nominal if self.value is None else self.value
+            return np.full(u.shape, float(v))
+        if self.dist == "uniform":
+            return self.low + (self.high - self.low) * u
+        from scipy.special import ndtr, ndtri
+
+        mean = nominal if self.mean is None else self.mean
+        sigma = self.sigma if self.sigma is not None else abs(mean) * self.sigma_pct / 100.0
+        if sigma == 0.0:
+            return np.full(u.shape, float(mean))
+        a = 0.0 if self.low is None else float(ndtr((self.low - mean) / sigma))
+        b = 1.0 if self.high is None else float(ndtr((self.high - mean) / sigma))
+        x = mean + sigma * ndtri(a + (b - a) * u)
+        if self.low is not None:
+            x = np.maximum(x, self.low)
+        if self.high is not None:
+            x = np.minimum(x, self.high)
+        return x
+
+
+_DIST_KEYS = {"normal": {"mean", "sigma", "sigma_pct", "low", "high"},
+              "uniform": {"low", "high"}, "fixed": {"value"}}
+
+
+def _parse_one(name, spec) -> Dispersion:
+    if not isinstance(spec, dict):
+        raise InputError(name, spec, 'must be an inline table, e.g. { dist = "normal", sigma_pct = 2.0 }')
+    spec = dict(spec)
+    dist = spec.pop("dist", None)
+    if dist not in _DIST_KEYS:
+        raise InputError(f"{name}.dist", dist, "must be normal, uniform or fixed")
+    unknown = set(spec) - _DIST_KEYS[dist]
+    if unknown:
+        raise InputError(f"{name}.{sorted(unknown)[0]}", spec[sorted(unknown)[0]],
+                         f"not a parameter of dist = {dist!r}; allowed: "
+                         f"{', '.join(sorted(_DIST_KEYS[dist]))}")
+    vals = {}
+    for k, v in spec.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"{name}.{k}", v, "must be a finite number")
+        vals[k] = float(v)
+    if dist == "uniform":
+        if "low" not in vals or "high" not in vals:
+            raise InputError(name, spec, "uniform needs low and high")
+        if not vals["low"] <= vals["high"]:
+            raise InputError(f"{name}.high", vals["high"], f"must be >= low = {vals['low']:g}")
+    if dist == "normal":
+        if ("sigma" in vals) == ("sigma_pct" in vals):
+            raise InputError(name, spec, "normal needs exactly one of sigma, sigma_pct")
+        s = vals.get("sigma", vals.get("sigma_pct"))
+        if s < 0:
+            raise InputError(f"{name}.{'sigma' if 'sigma' in vals else 'sigma_pct'}", s,
+                             "must be >= 0")
+        if "low" in vals and "high" in vals and not vals["low"] < vals["high"]:
+            raise InputError(f"{name}.high", vals["high"], f"must be > low = {vals['low']:g}")
+    _check_support(name, dist, vals)
+    return Dispersion(name=name, dist=dist, **vals)
+
+
+def _check_support(name, dist, vals):
+    """A dispersion of a registry parameter must be able to give values it allows.
+
+    ``mean``, ``value`` and a uniform's ``low``/``high`` must lie in the
+    parameter's range (:mod:`stagesep_core.parameters`); a normal's truncation
+    interval must overlap it.  Samples that still fall outside are rejected
+    one by one (status 90, with the reason).
+    """
+    if name not in _reg.names():
+        return
+    p = _reg.get(name)
+    inside = ("mean", "value") + (("low", "high") if dist == "uniform" else ())
+    for k in inside:
+        if k in vals and not bool(p.contains(vals[k])):
+            raise InputError(f"{name}.{k}", vals[k], p.violation(vals[k]))
+    lo, hi = vals.get("low", -math.inf), vals.get("high", math.inf)
+    if dist == "normal" and (lo > p.high or hi < p.low):
+        raise InputError(f"{name}.{'low' if lo > p.high else 'high'}", lo if lo > p.high else hi,
+                         f"truncates every value out of the allowed range {p.range_text()}")
+
+
+def as_dispersion(name, d) -> Dispersion:
+    """Check one entry of a dispersions dict given to the API (same rules as a file)."""
+    if name not in SLOTS:
+        raise InputError("dispersions", name, f"unknown slot; allowed: {', '.join(SLOTS)}")
+    if not isinstance(d, Dispersion):
+        raise InputError(f"dispersions[{name!r}]", d, "must be a Dispersion")
+    if d.name != name:
+        raise InputError(f"dispersions[{name!r}]", d.name, "is the Dispersion of another slot")
+    spec = {k: v for k, v in vars(d).items() if v is not None and k not in ("name",)}
+    return _parse_one(name, spec)
+
+
+def _parse_dispersions(doc: dict, source: str) -> dict:
+    out = {}
+    groups = sorted({s.split(".")[0] for s in SLOTS})
+    for group, table in doc.items():
+        if group not in groups:
+            raise InputError(f"{source}: [{group}]", group, f"unknown group; allowed: {', '.join(groups)}")
+        if not isinstance(table, dict):
+            raise InputError(f"{source}: {group}", table, "must be a table")
+        for key, spec in table.items():
+            name = f"{group}.{key}"
+            if name not in SLOTS:
+                allowed = ", ".join(s.split(".")[1] for s in SLOTS if s.startswith(group + "."))
+                raise InputError(f"{source}: {name}", key, f"unknown parameter; [{group}] has {allowed}")
+            out[name] = _parse_one(name, spec)
+    return out
+
+
+def default_dispersions(model: str = "exact", vehicle: Vehicle | None = None) -> dict:
+    """The default dispersions, ``{slot: Dispersion}``, of :data:`DEFAULT_DISPERSIONS_TOML`
+    sized by ``vehicle`` (default Scanner case 1).
+
+    For ``exact``: the imbalance as a vector (sigma = |I_xz2| sqrt(2/pi) per component)
+    and the upper stage's products (sigma = 5e-4 (iyy - ixx)).  For the reduced models
+    (which carry the product in the pitch plane) the exact-only slots are dropped and the
+    imbalance is the old magnitude form, its azimuth at the nominal (see
+    :func:`check_representable`).
+    """
+    out = _parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
+    v = vehicle or scanner(1)
+    if model == "exact":
+        sigma = PRODUCT_TILT_SIGMA_RAD * abs(v.upper.iyy - v.upper.ixx)   # tilt ~ I_xz/(I_yy-I_xx)
+        for f in ("ixy", "ixz", "iyz"):
+            out[f"upper.{f}"] = Dispersion(f"upper.{f}", "normal", sigma=sigma)
+        s = math.hypot(v.lower.ixy, v.lower.ixz) * math.sqrt(2.0 / math.pi)  # Rayleigh mean = |I|
+        for slot in VECTOR_SLOTS:
+            out[slot] = Dispersion(slot, "normal", mean=0.0, sigma=s)
+        return out
+    for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:
+        out.pop(slot, None)
+    out["lower.ixz"] = Dispersion("lower.ixz", "normal", sigma_pct=30.0, low=0.0)
+    return out
+
+
+def dispersions_beside(vehicle_path) -> Path | None:
+    """A vehicle's own dispersions: ``<stem>-dispersions.toml`` beside its file, if any."""
+    if vehicle_path is None:
+        return None
+    p = Path(vehicle_path)
+    own = p.with_name(f"{p.stem}-dispersions.toml")
+    return own if own.is_file() else None
+
+
+def check_representable(dispersions: dict, model: str, vehicle: Vehicle) -> None:
+    """Refuse dispersions a reduced model cannot represent.
+
+    The reduced models carry the lower stage's product in the pitch plane and integrate a
+    sample at azimuth psi in axes rotated by psi.  Friction, Eq. (26) mu (|f| + |g|), is
+    not invariant under that rotation (its rails are at 0/90 deg): at a psi that is not a
+    multiple of 90 deg its friction is wrong (Scanner: a phase-1 friction peak of 84 lb
+    against the exact model's 116 lb).  So with friction a reduced model refuses a
+    dispersed psi (or the vector form); the exact-only slots are refused too.
+    """
+    if model == "exact":
+        return
+    for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:
+        d = dispersions.get(slot)
+        if d is not None and slot in EXACT_ONLY_SLOTS and _is_zero_or_nominal(d):
+            continue
+        if d is not None:
+            raise InputError(f"dispersions: {slot}", d.dist,
+                             f"model {model!r} cannot represent it (the product of inertia lies "
+                             "in its pitch plane, no c.g. offsets); use --model exact")
+    mu = dispersions.get("conditions.mu")
+    friction = (vehicle.conditions.mu != 0.0) if mu is None else not (
+        mu.dist == "fixed" and (mu.value or 0.0) == 0.0)
+    psi = dispersions.get("lower.ixz_direction_deg")
+    if friction and psi is not None:
+        value = psi.value if psi.dist == "fixed" else None
+        if value is None or value % 90.0 != 0.0:
+            raise InputError("dispersions: lower.ixz_direction_deg", psi.dist,
+                             f"model {model!r} rotates the problem by psi, and its friction "
+                             "Eq. (26) mu(|f| + |g|) is then wrong at psi not a multiple of "
+                             "90 deg (Scanner: friction peak 84 lb against exact's 116 lb); use "
+                             "--model exact, a fixed psi at a multiple of 90 deg, or mu fixed 0")
+
+
+def _is_zero_or_nominal(d: Dispersion) -> bool:
+    return d.dist == "fixed" and d.value in (None, 0.0)
+
+
+def load_dispersions(path) -> dict:
+    """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
+    from .vehicle_io import read_toml
+
+    return _parse_dispersions(read_toml(path, "--dispersions"), str(path))
+
+
