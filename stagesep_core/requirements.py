@@ -10,6 +10,11 @@ Format (issue 10, item 3; units as in each key's name)::
     probability = 0.99865
     confidence = 0.90
 
+A key may also be written in SI, as the CSV columns of ``--units si`` name it
+(``tipoff_moment_peak_N_m``, ``clearance_min_m``): its limits are converted to
+the core's units (:func:`si_aliases`) and the key as written is kept
+(``Limit.written``).
+
 Each limit is an inline table with ``max`` and/or ``min`` (finite numbers;
 ``max > min`` when both are given) and an optional ``source`` string (where
 the limit comes from, or why).  Keys must be known outputs
@@ -76,6 +81,9 @@ class Limit:
     max: float | None = None
     min: float | None = None
     source: str = ""
+    #: the key as written in the file (an SI column name, e.g. ``tipoff_moment_peak_N_m``,
+    #: whose limits are converted to the core's units in ``max``/``min``); "" = ``key``
+    written: str = ""
 
     @property
     def sides(self) -> tuple:
@@ -119,10 +127,25 @@ def _number(where: str, value) -> float:
     return x
 
 
+def si_aliases(known: tuple) -> dict:
+    """``{SI column name: (core key, factor from core to SI)}`` of the keys with a unit
+    suffix (``clearance_min_m`` -> ``("clearance_min_ft", 0.3048)``)."""
+    from .units import column
+
+    out = {}
+    for k in known:
+        name, f = column(k, "SI")
+        if name != k:
+            out[name] = (k, f)
+    return out
+
+
 def _parse_limit(source: str, key: str, spec, known: tuple) -> Limit:
     where = f"{source}: limits.{key}"
-    if key not in known:
-        raise InputError(where, key, "unknown output key; allowed: " + ", ".join(known))
+    aliases = si_aliases(known)
+    if key not in known and key not in aliases:
+        raise InputError(where, key, "unknown output key; allowed: " + ", ".join(known)
+                         + "; or in SI: " + ", ".join(aliases))
     if not isinstance(spec, dict):
         raise InputError(where, spec, "must be an inline table, e.g. { max = 10.0, source = \"...\" }")
     unknown = sorted(set(spec) - set(_LIMIT_FIELDS))
@@ -138,6 +161,10 @@ def _parse_limit(source: str, key: str, spec, known: tuple) -> Limit:
     text = spec.get("source", "")
     if not isinstance(text, str):
         raise InputError(f"{where}.source", text, "must be a string")
+    if key in aliases:                              # an SI key: the core works in US units
+        core, f = aliases[key]
+        return Limit(key=core, max=None if hi is None else hi / f,
+                     min=None if lo is None else lo / f, source=text, written=key)
     return Limit(key=key, max=hi, min=lo, source=text)
 
 

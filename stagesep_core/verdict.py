@@ -12,14 +12,9 @@ Margins are positive on the safe side: ``limit - value`` for a max-limit,
 (None for a zero limit).
 
 Failed samples (rule)
-    A sample that did not complete (status != 0: a stalled/binding
-    separation, an invalid drawn input, an integrator failure) or whose value
-    of the key is not finite is *counted*, never dropped: it is ranked as the
-    worst possible value (+inf against a max-limit, -inf against a
-    min-limit) and counted as an exceedance.  Hence the bound is the order
-    statistic of all N samples, and if its rank falls on a failed sample the
-    bound is infinite and the requirement fails.  The verdict reports the
-    failures by status.
+    A sample that did not complete (status != 0) or whose value of the key is
+    not finite is counted, never dropped: ranked as the worst possible value
+    (+-inf) and counted as an exceedance, in every command.
 
 Outcome and exit code (for ``stagesep check``)
     Each row is ``pass`` (the one-sided Clopper-Pearson upper bound on its
@@ -32,7 +27,7 @@ Outcome and exit code (for ``stagesep check``)
     not demonstrated is not met).  Bad input raises
     :class:`~stagesep_core.vehicle.InputError` (exit 2).  With
     ``samples="auto"`` the samples come in the planned looks of
-    :mod:`stagesep_core.sequential`.  Examples in ``docs/verdicts.md``.
+    :mod:`stagesep_core.sequential`.  Details: ``docs/verdicts.md``.
 """
 
 from __future__ import annotations
@@ -43,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import orderstats
+from .joint import joint_exceedance
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
 from .result import HEADLINE_UNITS
@@ -188,6 +184,7 @@ class VerdictRow:
     nominal_passed: bool
     statistics: StatisticalCheck | None = None
     note: str = ""
+    written: str = ""               # the key as written in the requirements file
 
     @property
     def outcome(self) -> str:
@@ -228,7 +225,7 @@ class Verdict:
     seed : int or None
     notes : list of str
     joint : dict or None
-        With samples: the all-requirements statement (:func:`_joint`).
+        With samples: the all-requirements statement (:func:`joint.joint_exceedance`).
     sequential : dict or None
         With ``samples="auto"``: the looks, the per-look confidence, where it stopped.
     """
@@ -244,6 +241,7 @@ class Verdict:
     notes: list = field(default_factory=list)
     joint: dict | None = None
     sequential: dict | None = None
+    units: str = "US"               # of the numbers shown (the core works in US units)
 
     @property
     def outcome(self) -> str:
@@ -262,8 +260,14 @@ class Verdict:
         """0 when every requirement passes, 4 otherwise (fail or undetermined)."""
         return EXIT_PASS if self.passed else EXIT_FAIL
 
-    def to_json(self) -> dict:
-        """A plain, JSON-able dict (units as in the key names; inf/NaN -> None).
+    def in_units(self, system: str) -> "Verdict":
+        """A copy whose values are in ``system`` ("US" or "SI"; :mod:`stagesep_core.units`)."""
+        return _in_units(self, system)
+
+    def to_json(self, units: str | None = None) -> dict:
+        """A plain, JSON-able dict (inf/NaN -> None), values in ``units`` (default the
+        verdict's own: US, the units of the core keys' names); ``key`` is the key as
+        written in the requirements file, ``core_key`` the core's.
 
         Per row: ``outcome``, ``bound`` (the order statistic), ``bound_scatter``,
         ``limit``, ``margin`` (of the bound with samples, else of the nominal;
@@ -271,11 +275,14 @@ class Verdict:
         ``p_exceed_estimate``, ``p_exceed_upper``, ``p_exceed_lower`` (one-sided,
         at ``confidence``), ``samples_to_decide`` (null when decided).
         """
+        if units is not None and units.upper() != self.units:
+            return self.in_units(units).to_json()
         req = self.requirements
         rows = []
         for r in self.rows:
-            label, unit = label_and_unit(r.key)
-            d = {"key": r.key, "label": label, "unit": unit, "side": r.side, "limit": r.limit,
+            label, unit = _label_unit(r.key, self.units)
+            d = {"key": r.written or r.key, "core_key": r.key, "label": label, "unit": unit,
+                 "side": r.side, "limit": r.limit,
                  "source": r.source, "nominal": _json_float(r.nominal),
                  "margin": _json_float(r.margin), "nominal_margin": _json_float(r.margin),
                  "relative_margin": _json_float(r.relative_margin),
@@ -301,15 +308,18 @@ class Verdict:
         joint = None if self.joint is None else {k: (_json_float(v) if isinstance(v, float) else v)
                                                  for k, v in self.joint.items()}
         return {"requirements": req.source, "vehicle": self.vehicle, "model": self.model,
-                "probability": req.probability, "confidence": req.confidence,
+                "units": self.units, "probability": req.probability, "confidence": req.confidence,
                 "samples": self.n_samples, "seed": self.seed, "failed_samples": self.n_failed,
                 "status_counts": dict(self.status_counts),
                 "failed_sample_rule": FAILED_SAMPLE_RULE, "outcome": self.outcome,
                 "passed": self.passed, "exit_code": self.exit_code(), "joint": joint,
                 "sequential": self.sequential, "rows": rows, "notes": list(self.notes)}
 
-    def format_table(self) -> str:
-        """Aligned text: one line per requirement, then the overall verdict."""
+    def format_table(self, units: str | None = None) -> str:
+        """Aligned text: one line per requirement, then the overall verdict (values in
+        ``units``, default the verdict's own)."""
+        if units is not None and units.upper() != self.units:
+            return _format_verdict(self.in_units(units))
         return _format_verdict(self)
 
 
@@ -356,31 +366,6 @@ def _statistics(side: str, limit: float, values: np.ndarray, failed: np.ndarray,
                             k, k / n, lo, hi, up, scatter=scatter, note=note, **common)
 
 
-def _joint(requirements: Requirements, samples, c_decide: float) -> dict:
-    """The all-requirements statement: samples beyond at least one limit (failed ones
-    included), its one-sided bounds and outcome against 1 - p, and the Bonferroni
-    confidence that every requirement holds when every row passes."""
-    p, c = requirements.probability, requirements.confidence
-    status = np.asarray(samples.status)
-    any_beyond = np.zeros(status.size, bool)
-    n_sides = 0
-    for lim in requirements.limits:
-        vals = np.asarray(samples.column(lim.key), dtype=float)
-        failed = (status != 0) | ~np.isfinite(vals)
-        for side in lim.sides:
-            limit = float(getattr(lim, side))
-            any_beyond |= failed | ((vals > limit) if side == "max" else (vals < limit))
-            n_sides += 1
-    n, k = int(status.size), int(any_beyond.sum())
-    return {"exceedances": k, "samples": n,
-            "p_exceed_estimate": k / n if n else math.nan,
-            "p_exceed_upper": orderstats.exceedance_upper_bound(k, n, c_decide) if n else math.nan,
-            "p_exceed_lower": orderstats.exceedance_lower_bound(k, n, c_decide) if n else math.nan,
-            "outcome": orderstats.decide(k, n, p, c_decide), "confidence": c_decide,
-            "requirements": n_sides,
-            "bonferroni_confidence": max(0.0, 1.0 - n_sides * (1.0 - c))}
-
-
 def _available(nominal, samples) -> set:
     keys = set()
     if nominal:
@@ -414,7 +399,8 @@ def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
         vals = np.asarray(samples.column(lim.key), dtype=float)
         failed = (np.asarray(samples.status) != 0) | ~np.isfinite(vals)
         st = _statistics(side, limit, vals, failed, req.probability, req.confidence, c_decide)
-    return VerdictRow(lim.key, side, limit, lim.source, value, margin, rel, ok, st, note)
+    return VerdictRow(lim.key, side, limit, lim.source, value, margin, rel, ok, st, note,
+                      written=lim.written or lim.key)
 
 
 def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
@@ -474,7 +460,7 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
         status = np.asarray(samples.status)
         v.n_samples, v.n_failed = int(status.size), int(np.sum(status != 0))
         v.status_counts = _status_counts(status)
-        v.joint = _joint(requirements, samples, c_decide)
+        v.joint = joint_exceedance(requirements, samples, c_decide)
         v.sequential = sequential
         if v.n_failed:
             v.notes.append(f"{v.n_failed} of {v.n_samples} samples failed "
@@ -504,8 +490,7 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         As in :func:`stagesep_core.montecarlo.monte_carlo` (None: defaults).
     model : str
         Model of both the nominal run and the samples.
-    executor, progress
-        As in :func:`~stagesep_core.montecarlo.monte_carlo`.
+    executor, progress : as in :func:`~stagesep_core.montecarlo.monte_carlo`.
     max_samples : int, optional
         Largest N of ``samples="auto"`` (default
         :data:`~stagesep_core.sequential.DEFAULT_MAX_SAMPLES`).
@@ -596,8 +581,8 @@ def _margin_text(m, rel) -> str:
     return text
 
 
-def _cells(r: VerdictRow, with_stats: bool) -> list:
-    label, unit = label_and_unit(r.key)
+def _cells(r: VerdictRow, with_stats: bool, system: str = "US") -> list:
+    label, unit = _label_unit(r.key, system)
     op = "<=" if r.side == "max" else ">="
     cells = [label, unit, f"{op} {r.limit:g}", _num(r.nominal) if math.isfinite(r.nominal) else
              "failed", _margin_text(r.margin, r.relative_margin)]
@@ -639,7 +624,8 @@ def _format_verdict(v: Verdict) -> str:
         c = next(r.statistics.confidence for r in v.rows if r.statistics is not None)
         head += ["bound", "bound 90 % range", "rank", "margin", "P(exceed)",
                  f"one-sided {100 * c:.4g} %", "N to decide"]
-    table = [head] + [_cells(r, with_stats) for r in v.rows]
+    head.append("verdict")
+    table = [head] + [_cells(r, with_stats, v.units) for r in v.rows]
     widths = [max(len(row[j]) for row in table) for j in range(len(head))]
     left = {0, 1, len(head) - 1}
     lines = [f"Separation verdict: {v.vehicle}, model {v.model}, requirements {req.source}"]
@@ -674,3 +660,41 @@ def _format_verdict(v: Verdict) -> str:
     else:
         lines.append(f"verdict: NOT DEMONSTRATED ({why} of {len(v.rows)} requirements)")
     return "\n".join(lines)
+
+
+# ==========================================================================
+# Units of the numbers shown
+# ==========================================================================
+def _label_unit(key: str, system: str) -> tuple:
+    """(label, unit) of a key in ``system``."""
+    from .units import HEADLINE_QUANTITY, headline_unit
+
+    label, unit = label_and_unit(key)
+    if system == "SI" and key in HEADLINE_QUANTITY:
+        unit = headline_unit(key, "SI")
+    return label, unit
+
+
+def _in_units(v: Verdict, system: str) -> Verdict:
+    """``v`` with each row's values (limit, nominal, margins, bound, scatter) in ``system``."""
+    import dataclasses
+
+    from .units import HEADLINE_QUANTITY, check_system, factor
+
+    system = check_system(system.upper())
+
+    def scale(key):
+        f = (factor(HEADLINE_QUANTITY[key], system) / factor(HEADLINE_QUANTITY[key], v.units)
+             if key in HEADLINE_QUANTITY else 1.0)
+        return lambda x: None if x is None else x * f
+
+    rows = []
+    for r in v.rows:
+        f = scale(r.key)
+        st = r.statistics
+        if st is not None:
+            st = dataclasses.replace(st, value=f(st.value), margin=f(st.margin),
+                                     scatter=tuple(f(x) for x in st.scatter))
+        rows.append(dataclasses.replace(r, limit=f(r.limit), nominal=f(r.nominal),
+                                        margin=f(r.margin), statistics=st))
+    return dataclasses.replace(v, rows=rows, units=system)

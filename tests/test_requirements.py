@@ -124,3 +124,31 @@ def test_unreadable_and_invalid_files(tmp_path):
 def test_the_limits_are_plain_floats(tmp_path):
     req = load_requirements(write(tmp_path, "[limits]\nt_rear_release_s = { max = 1 }"))
     assert type(req.limits[0].max) is float and math.isfinite(req.limits[0].max)
+
+
+def test_si_limits_equal_us_limits_converted():
+    """A limit written with an SI key (the CSV column of --units si) is the US limit
+    converted; the key as written is kept; the verdict shows either system."""
+    from stagesep_core.units import LBF_N
+    from stagesep_core.verdict import evaluate
+
+    us = parse_requirements({"limits": {"tipoff_moment_peak_ft_lb": {"max": 800.0},
+                                        "friction_peak_phase1_lb": {"max": 100.0}}})
+    si = parse_requirements({"limits": {"tipoff_moment_peak_N_m": {"max": 800.0 * 0.3048 * LBF_N},
+                                        "friction_peak_phase1_N": {"max": 100.0 * LBF_N}}})
+    for a, b in zip(us.limits, si.limits):
+        assert a.key == b.key and b.max == pytest.approx(a.max, rel=1e-14)
+    assert si.limits[0].written == "tipoff_moment_peak_N_m" and us.limits[0].written == ""
+    nominal = {"tipoff_moment_peak_ft_lb": 349.9, "friction_peak_phase1_lb": 31.99}
+    v = evaluate(si, nominal)
+    d = v.to_json("SI")
+    assert d["units"] == "SI" and d["rows"][0]["key"] == "tipoff_moment_peak_N_m"
+    assert d["rows"][0]["core_key"] == "tipoff_moment_peak_ft_lb" and d["rows"][0]["unit"] == "N m"
+    assert d["rows"][0]["limit"] == pytest.approx(800.0 * 0.3048 * LBF_N, rel=1e-12)
+    assert d["rows"][0]["nominal"] == pytest.approx(349.9 * 0.3048 * LBF_N, rel=1e-12)
+    assert d["rows"][1]["margin"] == pytest.approx((100.0 - 31.99) * LBF_N, rel=1e-12)
+    assert evaluate(us, nominal).to_json()["rows"][0]["limit"] == pytest.approx(800.0)
+    text = v.format_table("SI")
+    assert "N m" in text and "474.4" in text and "ft lb" not in text
+    with pytest.raises(InputError, match="or in SI: .*clearance_min_m"):
+        parse_requirements({"limits": {"tipoff_moment_peak_kN_m": {"max": 1.0}}})

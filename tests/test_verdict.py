@@ -160,6 +160,7 @@ def test_json_is_strict_and_text_has_units():
     assert lines[0].startswith("Separation verdict: Scanner case 1, model corrected")
     assert "upper lateral rate at rear release" in text and "deg/s" in text and "<= 10" in text
     assert lines[-1] == "verdict: FAIL (1 failed, 1 undetermined of 2 requirements)"
+    assert lines[2].endswith("verdict") and lines[3].endswith("undetermined") and lines[4].endswith("FAIL")
     assert "joint: " in text
     assert label_and_unit("clearance_min_ft") == ("clearance min", "ft")
     assert label_and_unit("upper_momentum_pointing_deg") == ("upper momentum pointing", "deg")

@@ -13,13 +13,14 @@ from ..montecarlo import load_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
-                     executor_for, vehicle_from_args)
+                     executor_for, output_units, vehicle_from_args)
 
 __all__ = ["register"]
 
 _EPILOG = """\
 The requirements file names headline keys with a max or min limit (units as in the
-key's name) and, optionally, the statistics of the bound:
+key's name, US or SI: tipoff_moment_peak_ft_lb or tipoff_moment_peak_N_m) and,
+optionally, the statistics of the bound:
 
     [limits]
     upper_lateral_rate_at_rear_release_deg_s = { max = 15.0, source = "..." }
@@ -66,10 +67,11 @@ def _cmd_check(args) -> int:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
                         progress=not args.no_progress, max_samples=args.max_samples)
+    units = output_units(args)              # --units, else the vehicle file's
     if args.json:
-        print(json.dumps(verdict.to_json(), allow_nan=False))
+        print(json.dumps(verdict.to_json(units), allow_nan=False))
     else:
-        print(verdict.format_table())
+        print(verdict.format_table(units))
     return verdict.exit_code()
 
 
