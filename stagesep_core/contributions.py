@@ -15,7 +15,16 @@ Two complementary answers (definitions and limits in ``docs/verdicts.md``):
   all others nominal, run through :func:`stagesep_core.sweeps.sweep_cases`.
   Local and free of sampling noise, but blind to interactions.
 
-Both return data only (plotting is elsewhere), ranked by size of effect.
+* :func:`sobol_indices` -- variance-based first-order and total Sobol indices
+  of each output over the dispersed inputs (SALib's Saltelli/Sobol' design and
+  estimators, the batch engine as the model): global, interactions included
+  (total - first order), no linearity assumed.
+* :func:`tail_drivers` -- what the worst 1 - p of the samples have in common:
+  each input's mean in that tail minus its mean over all, in standard
+  deviations.  Variance shares rank the spread; this ranks the tail the
+  verdict is about.  Azimuths enter as their Cartesian components (cos, sin).
+
+All return data only (plotting is elsewhere), ranked by size of effect.
 """
 
 from __future__ import annotations
@@ -41,6 +50,10 @@ __all__ = [
     "Sensitivity",
     "OneAtATime",
     "one_at_a_time",
+    "SobolIndices",
+    "sobol_indices",
+    "TailDriver",
+    "tail_drivers",
 ]
 
 #: Monte Carlo input columns left out of the default regression: the sample
@@ -380,3 +393,221 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
         rows.sort(key=lambda r: -r.swing)
         out[key] = OneAtATime(key, float(y[0]), rows, list(skipped))
     return out
+
+
+# ==========================================================================
+# (c) Sobol indices (SALib) and (d) tail drivers
+# ==========================================================================
+@dataclass
+class SobolIndices:
+    """First-order and total Sobol indices of one output.
+
+    Attributes
+    ----------
+    output : str
+    rows : list of dict
+        ``{"input", "first_order", "first_order_conf", "total", "total_conf"}``
+        (SALib's 95 % bootstrap half-widths), ranked by total index.
+    base_samples, runs, failed : int
+        Saltelli base N, model runs N (d + 2), runs that failed (their output
+        replaced by the median of the others, stated).
+    """
+
+    output: str
+    rows: list
+    base_samples: int
+    runs: int
+    failed: int
+
+    def to_json(self) -> dict:
+        return {"output": self.output, "base_samples": self.base_samples, "runs": self.runs,
+                "failed": self.failed, "rows": [{k: (None if isinstance(v, float) and not
+                                                     math.isfinite(v) else v)
+                                                 for k, v in r.items()} for r in self.rows]}
+
+    def format_table(self) -> str:
+        body = [(r["input"], f"{r['first_order']:.3f} ± {r['first_order_conf']:.3f}",
+                 f"{r['total']:.3f} ± {r['total_conf']:.3f}") for r in self.rows]
+        return _text_table(f"{self.output}: Sobol indices, N = {self.base_samples} "
+                           f"({self.runs} runs, {self.failed} failed)",
+                           ("input", "first order", "total"), body)
+
+
+def _sobol_inputs(dispersions: dict) -> list:
+    """Slots that vary (normal with sigma > 0, uniform with high > low)."""
+    out = []
+    for slot in _mc.SLOTS:
+        d = dispersions.get(slot)
+        if d is None or d.dist == "fixed":
+            continue
+        if d.dist == "uniform" and not d.high > d.low:
+            continue
+        if d.dist == "normal" and (d.sigma == 0.0 or d.sigma_pct == 0.0):
+            continue
+        out.append(slot)
+    return out
+
+
+def sobol_indices(vehicle: Vehicle | None = None, dispersions=None, outputs=None, *,
+                  samples: int = 1024, model: str = "exact", seed: int = 1, executor=None,
+                  progress=None) -> dict:
+    """First-order and total Sobol indices of each output (SALib).
+
+    Each dispersed slot is one input, uniform on (0, 1) in SALib's design and
+    mapped to its value by the dispersion's inverse CDF, as in the Monte Carlo
+    (:func:`stagesep_core.montecarlo.inputs_from_uniforms`): the indices are those
+    of the Monte Carlo's own input distribution.  The imbalance of the default
+    exact dispersions is a vector (two Cartesian components), so no azimuth is
+    an input there; the rates' phase is a uniform input (variance-based indices
+    need no ±1σ of it).
+
+    Parameters
+    ----------
+    vehicle, dispersions, model, executor, progress
+        As in :func:`one_at_a_time`.
+    outputs : sequence of str, optional
+        Headline keys (default: those the nominal gives numbers for).
+    samples : int
+        Saltelli base sample N (a power of 2; runs N (d + 2)).
+    seed : int
+        Seed of the scrambled Sobol' sequence and of SALib's bootstrap.
+
+    Returns
+    -------
+    dict
+        ``{output: SobolIndices}``.
+    """
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    vehicle = scanner(1) if vehicle is None else vehicle
+    dispersions = _resolve(dispersions, model, vehicle)
+    n = int(samples)
+    if n < 2 or n & (n - 1):
+        raise InputError("--samples", samples, "must be a power of 2 >= 2 (Saltelli base N)")
+    names = _sobol_inputs(dispersions)
+    if not names:
+        raise InputError("dispersions", "none vary", "need at least one dispersed input")
+    problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
+    design = sobol_sample.sample(problem, n, calc_second_order=False, seed=seed)
+    u = np.full((design.shape[0], len(_mc.SLOTS)), 0.5)
+    u[:, [_mc.SLOTS.index(x) for x in names]] = np.clip(design, 1e-12, 1.0 - 1e-12)
+    data, ok = _run_rows(_mc.inputs_from_uniforms(u, dispersions, vehicle), vehicle, model,
+                         executor, progress)
+    outputs = _outputs_given(data, ok, outputs)
+    out = {}
+    for key in outputs:
+        y = data[:, HEADLINE_KEYS.index(key)].copy()
+        bad = ~ok | ~np.isfinite(y)
+        if bad.all():
+            continue
+        y[bad] = np.median(y[~bad])        # SALib needs every run; stated in `failed`
+        si = sobol_analyze.analyze(problem, y, calc_second_order=False, seed=seed,
+                                   print_to_console=False)
+        rows = [{"input": nm, "first_order": float(si["S1"][j]),
+                 "first_order_conf": float(si["S1_conf"][j]), "total": float(si["ST"][j]),
+                 "total_conf": float(si["ST_conf"][j])} for j, nm in enumerate(names)]
+        rows.sort(key=lambda r: -r["total"])
+        out[key] = SobolIndices(key, rows, n, int(y.size), int(bad.sum()))
+    return out
+
+
+def _resolve(dispersions, model, vehicle) -> dict:
+    if dispersions is None:
+        return _mc.default_dispersions(model, vehicle)
+    if not isinstance(dispersions, dict):
+        return _mc.load_dispersions(dispersions)
+    return dispersions
+
+
+def _run_rows(X, vehicle, model, executor, progress):
+    """Headline numbers of input rows X -> (data, ok)."""
+    status, _ = _mc._validity(X, vehicle)
+    good = np.flatnonzero(status == 0)
+    data = np.full((X.shape[0], len(HEADLINE_KEYS)), np.nan)
+    if good.size:
+        P = np.ascontiguousarray(_mc._params(X[good], vehicle, model))
+        vehicles = None if model in ("exact", "corrected") else [
+            _mc.sample_vehicle(X[i], vehicle, model) for i in good]
+        d, st, _ = sweep_cases(P, vehicles, model, executor=executor, progress=progress)
+        data[good] = np.where((st == 0)[:, None], d, np.nan)
+    return data, np.all(np.isfinite(data[:, [HEADLINE_KEYS.index(k) for k in HEADLINE_KEYS
+                                             if k not in EXACT_ONLY_KEYS]]), axis=1)
+
+
+def _outputs_given(data, ok, outputs) -> list:
+    if outputs is None:
+        return [k for j, k in enumerate(HEADLINE_KEYS) if np.any(np.isfinite(data[ok, j]))]
+    for key in outputs:
+        if key not in HEADLINE_KEYS:
+            raise InputError("output", key, "must be a headline key: " + ", ".join(HEADLINE_KEYS))
+    return list(outputs)
+
+
+@dataclass
+class TailDriver:
+    """One input's conditional shift in the worst tail of one output.
+
+    Attributes
+    ----------
+    input : str
+        Input column (an azimuth as ``<column>:cos`` / ``<column>:sin``).
+    shift_sigma : float
+        (mean in the tail - mean over all) / standard deviation over all.
+    tail_mean, mean, std : float
+    """
+
+    input: str
+    shift_sigma: float
+    tail_mean: float
+    mean: float
+    std: float
+
+
+#: Azimuth columns, entered as their Cartesian components.
+AZIMUTH_COLUMNS = ("lower_ixz_direction_deg", "rate_phase_deg")
+
+
+def tail_drivers(samples, key: str, side: str = "max", probability: float = 0.99865,
+                 min_tail: int = 20) -> dict:
+    """Which inputs the worst samples of ``key`` share.
+
+    The tail is the worst fraction 1 - ``probability`` of the completed samples
+    (at least ``min_tail`` of them): the largest values for ``side="max"``,
+    the smallest for ``"min"``.  For each varying input (the Monte Carlo inputs
+    except the sample index and derived columns; azimuths as cos and sin) the
+    shift of its tail mean from its overall mean, in its standard deviations.
+
+    Returns
+    -------
+    dict
+        ``{"key", "side", "tail", "completed", "failed", "drivers": [TailDriver ...]}``,
+        drivers ranked by |shift|.
+    """
+    if side not in ("max", "min"):
+        raise InputError("side", side, "must be 'max' or 'min'")
+    y = np.asarray(samples.column(key), dtype=float)
+    ok = (np.asarray(samples.status) == 0) & np.isfinite(y)
+    n_ok = int(ok.sum())
+    m = min(n_ok, max(int(min_tail), int(math.ceil((1.0 - probability) * n_ok - 1e-9))))
+    if m < 2:
+        raise InputError("samples", n_ok, "too few completed samples for a tail")
+    cols = {}
+    for c in _default_inputs(samples) + [c for c in AZIMUTH_COLUMNS if c in samples.columns]:
+        x = np.asarray(samples.column(c), dtype=float)[ok]
+        if c in AZIMUTH_COLUMNS:
+            cols[c + ":cos"], cols[c + ":sin"] = np.cos(np.radians(x)), np.sin(np.radians(x))
+        else:
+            cols[c] = x
+    order = np.argsort(y[ok])
+    tail = order[-m:] if side == "max" else order[:m]
+    drivers = []
+    for c, x in cols.items():
+        sd = float(np.std(x))
+        if sd == 0.0:
+            continue
+        drivers.append(TailDriver(c, float((x[tail].mean() - x.mean()) / sd),
+                                  float(x[tail].mean()), float(x.mean()), sd))
+    drivers.sort(key=lambda d: -abs(d.shift_sigma))
+    return {"key": key, "side": side, "tail": m, "completed": n_ok,
+            "failed": int(y.size - n_ok), "drivers": drivers}

@@ -69,6 +69,7 @@ __all__ = [
     "binomial_interval",
     "INPUT_COLUMNS",
     "coning_centre",
+    "inputs_from_uniforms",
 ]
 
 #: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
@@ -178,13 +179,13 @@ def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
     return out
 
 
-def _draw(seed, k0, k1, dispersions, nom) -> dict:
-    """``{slot: values}`` of samples k0..k1-1 (undispersed slots at the nominal)."""
-    u = uniforms(seed, k0, k1)
+def _draw(u, dispersions, nom) -> dict:
+    """``{slot: values}`` of the variates ``u`` (n, len(SLOTS)) (undispersed slots at
+    the nominal)."""
     vals = {}
     for j, slot in enumerate(SLOTS):
         d = dispersions.get(slot)
-        vals[slot] = d.draw(u[:, j], nom[slot]) if d is not None else np.full(k1 - k0, nom[slot])
+        vals[slot] = d.draw(u[:, j], nom[slot]) if d is not None else np.full(len(u), nom[slot])
     if any(s in dispersions for s in VECTOR_SLOTS):      # the vector form of the imbalance
         py, pz = vals["lower.ixy_body"], vals["lower.ixz_body"]
         vals["lower.ixz"] = np.hypot(py, pz)
@@ -203,8 +204,16 @@ def _transverse(vals, vehicle, stage) -> tuple:
 
 def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehicle) -> np.ndarray:
     """Input table of samples k0..k1-1, columns :data:`INPUT_COLUMNS`."""
+    return inputs_from_uniforms(uniforms(seed, k0, k1), dispersions, vehicle, k0)
+
+
+def inputs_from_uniforms(u: np.ndarray, dispersions: dict, vehicle: Vehicle,
+                         k0: int = 0) -> np.ndarray:
+    """Input table (columns :data:`INPUT_COLUMNS`) of given variates ``u`` in (0, 1),
+    shape (n, len(SLOTS)), numbered from ``k0`` (e.g. a Sobol design's points)."""
     nom = _nominals(vehicle)
-    vals = _draw(seed, k0, k1, dispersions, nom)
+    vals = _draw(np.asarray(u, dtype=float), dispersions, nom)
+    k1 = k0 + len(u)
     psi = np.radians(vals["lower.ixz_direction_deg"])
     (iyy1, izz1), (iyy2, izz2) = _transverse(vals, vehicle, "upper"), _transverse(vals, vehicle,
                                                                                   "lower")

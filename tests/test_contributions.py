@@ -134,3 +134,59 @@ def test_one_at_a_time_matches_direct_sweeps():
     assert fric.rows[0].dispersion == "conditions.mu" and fric.rows[0].delta_plus > 0
     assert "one at a time" in fric.format_table()
     assert fric.to_json()["skipped"] == ["conditions.dx0"]
+
+
+# ---------------------------------------------------------------- Sobol (SALib) and tails
+def test_sobol_indices_on_the_corrected_model():
+    """mu alone drives the phase-1 friction (first order ~ total ~ its share); u1 does not
+    enter the corrected model (Galilean invariance): both its indices ~ 0."""
+    from stagesep_core.contributions import sobol_indices
+
+    disp = {"conditions.mu": mc.Dispersion("conditions.mu", "uniform", low=0.05, high=0.15),
+            "conditions.u1": mc.Dispersion("conditions.u1", "normal", sigma_pct=10.0),
+            "conditions.dx0": mc.Dispersion("conditions.dx0", "normal", sigma_pct=5.0)}
+    res = sobol_indices(scanner(1), disp, samples=256, model="corrected", progress=False)
+    fric = {r["input"]: r for r in res["friction_peak_phase1_lb"].rows}
+    assert res["friction_peak_phase1_lb"].runs == 256 * 5
+    assert fric["conditions.mu"]["total"] > 0.9 and fric["conditions.mu"]["first_order"] > 0.85
+    for key, s in res.items():
+        u1 = next(r for r in s.rows if r["input"] == "conditions.u1")
+        assert abs(u1["total"]) < 1e-9 and abs(u1["first_order"]) < 1e-9, key
+    with pytest.raises(InputError, match="power of 2"):
+        sobol_indices(scanner(1), disp, samples=300, model="corrected")
+
+
+def test_tail_drivers_find_the_input_of_the_tail():
+    """y = x1 + 0.1 x2 with x1, x2 standard normal: the worst 1 % of y has x1 at about
+    +2.6 sigma (the mean of the top 1 % of a normal), x2 at ~0.26; an azimuth enters
+    as cos/sin."""
+    from stagesep_core.contributions import tail_drivers
+
+    rng = np.random.default_rng(0)
+    n = 20000
+    x1, x2 = rng.standard_normal(n), rng.standard_normal(n)
+    psi = rng.uniform(0, 360, n)
+    y = x1 + 0.1 * x2 + 0.5 * np.cos(np.radians(psi))
+    cols = {"sample": np.arange(n), "l1_ft": x1, "mu": x2, "lower_ixz_direction_deg": psi, "y": y}
+    t = Table(columns=tuple(cols), data=np.stack(list(cols.values()), axis=1),
+              status=np.zeros(n, np.int64), n_inputs=4)
+    res = tail_drivers(t, "y", probability=0.99)
+    d = {x.input: x for x in res["drivers"]}
+    assert res["tail"] == 200 and res["drivers"][0].input == "l1_ft"
+    assert d["l1_ft"].shift_sigma == pytest.approx(2.4, abs=0.25)
+    assert d["lower_ixz_direction_deg:cos"].shift_sigma > 0.5 > abs(d["lower_ixz_direction_deg:sin"].shift_sigma)
+    low = tail_drivers(t, "y", side="min", probability=0.99)
+    assert {x.input: x for x in low["drivers"]}["l1_ft"].shift_sigma < -2.0
+
+
+def test_cli_contributions_json(capsys):
+    import json
+    from stagesep_core.cli import main
+
+    rc = main(["contributions", "--model", "corrected", "--samples", "64", "--tail-samples", "300",
+               "--json", "--no-progress"])
+    doc = json.loads(capsys.readouterr().out)
+    assert rc == 0 and doc["model"] == "corrected"
+    rate = doc["sobol"]["upper_lateral_rate_at_rear_release_deg_s"]
+    assert rate["base_samples"] == 64 and rate["rows"][0]["total"] >= rate["rows"][-1]["total"]
+    assert doc["tail_drivers"]["upper_lateral_rate_at_rear_release_deg_s"]["tail"] == 20

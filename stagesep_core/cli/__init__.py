@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import check, montecarlo, run, sweep, vehicle
+from . import check, contributions, montecarlo, run, sweep, vehicle
 from .common import Parser
 from .errors import guarded
 
@@ -28,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true",
                         help="on failure, print the Python traceback too")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for command in (run, sweep, montecarlo, check, vehicle):
+    for command in (run, sweep, montecarlo, check, contributions, vehicle):
         command.register(sub)
     for p in sub.choices.values():     # `stagesep run --debug ...` works as well
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
