@@ -447,18 +447,20 @@ class MonteCarloResult(Table):
                    confidence: float = 0.95, method: str = "clopper-pearson") -> dict:
         """Probability that ``key`` exceeds ``limit_deg``, with a confidence interval.
 
-        Over the completed samples; stalled or invalid samples are counted
-        separately (``n_failed``).
+        Over all samples: a sample that failed or gave no finite value counts as an
+        exceedance (the verdict's rule, :data:`stagesep_core.verdict.FAILED_SAMPLE_RULE`);
+        ``n_failed`` says how many.
         """
         limit_deg = check_limit(limit_deg, key, label="limit_deg")
-        x = self.column(key)[self.ok]
+        x = self.column(key)
+        failed = ~self.ok | ~np.isfinite(x)
         n = int(x.size)
-        k = int(np.sum(x > limit_deg))
+        k = int(np.sum(failed | (np.where(failed, 0.0, x) > limit_deg)))
         lo, hi = binomial_interval(k, n, confidence, method)
         return {"key": key, "limit": float(limit_deg), "exceed": k, "n": n,
                 "p": (k / n if n else float("nan")), "ci_low": lo, "ci_high": hi,
                 "confidence": confidence, "method": method,
-                "n_failed": int(len(self) - n)}
+                "n_failed": int(failed.sum()), "failed_count_as_exceedances": True}
 
     def summary(self, coning_limit_deg: float = DEFAULT_CONING_LIMIT_DEG,
                 q=(1, 5, 50, 95, 99)) -> dict:

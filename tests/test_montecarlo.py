@@ -229,6 +229,11 @@ def test_percentiles_and_exceedance(run40):
     assert p[key][50.0] == pytest.approx(np.percentile(x, 50))
     summ = run40.summary(coning_limit_deg=limit)
     assert summ["completed"] == 40 and summ["coning_exceedance"]["limit"] == limit
+    # failed samples count as exceedances, as in check
+    failed = dataclasses.replace(run40, status=np.where(np.arange(40) < 3, 3, run40.status))
+    fx = failed.exceedance(limit)
+    assert fx["n"] == 40 and fx["n_failed"] == 3
+    assert fx["exceed"] == 3 + int(np.sum(x[3:] > limit))
 
 
 # --------------------------------------------------------------- executors, CLI
