@@ -199,3 +199,52 @@ def excursion_figure(chart, l1: float, model: str = "exact") -> Figure:
     ax.legend(loc="upper left", fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def sequential_figure(verdict) -> Figure:
+    """The sequential decision: for each requirement, the one-sided interval of its
+    exceedance probability at each look against N, the limit 1 - p, and where it decided."""
+    hist = verdict.sequential["history"]
+    p = verdict.requirements.probability
+    fig = Figure(figsize=(WIDTH, 3.2))
+    ax = fig.subplots()
+    n = np.array([h["samples"] for h in hist], dtype=float)
+    for j, row in enumerate(hist[-1]["rows"]):
+        lo = np.array([h["rows"][j]["p_exceed_lower"] for h in hist], dtype=float)
+        up = np.array([h["rows"][j]["p_exceed_upper"] for h in hist], dtype=float)
+        x = n * (1.0 + 0.03 * (j - len(hist[-1]["rows"]) / 2))     # side by side
+        bar = ax.errorbar(x, (lo + up) / 2, yerr=[(up - lo) / 2, (up - lo) / 2], fmt="o", ms=3,
+                          capsize=2, label=f"{SHORT.get(row['key'], row['key'])}: "
+                                           f"{row['outcome']}")
+        bar[0].set_alpha(0.9)
+    ax.axhline(1.0 - p, color="r", ls="--", lw=1.0, label=f"1 - p = {1.0 - p:.3g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("samples N (planned looks)")
+    ax.set_ylabel(f"P(exceed), one-sided "
+                  f"{100 * verdict.sequential['confidence_per_look']:.4g} % interval")
+    ax.legend(loc="best", fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def decision_findings(verdict, tails: dict) -> list:
+    """Per failed or undetermined requirement: its outcome, whether more samples would
+    decide it (``samples_to_decide``; None when decided or beyond reach), and its top tail
+    driver (input, shift in sigma) -- numbers for the summary page."""
+    out = []
+    for r in verdict.rows:
+        if r.outcome == "pass" or r.statistics is None:
+            continue
+        t = tails.get((r.key, r.side))
+        top = t["drivers"][0] if t and t["drivers"] else None
+        out.append({"key": r.key, "label": SHORT.get(r.key, r.key), "side": r.side,
+                    "outcome": r.outcome, "samples": r.statistics.n,
+                    "p_exceed_lower": r.statistics.p_exceed_lower,
+                    "p_exceed_upper": r.statistics.p_exceed_upper,
+                    "samples_to_decide": r.statistics.samples_to_decide,
+                    "more_samples_would_decide": r.outcome == "undetermined"
+                    and r.statistics.samples_to_decide is not None,
+                    "top_tail_driver": None if top is None else top.input,
+                    "top_tail_shift_sigma": None if top is None else top.shift_sigma})
+    return out

@@ -39,6 +39,7 @@ import numpy as np
 
 from . import orderstats
 from .joint import joint_exceedance
+from .verdict_text import format_verdict
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
 from .result import HEADLINE_UNITS
@@ -242,6 +243,8 @@ class Verdict:
     joint: dict | None = None
     sequential: dict | None = None
     units: str = "US"               # of the numbers shown (the core works in US units)
+    #: the Monte Carlo the statistics came from (``check``; not in the JSON)
+    samples: object = field(default=None, repr=False)
 
     @property
     def outcome(self) -> str:
@@ -319,8 +322,8 @@ class Verdict:
         """Aligned text: one line per requirement, then the overall verdict (values in
         ``units``, default the verdict's own)."""
         if units is not None and units.upper() != self.units:
-            return _format_verdict(self.in_units(units))
-        return _format_verdict(self)
+            return self.in_units(units).format_table()
+        return format_verdict(self, _label_unit)
 
 
 # ==========================================================================
@@ -533,8 +536,18 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         from .montecarlo import monte_carlo
 
         mc = monte_carlo(int(samples), seed, **run)
-    return evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
-                    seed=seed if samples else None, nominal_error=error)
+    v = evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
+                 seed=seed if samples else None, nominal_error=error)
+    v.samples = mc
+    return v
+
+
+def _look_row(r: VerdictRow) -> dict:
+    """One row at one look (the sequential history, e.g. for a bound-against-N chart)."""
+    st = r.statistics
+    return {"key": r.key, "side": r.side, "outcome": r.outcome, "bound": _json_float(st.value),
+            "exceedances": st.exceed, "p_exceed_lower": _json_float(st.p_exceed_lower),
+            "p_exceed_upper": _json_float(st.p_exceed_upper)}
 
 
 def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> Verdict:
@@ -551,115 +564,17 @@ def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> V
         done = n
         mc = sequential.concatenate(parts) if len(parts) > 1 else parts[0]
         info = {"looks": list(looks), "confidence_per_look": c_look, "stopped_at": n,
-                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending"}
+                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending",
+                "history": [] if v is None else v.sequential["history"]}
         v = evaluate(requirements, nominal, mc, vehicle=run["vehicle"].name, model=run["model"],
                      seed=seed, nominal_error=error, confidence=c_look, sequential=info)
+        v.samples = mc
+        info["history"].append({"samples": n, "rows": [_look_row(r) for r in v.rows]})
         if all(r.outcome != "undetermined" for r in v.rows):
             info["reason"] = "every requirement decided"
             return v
     v.sequential["reason"] = "maximum samples reached"
     return v
-
-
-# ==========================================================================
-# Text table
-# ==========================================================================
-def _num(x) -> str:
-    if x is None:
-        return ""
-    if not math.isfinite(x):
-        return "inf" if x > 0 else ("-inf" if x < 0 else "nan")
-    return f"{x:.4g}"
-
-
-def _margin_text(m, rel) -> str:
-    if m is None:
-        return ""
-    text = _num(m)
-    if rel is not None and math.isfinite(rel):
-        text += f" ({100.0 * rel:.0f}%)"
-    return text
-
-
-def _cells(r: VerdictRow, with_stats: bool, system: str = "US") -> list:
-    label, unit = _label_unit(r.key, system)
-    op = "<=" if r.side == "max" else ">="
-    cells = [label, unit, f"{op} {r.limit:g}", _num(r.nominal) if math.isfinite(r.nominal) else
-             "failed", _margin_text(r.margin, r.relative_margin)]
-    st = r.statistics
-    if with_stats:
-        if st is None or st.rank is None:
-            cells += [f"N too small: need >= {st.min_samples}" if st else "", "", "", ""]
-        else:
-            lo, hi = st.scatter
-            cells += [_num(st.value), f"[{_num(lo) or '?'}, {_num(hi) or '?'}]",
-                      f"{st.rank}/{st.n}", _margin_text(st.margin, st.relative_margin)]
-        cells += [f"{st.exceed}/{st.n} = {st.p_exceed:.3g}",
-                  f"[{st.p_exceed_lower:.2g}, {st.p_exceed_upper:.2g}]",
-                  "" if st.samples_to_decide is None else f"~{st.samples_to_decide}"]
-    cells.append({"pass": "pass", "fail": "FAIL", "undetermined": "undetermined"}[r.outcome])
-    return cells
-
-
-def _row_notes(rows) -> list:
-    """Row notes, each text once, prefixed by the rows it concerns unless all."""
-    groups = {}
-    for r in rows:
-        for n in (r.note, r.statistics.note if r.statistics else ""):
-            if n:
-                label = label_and_unit(r.key)[0]
-                groups.setdefault(n, [])
-                if label not in groups[n]:
-                    groups[n].append(label)
-    every = {label_and_unit(r.key)[0] for r in rows}
-    return [n if set(labels) == every else f"{'; '.join(labels)}: {n}"
-            for n, labels in groups.items()]
-
-
-def _format_verdict(v: Verdict) -> str:
-    req = v.requirements
-    with_stats = any(r.statistics is not None for r in v.rows)
-    head = ["requirement", "unit", "limit", "nominal", "margin"]
-    if with_stats:
-        c = next(r.statistics.confidence for r in v.rows if r.statistics is not None)
-        head += ["bound", "bound 90 % range", "rank", "margin", "P(exceed)",
-                 f"one-sided {100 * c:.4g} %", "N to decide"]
-    head.append("verdict")
-    table = [head] + [_cells(r, with_stats, v.units) for r in v.rows]
-    widths = [max(len(row[j]) for row in table) for j in range(len(head))]
-    left = {0, 1, len(head) - 1}
-    lines = [f"Separation verdict: {v.vehicle}, model {v.model}, requirements {req.source}"]
-    if with_stats:
-        seed = "" if v.seed is None else f", seed {v.seed}"
-        lines.append(f"Bound: {100 * req.probability:g} % coverage at {100 * req.confidence:g} % "
-                     f"confidence (order statistics); {v.n_samples} samples{seed}, "
-                     f"{v.n_failed} failed")
-    for row in table:
-        lines.append("  ".join(c.ljust(w) if j in left else c.rjust(w)
-                               for j, (c, w) in enumerate(zip(row, widths))).rstrip())
-    lines += [f"note: {n}" for n in v.notes] + [f"note: {n}" for n in _row_notes(v.rows)]
-    if v.sequential:
-        sq = v.sequential
-        lines.append(f"sequential: looks at N = {', '.join(map(str, sq['looks']))}; each at "
-                     f"{100 * sq['confidence_per_look']:.4g} % (Bonferroni over the looks: "
-                     f"error rates <= {100 * (1 - req.confidence):g} %); stopped at "
-                     f"N = {sq['stopped_at']} ({sq['reason']})")
-    if v.joint:
-        j = v.joint
-        lines.append(f"joint: {j['exceedances']}/{j['samples']} samples beyond at least one "
-                     f"limit, P(any) in [{j['p_exceed_lower']:.2g}, {j['p_exceed_upper']:.2g}] "
-                     f"(one-sided {100 * j['confidence']:.4g} %): {j['outcome']}; all "
-                     f"{j['requirements']} passing would hold together with confidence >= "
-                     f"{100 * j['bonferroni_confidence']:.3g} % (Bonferroni)")
-    counts = {o: sum(r.outcome == o for r in v.rows) for o in ("fail", "undetermined")}
-    why = ", ".join(f"{n} {'failed' if o == 'fail' else o}" for o, n in counts.items() if n)
-    if v.outcome == "pass":
-        lines.append(f"verdict: PASS (all {len(v.rows)} requirements met)")
-    elif v.outcome == "fail":
-        lines.append(f"verdict: FAIL ({why} of {len(v.rows)} requirements)")
-    else:
-        lines.append(f"verdict: NOT DEMONSTRATED ({why} of {len(v.rows)} requirements)")
-    return "\n".join(lines)
 
 
 # ==========================================================================

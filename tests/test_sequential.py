@@ -104,6 +104,8 @@ def test_auto_samples_are_the_same_per_index_and_stop_when_decided():
     looks = v.sequential["looks"]
     assert v.outcome == "pass" and v.sequential["stopped_at"] == looks[0] == v.n_samples
     assert v.sequential["reason"] == "every requirement decided"
+    assert [h["samples"] for h in v.sequential["history"]] == [looks[0]]
+    assert v.sequential["history"][0]["rows"][0]["outcome"] == "pass" and len(v.samples) == looks[0]
     # samples 0..N-1 of the looks equal one fixed run of N samples
     one = mc.monte_carlo(v.n_samples, 2, vehicle=scanner(1), model="corrected", progress=False)
     c_look = v.sequential["confidence_per_look"]
