@@ -12,14 +12,9 @@ Margins are positive on the safe side: ``limit - value`` for a max-limit,
 (None for a zero limit).
 
 Failed samples (rule)
-    A sample that did not complete (status != 0: a stalled/binding
-    separation, an invalid drawn input, an integrator failure) or whose value
-    of the key is not finite is *counted*, never dropped: it is ranked as the
-    worst possible value (+inf against a max-limit, -inf against a
-    min-limit) and counted as an exceedance.  Hence the bound is the order
-    statistic of all N samples, and if its rank falls on a failed sample the
-    bound is infinite and the requirement fails.  The verdict reports the
-    failures by status.
+    A sample that did not complete (status != 0) or whose value of the key is
+    not finite is counted, never dropped: ranked as the worst possible value
+    (+-inf) and counted as an exceedance, in every command.
 
 Outcome and exit code (for ``stagesep check``)
     Each row is ``pass`` (the one-sided Clopper-Pearson upper bound on its
@@ -32,7 +27,7 @@ Outcome and exit code (for ``stagesep check``)
     not demonstrated is not met).  Bad input raises
     :class:`~stagesep_core.vehicle.InputError` (exit 2).  With
     ``samples="auto"`` the samples come in the planned looks of
-    :mod:`stagesep_core.sequential`.  Examples in ``docs/verdicts.md``.
+    :mod:`stagesep_core.sequential`.  Details: ``docs/verdicts.md``.
 """
 
 from __future__ import annotations
@@ -43,6 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import orderstats, statuses, units
+from .joint import joint_exceedance
+from .verdict_text import format_verdict
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
 from .runs import check_model
@@ -185,6 +182,7 @@ class VerdictRow:
     nominal_passed: bool
     statistics: StatisticalCheck | None = None
     note: str = ""
+    written: str = ""               # the key as written in the requirements file
 
     @property
     def outcome(self) -> str:
@@ -225,7 +223,7 @@ class Verdict:
     seed : int or None
     notes : list of str
     joint : dict or None
-        With samples: the all-requirements statement (:func:`_joint`).
+        With samples: the all-requirements statement (:func:`joint.joint_exceedance`).
     sequential : dict or None
         With ``samples="auto"``: the looks, the per-look confidence, where it stopped.
     """
@@ -241,6 +239,9 @@ class Verdict:
     notes: list = field(default_factory=list)
     joint: dict | None = None
     sequential: dict | None = None
+    units: str = "US"               # of the numbers shown (the core works in US units)
+    #: the Monte Carlo the statistics came from (``check``; not in the JSON)
+    samples: object = field(default=None, repr=False)
 
     @property
     def outcome(self) -> str:
@@ -259,8 +260,14 @@ class Verdict:
         """0 when every requirement passes, 4 otherwise (fail or undetermined)."""
         return EXIT_PASS if self.passed else EXIT_FAIL
 
-    def to_json(self) -> dict:
-        """A plain, JSON-able dict (units as in the key names; inf/NaN -> None).
+    def in_units(self, system: str) -> "Verdict":
+        """A copy whose values are in ``system`` ("US" or "SI"; :mod:`stagesep_core.units`)."""
+        return _in_units(self, system)
+
+    def to_json(self, units: str | None = None) -> dict:
+        """A plain, JSON-able dict (inf/NaN -> None), values in ``units`` (default the
+        verdict's own: US, the units of the core keys' names); ``key`` is the key as
+        written in the requirements file, ``core_key`` the core's.
 
         Per row: ``outcome``, ``bound`` (the order statistic), ``bound_scatter``,
         ``limit``, ``margin`` (of the bound with samples, else of the nominal;
@@ -268,11 +275,14 @@ class Verdict:
         ``p_exceed_estimate``, ``p_exceed_upper``, ``p_exceed_lower`` (one-sided,
         at ``confidence``), ``samples_to_decide`` (null when decided).
         """
+        if units is not None and units.upper() != self.units:
+            return self.in_units(units).to_json()
         req = self.requirements
         rows = []
         for r in self.rows:
-            label, unit = label_and_unit(r.key)
-            d = {"key": r.key, "label": label, "unit": unit, "side": r.side, "limit": r.limit,
+            label, unit = _label_unit(r.key, self.units)
+            d = {"key": r.written or r.key, "core_key": r.key, "label": label, "unit": unit,
+                 "side": r.side, "limit": r.limit,
                  "source": r.source, "nominal": _json_float(r.nominal),
                  "margin": _json_float(r.margin), "nominal_margin": _json_float(r.margin),
                  "relative_margin": _json_float(r.relative_margin),
@@ -298,16 +308,19 @@ class Verdict:
         joint = None if self.joint is None else {k: (_json_float(v) if isinstance(v, float) else v)
                                                  for k, v in self.joint.items()}
         return {"requirements": req.source, "vehicle": self.vehicle, "model": self.model,
-                "probability": req.probability, "confidence": req.confidence,
+                "units": self.units, "probability": req.probability, "confidence": req.confidence,
                 "samples": self.n_samples, "seed": self.seed, "failed_samples": self.n_failed,
                 "status_counts": dict(self.status_counts),
                 "failed_sample_rule": FAILED_SAMPLE_RULE, "outcome": self.outcome,
                 "passed": self.passed, "exit_code": self.exit_code(), "joint": joint,
                 "sequential": self.sequential, "rows": rows, "notes": list(self.notes)}
 
-    def format_table(self) -> str:
-        """Aligned text: one line per requirement, then the overall verdict."""
-        return _format_verdict(self)
+    def format_table(self, units: str | None = None) -> str:
+        """Aligned text: one line per requirement, then the overall verdict (values in
+        ``units``, default the verdict's own)."""
+        if units is not None and units.upper() != self.units:
+            return self.in_units(units).format_table()
+        return format_verdict(self, _label_unit)
 
 
 # ==========================================================================
@@ -353,31 +366,6 @@ def _statistics(side: str, limit: float, values: np.ndarray, failed: np.ndarray,
                             k, k / n, lo, hi, up, scatter=scatter, note=note, **common)
 
 
-def _joint(requirements: Requirements, samples, c_decide: float) -> dict:
-    """The all-requirements statement: samples beyond at least one limit (failed ones
-    included), its one-sided bounds and outcome against 1 - p, and the Bonferroni
-    confidence that every requirement holds when every row passes."""
-    p, c = requirements.probability, requirements.confidence
-    status = np.asarray(samples.status)
-    any_beyond = np.zeros(status.size, bool)
-    n_sides = 0
-    for lim in requirements.limits:
-        vals = np.asarray(samples.column(lim.key), dtype=float)
-        failed = (status != 0) | ~np.isfinite(vals)
-        for side in lim.sides:
-            limit = float(getattr(lim, side))
-            any_beyond |= failed | ((vals > limit) if side == "max" else (vals < limit))
-            n_sides += 1
-    n, k = int(status.size), int(any_beyond.sum())
-    return {"exceedances": k, "samples": n,
-            "p_exceed_estimate": k / n if n else math.nan,
-            "p_exceed_upper": orderstats.exceedance_upper_bound(k, n, c_decide) if n else math.nan,
-            "p_exceed_lower": orderstats.exceedance_lower_bound(k, n, c_decide) if n else math.nan,
-            "outcome": orderstats.decide(k, n, p, c_decide), "confidence": c_decide,
-            "requirements": n_sides,
-            "bonferroni_confidence": max(0.0, 1.0 - n_sides * (1.0 - c))}
-
-
 def _available(nominal, samples) -> set:
     keys = set()
     if nominal:
@@ -409,7 +397,8 @@ def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
         vals = np.asarray(samples.column(lim.key), dtype=float)
         failed = (np.asarray(samples.status) != 0) | ~np.isfinite(vals)
         st = _statistics(side, limit, vals, failed, req.probability, req.confidence, c_decide)
-    return VerdictRow(lim.key, side, limit, lim.source, value, margin, rel, ok, st, note)
+    return VerdictRow(lim.key, side, limit, lim.source, value, margin, rel, ok, st, note,
+                      written=lim.written or lim.key)
 
 
 def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
@@ -475,7 +464,7 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
         status = np.asarray(samples.status)
         v.n_samples, v.n_failed = int(status.size), int(np.sum(status != 0))
         v.status_counts = _status_counts(status)
-        v.joint = _joint(requirements, samples, c_decide)
+        v.joint = joint_exceedance(requirements, samples, c_decide)
         v.sequential = sequential
         if v.n_failed:
             v.notes.append(f"{v.n_failed} of {v.n_samples} samples failed "
@@ -551,8 +540,18 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         from .montecarlo import monte_carlo
 
         mc = monte_carlo(int(samples), seed, **run)
-    return evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
-                    seed=seed if samples else None, nominal_error=error)
+    v = evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
+                 seed=seed if samples else None, nominal_error=error)
+    v.samples = mc
+    return v
+
+
+def _look_row(r: VerdictRow) -> dict:
+    """One row at one look (the sequential history, e.g. for a bound-against-N chart)."""
+    st = r.statistics
+    return {"key": r.key, "side": r.side, "outcome": r.outcome, "bound": _json_float(st.value),
+            "exceedances": st.exceed, "p_exceed_lower": _json_float(st.p_exceed_lower),
+            "p_exceed_upper": _json_float(st.p_exceed_upper)}
 
 
 def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> Verdict:
@@ -569,9 +568,12 @@ def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> V
         done = n
         mc = sequential.concatenate(parts) if len(parts) > 1 else parts[0]
         info = {"looks": list(looks), "confidence_per_look": c_look, "stopped_at": n,
-                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending"}
+                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending",
+                "history": [] if v is None else v.sequential["history"]}
         v = evaluate(requirements, nominal, mc, vehicle=run["vehicle"].name, model=run["model"],
                      seed=seed, nominal_error=error, confidence=c_look, sequential=info)
+        v.samples = mc
+        info["history"].append({"samples": n, "rows": [_look_row(r) for r in v.rows]})
         if all(r.outcome != "undetermined" for r in v.rows):
             info["reason"] = "every requirement decided"
             return v
@@ -580,100 +582,38 @@ def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> V
 
 
 # ==========================================================================
-# Text table
+# Units of the numbers shown
 # ==========================================================================
-def _num(x) -> str:
-    if x is None:
-        return ""
-    if not math.isfinite(x):
-        return "inf" if x > 0 else ("-inf" if x < 0 else "nan")
-    return f"{x:.4g}"
+def _label_unit(key: str, system: str) -> tuple:
+    """(label, unit) of a key in ``system``."""
+    from .units import HEADLINE_QUANTITY, headline_unit
+
+    label, unit = label_and_unit(key)
+    if system == "SI" and key in HEADLINE_QUANTITY:
+        unit = headline_unit(key, "SI")
+    return label, unit
 
 
-def _margin_text(m, rel) -> str:
-    if m is None:
-        return ""
-    text = _num(m)
-    if rel is not None and math.isfinite(rel):
-        text += f" ({100.0 * rel:.0f}%)"
-    return text
+def _in_units(v: Verdict, system: str) -> Verdict:
+    """``v`` with each row's values (limit, nominal, margins, bound, scatter) in ``system``."""
+    import dataclasses
 
+    from .units import HEADLINE_QUANTITY, check_system, factor
 
-def _cells(r: VerdictRow, with_stats: bool) -> list:
-    label, unit = label_and_unit(r.key)
-    op = "<=" if r.side == "max" else ">="
-    cells = [label, unit, f"{op} {r.limit:g}", _num(r.nominal) if math.isfinite(r.nominal) else
-             "failed", _margin_text(r.margin, r.relative_margin)]
-    st = r.statistics
-    if with_stats:
-        if st is None or st.rank is None:
-            cells += [f"N too small: need >= {st.min_samples}" if st else "", "", "", ""]
-        else:
-            lo, hi = st.scatter
-            cells += [_num(st.value), f"[{_num(lo) or '?'}, {_num(hi) or '?'}]",
-                      f"{st.rank}/{st.n}", _margin_text(st.margin, st.relative_margin)]
-        cells += [f"{st.exceed}/{st.n} = {st.p_exceed:.3g}",
-                  f"[{st.p_exceed_lower:.2g}, {st.p_exceed_upper:.2g}]",
-                  "" if st.samples_to_decide is None else f"~{st.samples_to_decide}"]
-    cells.append({"pass": "pass", "fail": "FAIL", "undetermined": "undetermined"}[r.outcome])
-    return cells
+    system = check_system(system.upper())
 
+    def scale(key):
+        f = (factor(HEADLINE_QUANTITY[key], system) / factor(HEADLINE_QUANTITY[key], v.units)
+             if key in HEADLINE_QUANTITY else 1.0)
+        return lambda x: None if x is None else x * f
 
-def _row_notes(rows) -> list:
-    """Row notes, each text once, prefixed by the rows it concerns unless all."""
-    groups = {}
-    for r in rows:
-        for n in (r.note, r.statistics.note if r.statistics else ""):
-            if n:
-                label = label_and_unit(r.key)[0]
-                groups.setdefault(n, [])
-                if label not in groups[n]:
-                    groups[n].append(label)
-    every = {label_and_unit(r.key)[0] for r in rows}
-    return [n if set(labels) == every else f"{'; '.join(labels)}: {n}"
-            for n, labels in groups.items()]
-
-
-def _format_verdict(v: Verdict) -> str:
-    req = v.requirements
-    with_stats = any(r.statistics is not None for r in v.rows)
-    head = ["requirement", "unit", "limit", "nominal", "margin"]
-    if with_stats:
-        c = next(r.statistics.confidence for r in v.rows if r.statistics is not None)
-        head += ["bound", "bound 90 % range", "rank", "margin", "P(exceed)",
-                 f"one-sided {100 * c:.4g} %", "N to decide"]
-    table = [head] + [_cells(r, with_stats) for r in v.rows]
-    widths = [max(len(row[j]) for row in table) for j in range(len(head))]
-    left = {0, 1, len(head) - 1}
-    lines = [f"Separation verdict: {v.vehicle}, model {v.model}, requirements {req.source}"]
-    if with_stats:
-        seed = "" if v.seed is None else f", seed {v.seed}"
-        lines.append(f"Bound: {100 * req.probability:g} % coverage at {100 * req.confidence:g} % "
-                     f"confidence (order statistics); {v.n_samples} samples{seed}, "
-                     f"{v.n_failed} failed")
-    for row in table:
-        lines.append("  ".join(c.ljust(w) if j in left else c.rjust(w)
-                               for j, (c, w) in enumerate(zip(row, widths))).rstrip())
-    lines += [f"note: {n}" for n in v.notes] + [f"note: {n}" for n in _row_notes(v.rows)]
-    if v.sequential:
-        sq = v.sequential
-        lines.append(f"sequential: looks at N = {', '.join(map(str, sq['looks']))}; each at "
-                     f"{100 * sq['confidence_per_look']:.4g} % (Bonferroni over the looks: "
-                     f"error rates <= {100 * (1 - req.confidence):g} %); stopped at "
-                     f"N = {sq['stopped_at']} ({sq['reason']})")
-    if v.joint:
-        j = v.joint
-        lines.append(f"joint: {j['exceedances']}/{j['samples']} samples beyond at least one "
-                     f"limit, P(any) in [{j['p_exceed_lower']:.2g}, {j['p_exceed_upper']:.2g}] "
-                     f"(one-sided {100 * j['confidence']:.4g} %): {j['outcome']}; all "
-                     f"{j['requirements']} passing would hold together with confidence >= "
-                     f"{100 * j['bonferroni_confidence']:.3g} % (Bonferroni)")
-    counts = {o: sum(r.outcome == o for r in v.rows) for o in ("fail", "undetermined")}
-    why = ", ".join(f"{n} {'failed' if o == 'fail' else o}" for o, n in counts.items() if n)
-    if v.outcome == "pass":
-        lines.append(f"verdict: PASS (all {len(v.rows)} requirements met)")
-    elif v.outcome == "fail":
-        lines.append(f"verdict: FAIL ({why} of {len(v.rows)} requirements)")
-    else:
-        lines.append(f"verdict: NOT DEMONSTRATED ({why} of {len(v.rows)} requirements)")
-    return "\n".join(lines)
+    rows = []
+    for r in v.rows:
+        f = scale(r.key)
+        st = r.statistics
+        if st is not None:
+            st = dataclasses.replace(st, value=f(st.value), margin=f(st.margin),
+                                     scatter=tuple(f(x) for x in st.scatter))
+        rows.append(dataclasses.replace(r, limit=f(r.limit), nominal=f(r.nominal),
+                                        margin=f(r.margin), statistics=st))
+    return dataclasses.replace(v, rows=rows, units=system)

@@ -8,18 +8,20 @@ from __future__ import annotations
 
 import json
 
+from ..dispersions import dispersions_beside
 from ..montecarlo import default_dispersions, load_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
 from .dispersion_flags import centre_on_flags
-from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
-                     executor_for, vehicle_from_args)
+from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
+                     check_run_options, executor_for, output_units, vehicle_from_args)
 
 __all__ = ["register"]
 
 _EPILOG = """\
 The requirements file names headline keys with a max or min limit (units as in the
-key's name) and, optionally, the statistics of the bound:
+key's name, US or SI: tipoff_moment_peak_ft_lb or tipoff_moment_peak_N_m) and,
+optionally, the statistics of the bound:
 
     [limits]
     upper_lateral_rate_at_rear_release_deg_s = { max = 15.0, source = "..." }
@@ -60,22 +62,24 @@ def _cmd_check(args) -> int:
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
+    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
+    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
     dispersions = None
     if samples:
         dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
-                                      if args.dispersions is None else
-                                      load_dispersions(args.dispersions), args.dispersions is None)
-    elif args.dispersions is not None:
-        load_dispersions(args.dispersions)          # checked even when not used
+                                      if own is None else load_dispersions(own), own is None)
+    elif own is not None:
+        load_dispersions(own)                       # checked even when not used
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
                         progress=not args.no_progress, rtol=args.rtol,
                         max_samples=args.max_samples, chunk_size=args.chunk_size)
+    units = output_units(args)              # --units, else the vehicle file's
     if args.json:
-        print(json.dumps(verdict.to_json(), allow_nan=False))
+        print(json.dumps(verdict.to_json(units), allow_nan=False))
     else:
-        print(verdict.format_table())
+        print(verdict.format_table(units))
     return verdict.exit_code()
 
 
