@@ -764,7 +764,7 @@ def _api2():
         (lambda: evaluate(_req(), [1, 2]), "nominal = 'list': must be a dict"),
         (lambda: evaluate(_req(), {}, samples=[1]), "samples = 'list': must be a MonteCarloResult"),
         (lambda: engine.simulate_batch("x"), "vehicles_or_params = 'x': must be a sequence of Vehicle"),
-        (lambda: engine.simulate_batch(np.zeros((3, 2))), "must be a float array of shape"),
+        (lambda: engine.simulate_batch(np.zeros((3, 2))), "P = (3, 2): must have"),
         (lambda: mc.binomial_interval(10, 5), "k = 10: must be <= n = 5"),
         (lambda: mc.binomial_interval(1.5, 5), "k = 1.5: must be a whole number"),
         (lambda: Limit("coning_angle_at_rear_release_deg"), "needs max, min or both"),

@@ -102,7 +102,7 @@ def test_trust_rule_at_the_source_one_case_and_batch():
 def test_simulate_batch_refuses_a_non_sequence():
     from stagesep_core import engine
 
-    with pytest.raises(InputError, match="vehicles_or_params = 'str'"):
+    with pytest.raises(InputError, match="vehicles_or_params = 'x'"):
         engine.simulate_batch("x")
 
 

@@ -171,6 +171,17 @@ def flag_values(flag: str, spec, system: str):
     import numpy as np
 
     text = str(spec).strip()
+    try:
+        return _flag_grid(flag, spec, text, system)
+    except InputError as exc:             # name the whole spec the user gave
+        if exc.value == text:
+            raise
+        raise InputError(flag, text, exc.allowed) from None
+
+
+def _flag_grid(flag: str, spec, text: str, system: str):
+    import numpy as np
+
     parts = text.split(":")
     if len(parts) == 3 and "," not in text:
         (a, fa), (b, fb) = _split(flag, parts[0], system), _split(flag, parts[1], system)

@@ -35,7 +35,9 @@ def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
         d = out.get(p.name)
         if text is None or d is None or not _absolute(d):
             continue
-        value = flag_value(flag, text, system)[0]      # core units, whatever the flag's
+        value, converted = flag_value(flag, text, system)   # core units, whatever the flag's
+        if not converted:
+            text = value                                     # a plain number: shown as one
         if not defaults or d.dist != "uniform":
             raise InputError(flag, text, f"conflicts with the dispersion {p.name} = "
                              f"{{ dist = \"{d.dist}\", ... }} of --dispersions, whose values do "
