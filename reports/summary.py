@@ -205,10 +205,19 @@ def verdict_markdown(f: dict) -> str:
         tail += (f" The upper stage's angular momentum after separation points "
                  f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
                  + (f"; bound {pb:.1f} deg" if pb is not None else "")
-                 + "): the thrust-pointing error at upper-stage ignition.")
+                 + "): the total pointing error at upper-stage ignition, much of it inherited "
+                 "from the vehicle's coning before staging.")
+    for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
+        more = (f"about {d['samples_to_decide']} samples would likely decide it"
+                if d["more_samples_would_decide"] else "decided" if d["outcome"] == "fail"
+                else "more samples within reach would not decide it")
+        tail += (f"\n- {d['label']}: {d['outcome']} (P(exceed) in [{d['p_exceed_lower']:.2g}, "
+                 f"{d['p_exceed_upper']:.2g}] at N = {d['samples']}); {more}"
+                 + ("" if d["top_tail_driver"] is None else f"; top tail driver "
+                    f"`{d['top_tail_driver']}` ({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
     return (f"**Verdict: {m['verdict'].upper()}** ({m['model']}, {m['samples']} samples, "
             f"{m['failed']} failed; bound: {100 * m['probability']:g} % at "
-            f"{100 * m['confidence']:g} % confidence, order statistics; limits of "
+            f"{100 * m['confidence']:g} % confidence, order statistics, sequential; limits of "
             f"`{m['requirements']}`"
             + (", illustrative" if m.get("illustrative") else "") + f").{tail}\n\n"
             + "\n".join([head, rule, *rows]) + "\n")
