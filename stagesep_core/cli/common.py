@@ -120,6 +120,9 @@ def add_run_options(p) -> None:
                    help="cases per chunk handed to a worker")
     p.add_argument("--no-progress", action="store_true",
                    help="no progress bar (by default one appears on stderr after 1.5 s)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="send the chunks to a dask distributed cluster (tcp://host:8786; "
+                        "the optional extra stagesep[dask]); same samples and results")
     p.add_argument("--rtol", type=float, default=None, metavar="X",
                    help="integrator relative tolerance, in [1e-14, 1e-3] (default on the batch "
                         "engine: 1e-8 exact, 1e-7 corrected; the one-case path uses 1e-10)")
@@ -153,7 +156,12 @@ def _ignore_sigint() -> None:  # pragma: no cover - runs in worker processes
 
 @contextmanager
 def executor_for(args):
-    """The executor of ``--workers``/``--executor`` (None for one worker), shut down after."""
+    """The executor of ``--workers``/``--executor`` (None for one worker), or of a dask
+    cluster's ``--scheduler``, shut down after."""
+    if getattr(args, "scheduler", None):
+        with _cluster(args.scheduler) as ex:
+            yield ex
+        return
     workers = _workers(args.workers)
     if workers <= 1:
         yield None
@@ -173,6 +181,24 @@ def executor_for(args):
         raise
     else:
         ex.shutdown()
+
+
+@contextmanager
+def _cluster(address: str):
+    """A dask ``distributed.Client`` of ``--scheduler`` as an Executor."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler", address, "needs dask distributed: pip install "
+                         "'stagesep[dask]'") from None
+    try:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError) as exc:
+        raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
 
 
 def failure_counts(table) -> str:
