@@ -225,7 +225,9 @@ def test_summary_json_has_no_nan(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "2", "--seed", "1", "--dispersions", str(disp),
                  "--out", str(out), "--summary", str(summ), "--no-progress", "--workers", "1"]) == 0
     data = json.loads(summ.read_text())                           # every sample stalled
-    assert data["completed"] == 0 and data["coning_exceedance"]["p"] is None
+    # every sample stalled: all count as exceedances (the verdict's rule), no NaN anywhere
+    assert data["completed"] == 0 and data["coning_exceedance"]["p"] == 1.0
+    assert data["coning_exceedance"]["n_failed"] == 2
 
 
 # ==========================================================================
