@@ -49,6 +49,14 @@ INPUT_LABELS = {
     "rate_phase_deg": "phase of the initial rates", "rate_radius_rad_s": "size of the initial rates",
     "l1_ft": "rear-shoe arm $l_1$", "shoe_spacing_ft": "shoe spacing", "l30_ft": "rail station $l_{30}$",
     "phase1_travel_ft": "rail travel",
+    "lower_ixy_body_slug_ft2": "lower product $I_{xy2}$ (body axes)",
+    "lower_ixz_body_slug_ft2": "lower product $I_{xz2}$ (body axes)",
+    "upper_ixy_slug_ft2": "upper product $I_{xy1}$", "upper_ixz_slug_ft2": "upper product $I_{xz1}$",
+    "upper_iyz_slug_ft2": "upper product $I_{yz1}$",
+    "upper_cg_offset_y_ft": "upper c.g. offset $y$", "upper_cg_offset_z_ft": "upper c.g. offset $z$",
+    "lower_cg_offset_y_ft": "lower c.g. offset $y$", "lower_cg_offset_z_ft": "lower c.g. offset $z$",
+    "upper_izz_slug_ft2": "upper yaw inertia $I_{zz1}$", "lower_izz_slug_ft2": "lower yaw inertia $I_{zz2}$",
+    "rate_center_q_rad_s": "coning centre $q_c$", "rate_center_r_rad_s": "coning centre $r_c$",
 }
 
 
