@@ -207,14 +207,16 @@ def verdict_markdown(f: dict) -> str:
                  + (f"; bound {pb:.1f} deg" if pb is not None else "")
                  + "): the total pointing error at upper-stage ignition, much of it inherited "
                  "from the vehicle's coning before staging.")
+    items = []
     for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
         more = (f"about {d['samples_to_decide']} samples would likely decide it"
                 if d["more_samples_would_decide"] else "decided" if d["outcome"] == "fail"
                 else "more samples within reach would not decide it")
-        tail += (f"\n- {d['label']}: {d['outcome']} (P(exceed) in [{d['p_exceed_lower']:.2g}, "
-                 f"{d['p_exceed_upper']:.2g}] at N = {d['samples']}); {more}"
-                 + ("" if d["top_tail_driver"] is None else f"; top tail driver "
-                    f"`{d['top_tail_driver']}` ({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
+        items.append(f"- {d['label']}: {d['outcome']} (P(exceed) in [{d['p_exceed_lower']:.2g}, "
+                     f"{d['p_exceed_upper']:.2g}] at N = {d['samples']}); {more}"
+                     + ("" if d["top_tail_driver"] is None else f"; top tail driver "
+                        f"`{d['top_tail_driver']}` ({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
+    tail += "\n\n" + "\n".join(items) if items else ""
     return (f"**Verdict: {m['verdict'].upper()}** ({m['model']}, {m['samples']} samples, "
             f"{m['failed']} failed; bound: {100 * m['probability']:g} % at "
             f"{100 * m['confidence']:g} % confidence, order statistics, sequential; limits of "
