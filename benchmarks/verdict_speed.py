@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from stagesep_core import scanner
@@ -29,12 +30,14 @@ def main() -> None:
     req = ROOT / "examples" / "scanner-requirements.toml"
     for attempt in ("first (with compile)", "second"):
         t = time.perf_counter()
-        v = check(scanner(1), req, samples="auto", seed=1, progress=False)
+        with ThreadPoolExecutor(2) as ex:
+            v = check(scanner(1), req, samples="auto", seed=1, progress=False, executor=ex)
         dt = time.perf_counter() - t
         print(f"check --samples auto, Scanner, {attempt}: {dt:.1f} s, stopped at "
               f"N = {v.sequential['stopped_at']} ({v.sequential['reason']}), outcome {v.outcome}")
     t = time.perf_counter()
-    res = sobol_indices(scanner(1), samples=args.sobol_n, progress=False)
+    with ThreadPoolExecutor(2) as ex:              # the batch engine releases the GIL
+        res = sobol_indices(scanner(1), samples=args.sobol_n, progress=False, executor=ex)
     dt = time.perf_counter() - t
     runs = next(iter(res.values())).runs
     d = len(next(iter(res.values())).rows)

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import montecarlo as _mc
+from .dispersions import check_representable
 from .models.headline import EXACT_ONLY_KEYS
 from .models.params import params_batch
 from .result import HEADLINE_KEYS
@@ -482,6 +483,7 @@ def sobol_indices(vehicle: Vehicle | None = None, dispersions=None, outputs=None
 
     vehicle = scanner(1) if vehicle is None else vehicle
     dispersions = _resolve(dispersions, model, vehicle)
+    check_representable(dispersions, model, vehicle)     # reduced models: no psi with friction
     n = int(samples)
     if n < 2 or n & (n - 1):
         raise InputError("--samples", samples, "must be a power of 2 >= 2 (Saltelli base N)")
