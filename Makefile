@@ -71,7 +71,7 @@ REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(wildcard stagesep_core
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))
 
-.PHONY: report report-check lab golden clean sysdeps mathjax
+.PHONY: report report-check lab golden clean sysdeps mathjax sysdeps-browser test-browser
 
 # Needed by tests/test_report.py (it builds the report when it is out of date).
 test: $(MATHJAX) | sysdeps
@@ -106,6 +106,24 @@ sysdeps:
 	    exit 1; \
 	  fi; \
 	fi
+
+# Headless Chromium (Debian package, about 110 MB download) for the JupyterLab browser test.
+sysdeps-browser:
+	@if ! command -v chromium >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing Debian package chromium (headless browser of tests/test_lab_browser.py)"; \
+	    export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get update && apt-get install -y --no-install-recommends chromium || exit 1; \
+	  else \
+	    echo "error: chromium missing; install (Debian, as root): apt-get install -y --no-install-recommends chromium" >&2; \
+	    exit 1; \
+	  fi; \
+	fi
+
+# JupyterLab in the browser: notebook 3's sliders redraw its figure (1-2 min).
+test-browser: $(STAMP) sysdeps-browser
+	@mkdir -p $(JUPYTER_DIRS)
+	STAGESEP_SLOW_TESTS=1 $(BIN)/python -m pytest -q tests/test_lab_browser.py
 
 # MathJax 3 (npm mathjax@3.2.2, pinned by package-lock.json), inlined into the HTML report.
 mathjax: $(MATHJAX)
