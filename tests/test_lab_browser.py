@@ -1,7 +1,7 @@
 """JupyterLab in a real browser (issue 17, item 6): notebook 3's sliders redraw the figure.
 
-Starts ``jupyter lab`` headless on ``notebooks/`` (as ``make lab LAB_ARGS=--no-browser``),
-opens notebook 3 in Debian's headless Chromium, sets ``interactive = True`` and the README's
+Starts ``jupyter lab`` headless (as ``make lab LAB_ARGS=--no-browser``) on a copy of
+notebook 3 (the vehicle path is found from the repository root), opens it in Debian's headless Chromium, sets ``interactive = True`` and the README's
 root-relative ``vehicle = "examples/kestrel.toml"`` in the parameters cell, runs only the
 first three code cells and the Explore cell, checks the spacing slider is in the study's
 unit (m for Kestrel), drags it with the mouse and waits for the figure to change.
@@ -135,9 +135,13 @@ def test_notebook3_slider_redraws_the_figure(tmp_path):
                      "IPYTHONDIR": ".build/ipython", "MPLCONFIGDIR": ".build/mpl"}.items():
         env.setdefault(var, str(ROOT / rel))
         Path(env[var]).mkdir(parents=True, exist_ok=True)
+    # a copy of the notebook: JupyterLab's autosave must not write the edited cell back
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    shutil.copy(ROOT / "notebooks" / NOTEBOOK, folder / NOTEBOOK)
     lab = subprocess.Popen(
         [sys.executable, "-m", "jupyter", "lab", "--no-browser", f"--port={port}",
-         "--ip=127.0.0.1", f"--IdentityProvider.token={token}", "--notebook-dir=notebooks",
+         "--ip=127.0.0.1", f"--IdentityProvider.token={token}", f"--notebook-dir={folder}",
          "--LabApp.expose_app_in_browser=True", "--ServerApp.open_browser=False",
          *(["--allow-root"] if os.geteuid() == 0 else [])],
         cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=open(tmp_path / "lab.log", "w"))

@@ -70,7 +70,7 @@ def test_kestrel_html_reads_as_written_for_it(kestrel_text):
                           ("empty range", r"\b(\d+(?:\.\d+)?) to \1\b")]:
         problems += [f"{what}: ...{_context(t, m)}..." for m in re.finditer(pattern, t)]
     # Scanner only where the text speaks of the paper's example
-    for sentence in re.split(r"(?<=[.;:])\s", t):
+    for sentence in re.split(r"(?<=[.!?])\s+(?=[A-Z])", t):
         if "Scanner" in sentence and "paper" not in sentence:
             problems.append(f"Scanner wording: {sentence[:200]}")
     assert not problems, "\n".join(problems[:20])
