@@ -287,5 +287,5 @@ def conclusions_markdown(f: dict, name: str) -> str:
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=True), 1))
     todo = "\n".join(f"- {t}" for t in advice(x, f))
     return (f"The study of {name} supports these conclusions (every number is computed by the "
-            "notebooks of the sections above):\n\n" + items
+            "notebooks of this report):\n\n" + items
             + "\n\nFor a designer:\n\n" + todo + "\n")
