@@ -77,7 +77,7 @@ REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(shell find stagesep_co
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 	$(shell git rev-parse --git-path "$$(git symbolic-ref -q HEAD)" 2>/dev/null))
 
-.PHONY: report report-check lab golden clean sysdeps mathjax FORCE
+.PHONY: report report-check lab golden clean sysdeps mathjax FORCE sysdeps-browser test-browser
 
 $(VEHICLE_STAMP): FORCE
 	@mkdir -p "$(@D)"; f='$(VEHICLE)'; \
@@ -123,6 +123,24 @@ sysdeps:
 	    exit 1; \
 	  fi; \
 	fi
+
+# Headless Chromium (Debian package, about 110 MB download) for the JupyterLab browser test.
+sysdeps-browser:
+	@if ! command -v chromium >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing Debian package chromium (headless browser of tests/test_lab_browser.py)"; \
+	    export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get update && apt-get install -y --no-install-recommends chromium || exit 1; \
+	  else \
+	    echo "error: chromium missing; install (Debian, as root): apt-get install -y --no-install-recommends chromium" >&2; \
+	    exit 1; \
+	  fi; \
+	fi
+
+# JupyterLab in the browser: notebook 3's sliders redraw its figure (1-2 min).
+test-browser: $(STAMP) sysdeps-browser
+	@mkdir -p $(JUPYTER_DIRS)
+	STAGESEP_SLOW_TESTS=1 $(BIN)/python -m pytest -q tests/test_lab_browser.py
 
 # MathJax 3 (npm mathjax@3.2.2, pinned by package-lock.json), inlined into the HTML report.
 mathjax: $(MATHJAX)
