@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 from .models.headline import HEADLINE_UNITS
 from .outputs import OUTPUTS
-from .plots import WIDTH, cv, fmt, unit
+from .plots_base import WIDTH, cv, fmt, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
            "short_label"]

@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import units as _units
-from .plots import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
+from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
                     mark_release_times, mark_x, session_units, show, style_of, unit)
 
 __all__ = ["lines", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
