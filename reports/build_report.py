@@ -146,14 +146,26 @@ def _shown_path(f: Path) -> str:
         return str(f)
 
 
+def _located(path) -> Path:
+    """A notebook's file parameter as the notebook finds it (study.find_file: the current
+    folder, the repository root, notebooks/), so the cache key hashes the file it reads."""
+    p = Path(path)
+    for base in (Path.cwd(), ROOT, NOTEBOOK_DIR):
+        if (base / p).is_file():
+            return (base / p).resolve()
+    return p.resolve()
+
+
 def _input_files(name: str, params: dict) -> list[Path]:
     """The vehicle and requirements files notebook ``name`` reads (given, or its defaults)."""
     files = []
-    vehicle = Path(params["vehicle"]).resolve() if params.get("vehicle") else None
+    vehicle = _located(params["vehicle"]) if params.get("vehicle") else None
     if vehicle is not None:
         files.append(vehicle)
+        # its own dispersions beside it (dispersions.dispersions_beside), read by notebook 05
+        files.append(vehicle.with_name(vehicle.stem + "-dispersions.toml"))
     if params.get("requirements"):
-        files.append(Path(params["requirements"]).resolve())
+        files.append(_located(params["requirements"]))
     elif "requirements" in run_notebook.declared_parameters(NOTEBOOK_DIR / name):
         # declared, not given: the study's default file (study.requirements_path)
         files.append(ROOT / "examples" / "scanner-requirements.toml" if vehicle is None
