@@ -799,3 +799,22 @@ def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
     with pytest.raises(InputError) as info:
         vehicle_from_dict(tomllib.loads(geo.replace(old, new, 1)))
     assert fragment in str(info.value), str(info.value)
+
+
+@SLOW
+@pytest.mark.parametrize("nb", ["01_phase1_forces", "02_phase2_hinging", "04_paper_vs_physics"])
+def test_notebooks_take_exact_only_vehicles_and_say_what_is_left_out(tmp_path, nb):
+    """A vehicle with the exact model's mass properties (upper.ixy) and clearance geometry:
+    the reduced-model comparisons are left out with the reason, not a dying notebook."""
+    v = tmp_path / "exact_only.toml"
+    v.write_text(US.replace("iyy = 193.8", "iyy = 193.8\nixy = 0.5", 1)
+                 .replace("[lower]", "aft_end = 3.5\naft_radius = 0.5\n[lower]", 1)
+                 .replace("[guide]", "forward_end = 18.0\nbore_radius = 0.6\n[guide]", 1))
+    out = tmp_path / "out.ipynb"
+    env = dict(os.environ, MPLBACKEND="Agg", OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, str(ROOT / "reports" / "run_notebook.py"),
+                           str(ROOT / "notebooks" / f"{nb}.ipynb"), str(out), "-p", "vehicle", str(v)],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text()
+    assert "left out" in text and "upper.ixy = 0.5: must be 0 for model" in text
