@@ -175,8 +175,14 @@ def execute_all(jobs: int, params: dict, build_dir: Path, use_cache: bool = True
         return nbformat.read(dst, as_version=4)
 
     if jobs > 1:
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
+        pool = ThreadPoolExecutor(max_workers=jobs)
+        try:
             return list(pool.map(run, NOTEBOOKS))
+        except BaseException:       # Ctrl-C, SIGTERM: do not wait for the running notebooks
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        finally:
+            pool.shutdown(wait=False)
     return [run(n) for n in NOTEBOOKS]
 
 

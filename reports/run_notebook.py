@@ -122,12 +122,25 @@ def main(argv=None) -> int:
     for name, value in args.parameter:
         try:
             params[name] = yaml_value(value)
-        except (yaml.YAMLError, ValueError) as exc:
-            print(f"error: {name} = {value!r}: {exc}".splitlines()[0], file=sys.stderr)
+        except yaml.YAMLError as exc:
+            print(f"error: {name} = {value!r}: is not valid YAML ({exc})".splitlines()[0] + ")",
+                  file=sys.stderr)
             return 2
+        except ValueError as exc:
+            print(f"error: {name} = {value!r}: {exc}", file=sys.stderr)
+            return 2
+    if not args.notebook.is_file():
+        print(f"error: notebook = {str(args.notebook)!r}: "
+              + ("is not a file" if args.notebook.exists() else "file not found"), file=sys.stderr)
+        return 2
     if _same_file(args.notebook, args.output):
         print(f"error: output = {str(args.output)!r}: is the input notebook; give another "
               "file (the executed outputs would replace the notebook's source)", file=sys.stderr)
+        return 2
+    if not args.output.resolve().parent.is_dir() or args.output.is_dir():
+        print(f"error: output = {str(args.output)!r}: "
+              + ("is a directory" if args.output.is_dir() else "its directory does not exist"),
+              file=sys.stderr)
         return 2
     params = resolve_paths(params, Path.cwd())
     out = args.output.resolve()
