@@ -155,8 +155,7 @@ radius    = { dist = "normal", mean = 0.04949747468305833, sigma_pct = 10.0, low
 # ==========================================================================
 # Dispersions
 # ==========================================================================
-#: Least probability a truncated normal must keep between ``low`` and ``high`` (a
-#: truncation ~6 sigma beyond the mean keeps 1e-9: its draws are no longer normal).
+#: Least probability a truncated normal keeps between ``low`` and ``high`` (~6 sigma out).
 _MIN_TRUNCATED_MASS = 1e-9
 
 
@@ -199,9 +198,8 @@ class Dispersion:
         b = 1.0 if self.high is None else float(ndtr((self.high - mean) / sigma))
         if not b - a > _MIN_TRUNCATED_MASS:      # else every draw is +-inf (ndtri(1))
             side = "low" if self.low is not None and a > 0.5 else "high"
-            raise InputError(f"{self.name}.{side}", getattr(self, side),
-                             f"keeps {max(b - a, 0.0):.2g} of the normal's probability (mean "
-                             f"{mean:g}, sigma {sigma:g}, truncated to [{self.low}, {self.high}]); "
+            raise InputError(f"{self.name}.{side}", getattr(self, side), f"keeps {max(b - a, 0.0):.2g}"
+                             f" of the normal's probability (mean {mean:g}, sigma {sigma:g}); "
                              f"the truncation must keep more than {_MIN_TRUNCATED_MASS:g} of it")
         x = mean + sigma * ndtri(a + (b - a) * u)
         if self.low is not None:
@@ -570,9 +568,7 @@ def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "c
     confidence = _check_confidence(confidence)
     if method not in ("clopper-pearson", "wilson"):
         raise InputError("method", method, "must be clopper-pearson or wilson")
-    for name, x in (("k", k), ("n", n)):
-        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)) or x < 0:
-            raise InputError(name, x, "must be a whole number >= 0")
+    k, n = _whole("k", k, 0), _whole("n", n, 0)
     if k > n:
         raise InputError("k", k, f"must be <= n = {n} (successes out of n trials)")
     if n == 0:

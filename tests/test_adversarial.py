@@ -682,10 +682,14 @@ def test_notebook_values_are_read_as_yaml_1_2():
 @pytest.mark.parametrize("argv, fragment", [
     (["NB", "NB"], "is the input notebook"),
     (["NB", "out.ipynb", "-p", "vehicle", ""], "error: vehicle = '': is empty"),
+    (["NB", "out.ipynb", "-p", "spin", "["], "error: spin = '[': is not valid YAML"),
+    (["missing.ipynb", "out.ipynb"], "error: notebook = 'missing.ipynb': file not found"),
+    (["NB", "nodir/out.ipynb"], "error: output = 'nodir/out.ipynb': its directory does not exist"),
 ])
-def test_run_notebook_refuses_in_one_line(tmp_path, argv, fragment, capsys):
+def test_run_notebook_refuses_in_one_line(tmp_path, argv, fragment, capsys, monkeypatch):
     import run_notebook
 
+    monkeypatch.chdir(tmp_path)
     nb = tmp_path / "nb.ipynb"
     src = (ROOT / "notebooks" / "02_phase2_hinging.ipynb").read_bytes()
     nb.write_bytes(src)
