@@ -550,7 +550,7 @@ def _check_tools(args) -> str | None:
 
 def _parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--vehicle", type=Path, default=None,
+    ap.add_argument("--vehicle", type=str, default=None,
                     help="vehicle TOML file (default: the paper's Scanner)")
     ap.add_argument("--units", choices=("US", "SI"), default=None,
                     help="units of tables and labels (default: the vehicle file's; Scanner: US)")
@@ -566,6 +566,12 @@ def _parse(argv):
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build of this vehicle, with its commit and date")
     args = ap.parse_args(argv)
+    if args.vehicle is not None:        # Path("") would be the current folder
+        if not args.vehicle.strip():
+            print("error: --vehicle = '': must be a file name (got an empty string)",
+                  file=sys.stderr)
+            sys.exit(2)
+        args.vehicle = Path(args.vehicle)
     args.out = args.out.resolve()
     args.mathjax = args.mathjax.resolve()
     return args

@@ -822,3 +822,12 @@ def test_notebooks_take_exact_only_vehicles_and_say_what_is_left_out(tmp_path, n
     assert proc.returncode == 0, proc.stderr
     text = out.read_text()
     assert "left out" in text and "upper.ixy = 0.5: must be 0 for model" in text
+
+
+def test_report_builder_refuses_an_empty_vehicle(capsys):
+    import build_report
+
+    with pytest.raises(SystemExit) as info:
+        build_report.main(["--vehicle", "", "--no-pdf"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert info.value.code == 2 and err == ["error: --vehicle = '': must be a file name (got an empty string)"]
