@@ -70,6 +70,11 @@ class RobustTuning:
     @property
     def best(self) -> int:
         """Index of the spacing with the smallest rate bound."""
+        if np.all(np.isnan(self.rate_bound)):        # not "All-NaN slice encountered"
+            need = orderstats.min_samples(self.probability, self.confidence)
+            raise InputError("samples", self.samples, f"gives no bound at any spacing: must be "
+                             f">= {need} for {100 * self.probability:g} % at "
+                             f"{100 * self.confidence:g} % confidence")
         return int(np.nanargmin(self.rate_bound))
 
     @property

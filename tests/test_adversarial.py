@@ -831,3 +831,12 @@ def test_report_builder_refuses_an_empty_vehicle(capsys):
         build_report.main(["--vehicle", "", "--no-pdf"])
     err = capsys.readouterr().err.strip().splitlines()
     assert info.value.code == 2 and err == ["error: --vehicle = '': must be a file name (got an empty string)"]
+
+
+def test_robust_tuning_with_too_few_samples_is_refused():
+    from stagesep_core.design import robust_spacing
+
+    t = robust_spacing(V, [2.0, 3.0], samples=5, model="corrected", progress=False)
+    with pytest.raises(InputError, match=r"samples = 5: gives no bound at any spacing: must be "
+                                         r">= 1705 for 99.865 % at 90 % confidence"):
+        t.best_spacing
