@@ -219,8 +219,14 @@ def execute_all(jobs: int, params: dict, build_dir: Path, use_cache: bool = True
         return nbformat.read(dst, as_version=4)
 
     if jobs > 1:
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
+        pool = ThreadPoolExecutor(max_workers=jobs)
+        try:
             return list(pool.map(run, NOTEBOOKS))
+        except BaseException:       # Ctrl-C, SIGTERM: do not wait for the running notebooks
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        finally:
+            pool.shutdown(wait=False)
     return [run(n) for n in NOTEBOOKS]
 
 
@@ -634,7 +640,7 @@ def _check_tools(args) -> str | None:
 
 def _parse(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--vehicle", type=Path, default=None,
+    ap.add_argument("--vehicle", type=str, default=None,
                     help="vehicle TOML file (default: the paper's Scanner)")
     ap.add_argument("--requirements", type=Path, default=None, metavar="FILE.toml",
                     help="requirements of the verdict (docs/verdicts.md; default: Scanner's "
@@ -654,6 +660,12 @@ def _parse(argv):
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build of this vehicle, with its commit and date")
     args = ap.parse_args(argv)
+    if args.vehicle is not None:        # Path("") would be the current folder
+        if not args.vehicle.strip():
+            print("error: --vehicle = '': must be a file name (got an empty string)",
+                  file=sys.stderr)
+            sys.exit(2)
+        args.vehicle = Path(args.vehicle)
     args.out = args.out.resolve()
     args.mathjax = args.mathjax.resolve()
     return args

@@ -403,9 +403,7 @@ def binomial_interval(k: int, n: int, confidence: float = 0.95, method: str = "c
     confidence = _check_confidence(confidence)
     if method not in ("clopper-pearson", "wilson"):
         raise InputError("method", method, "must be clopper-pearson or wilson")
-    for name, x in (("k", k), ("n", n)):
-        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)) or x < 0:
-            raise InputError(name, x, "must be a whole number >= 0")
+    k, n = _whole("k", k, 0), _whole("n", n, 0)
     if k > n:
         raise InputError("k", k, f"must be <= n = {n} (successes out of n trials)")
     if n == 0:

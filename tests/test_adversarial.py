@@ -684,10 +684,14 @@ def test_notebook_values_are_read_as_yaml_1_2():
 @pytest.mark.parametrize("argv, fragment", [
     (["NB", "NB"], "is the input notebook"),
     (["NB", "out.ipynb", "-p", "vehicle", ""], "error: vehicle = '': is empty"),
+    (["NB", "out.ipynb", "-p", "spin", "["], "error: spin = '[': is not valid YAML"),
+    (["missing.ipynb", "out.ipynb"], "error: notebook = 'missing.ipynb': file not found"),
+    (["NB", "nodir/out.ipynb"], "error: output = 'nodir/out.ipynb': its directory does not exist"),
 ])
-def test_run_notebook_refuses_in_one_line(tmp_path, argv, fragment, capsys):
+def test_run_notebook_refuses_in_one_line(tmp_path, argv, fragment, capsys, monkeypatch):
     import run_notebook
 
+    monkeypatch.chdir(tmp_path)
     nb = tmp_path / "nb.ipynb"
     src = (ROOT / "notebooks" / "02_phase2_hinging.ipynb").read_bytes()
     nb.write_bytes(src)
@@ -801,3 +805,40 @@ def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
     with pytest.raises(InputError) as info:
         vehicle_from_dict(tomllib.loads(geo.replace(old, new, 1)))
     assert fragment in str(info.value), str(info.value)
+
+
+@SLOW
+@pytest.mark.parametrize("nb", ["01_phase1_forces", "02_phase2_hinging", "04_paper_vs_physics"])
+def test_notebooks_take_exact_only_vehicles_and_say_what_is_left_out(tmp_path, nb):
+    """A vehicle with the exact model's mass properties (upper.ixy) and clearance geometry:
+    the reduced-model comparisons are left out with the reason, not a dying notebook."""
+    v = tmp_path / "exact_only.toml"
+    v.write_text(US.replace("iyy = 193.8", "iyy = 193.8\nixy = 0.5", 1)
+                 .replace("[lower]", "aft_end = 3.5\naft_radius = 0.5\n[lower]", 1)
+                 .replace("[guide]", "forward_end = 18.0\nbore_radius = 0.6\n[guide]", 1))
+    out = tmp_path / "out.ipynb"
+    env = dict(os.environ, MPLBACKEND="Agg", OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, str(ROOT / "reports" / "run_notebook.py"),
+                           str(ROOT / "notebooks" / f"{nb}.ipynb"), str(out), "-p", "vehicle", str(v)],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text()
+    assert "left out" in text and "upper.ixy = 0.5: must be 0 for model" in text
+
+
+def test_report_builder_refuses_an_empty_vehicle(capsys):
+    import build_report
+
+    with pytest.raises(SystemExit) as info:
+        build_report.main(["--vehicle", "", "--no-pdf"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert info.value.code == 2 and err == ["error: --vehicle = '': must be a file name (got an empty string)"]
+
+
+def test_robust_tuning_with_too_few_samples_is_refused():
+    from stagesep_core.design import robust_spacing
+
+    t = robust_spacing(V, [2.0, 3.0], samples=5, model="corrected", progress=False)
+    with pytest.raises(InputError, match=r"samples = 5: gives no bound at any spacing: must be "
+                                         r">= 1705 for 99.865 % at 90 % confidence"):
+        t.best_spacing
