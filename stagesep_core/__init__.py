@@ -11,6 +11,8 @@ AIAA).  Three models of the same event share one API:
 >>> simulate(scanner(case=1), model="corrected").summary()["t_rear_release_s"]  # doctest: +SKIP
 """
 
+from importlib import metadata as _metadata
+
 from .vehicle import (  # noqa: F401
     DEFAULT_PHASE1_TRAVEL_FT,
     SCANNER_CASES,
@@ -26,4 +28,7 @@ from .result import HEADLINE_KEYS, HEADLINE_UNITS, SeparationResult  # noqa: F40
 from .simulate import MODELS, simulate  # noqa: F401
 from .vehicle_io import load_vehicle  # noqa: F401
 
-__version__ = "0.1.0"
+try:            # the one version: the package metadata (pyproject.toml)
+    __version__ = _metadata.version("stagesep")
+except _metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree not installed
+    __version__ = "unknown"

@@ -13,6 +13,7 @@ a FIFO) is written directly: renaming onto a device would replace it.
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from contextlib import contextmanager
@@ -20,7 +21,22 @@ from pathlib import Path
 
 from .parameters import InputError
 
-__all__ = ["OutputError", "check_output_path", "atomic_open"]
+__all__ = ["OutputError", "check_output_path", "atomic_open", "json_safe"]
+
+
+def json_safe(x):
+    """``x`` with every non-finite float (NaN, inf) as None, recursively through dicts,
+    lists and tuples, numpy scalars as Python numbers: the one NaN -> null rule of the
+    JSON the package writes (JSON has no NaN)."""
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    if hasattr(x, "item") and getattr(x, "ndim", None) == 0:      # numpy scalar
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
 
 
 class OutputError(OSError):

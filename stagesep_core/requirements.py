@@ -24,11 +24,11 @@ the key, the value and what is allowed.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 
 from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
 from .outputs import HEADLINE_KEYS
+from .tomlio import read_toml
 from .vehicle import InputError
 
 __all__ = [
@@ -193,11 +193,4 @@ def load_requirements(path, known_keys=None) -> Requirements:
     InputError
         The file cannot be read or parsed, or holds bad input.
     """
-    try:
-        with open(path, "rb") as fh:
-            doc = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError("--requirements", str(path), f"cannot be read: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("--requirements", str(path), f"is not valid TOML: {exc}") from None
-    return parse_requirements(doc, str(path), known_keys)
+    return parse_requirements(read_toml(path, "--requirements"), str(path), known_keys)

@@ -33,11 +33,11 @@ import numpy as np
 from .models import params as _kn
 from .models.table import BATCH_MODELS, DEFAULT_MODEL  # longren goes case by case
 from .outputs import HEADLINE_KEYS
-from .parameters import as_number
+from .parameters import InputError, as_number
 from .parameters import get as _param
 from .runs import (MAX_CHUNK, Table, as_executor, check_chunk_size, check_model,  # noqa: F401
                    integrator_options, plan_work, run_chunks, sweep_cases)
-from .vehicle import SCANNER_CASES, InputError, Vehicle, scanner
+from .vehicle import SCANNER_CASES, Vehicle, scanner
 
 __all__ = [
     "SWEEP_AXES",

@@ -21,6 +21,7 @@ import numpy as np
 
 from .outputs import OUTPUTS
 from .parameters import FT_M, SLUG_KG, InputError
+from .tomlio import read_toml
 
 __all__ = ["SYSTEMS", "QUANTITIES", "HEADLINE_QUANTITY", "check_system", "unit",
            "factor", "to_display", "from_display", "headline_unit", "headline_value",
@@ -143,11 +144,8 @@ def column(name: str, system: str) -> tuple[str, float]:
 def file_system(path) -> str:
     """The unit system a vehicle file declares ("US" if it cannot be read: the loader
     then reports the real problem)."""
-    import tomllib
-    from pathlib import Path
-
     try:
-        system = tomllib.loads(Path(path).read_text(encoding="utf-8")).get("units")
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        system = read_toml(path).get("units")
+    except InputError:
         return "US"
     return system if system in SYSTEMS else "US"

@@ -39,17 +39,15 @@ core's slug-ft-s system.  Example (Scanner, case 1)::
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from . import parameters as _reg
 from .parameters import FT_M, SLUG_KG, SLUGFT2_KGM2  # noqa: F401 - re-exported
+from .tomlio import MAX_TOML_BYTES, read_toml  # noqa: F401 - re-exported (the one TOML reader)
 from .vehicle import GuideGeometry, InputError, SeparationConditions, Stage, Vehicle
 
 __all__ = ["load_vehicle", "vehicle_from_dict", "read_toml", "SLUG_KG", "FT_M"]
 
-#: Largest file read as TOML, bytes (a vehicle file is a few hundred bytes).
-MAX_TOML_BYTES = 1 << 20
 
 
 def _section(data: dict, section: str, units: str) -> dict:
@@ -107,39 +105,6 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
         conditions=SeparationConditions(**parts["conditions"]),
         name=name,
     )
-
-
-def read_toml(path, what: str = "vehicle") -> dict:
-    """Parse a TOML file; any failure is one :class:`InputError` naming ``what`` and the file.
-
-    Covers a missing, unreadable or too large file, a directory, bytes that
-    are not UTF-8 (binary files), invalid TOML and nesting too deep to parse.
-    """
-    shown = str(path)
-    if not shown:
-        raise InputError(what, shown, "must be a file name (got an empty string)")
-    path = Path(path)
-    try:
-        if path.is_dir():
-            raise InputError(what, shown, "is a directory, not a TOML file")
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_TOML_BYTES + 1)
-    except FileNotFoundError:
-        raise InputError(what, shown, "file not found") from None
-    except OSError as exc:
-        raise InputError(what, shown, f"cannot be read: {exc.strerror or exc}") from None
-    if len(raw) > MAX_TOML_BYTES:
-        raise InputError(what, shown, f"is larger than {MAX_TOML_BYTES} bytes; not a TOML input file")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(what, shown, f"is not UTF-8 text (byte {exc.start}); a binary file?") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(what, shown, f"is not valid TOML ({exc})") from None
-    except RecursionError:
-        raise InputError(what, shown, "is nested too deeply to be a TOML input file") from None
 
 
 def load_vehicle(path: str | Path) -> Vehicle:

@@ -200,3 +200,30 @@ def test_no_module_imports_another_modules_private_names():
     private = {(m, n) for m, es in graph.items() for _, n in es
                if n and n.startswith("_") and not n.startswith("__")}
     assert private <= PENDING_PRIVATE, private - PENDING_PRIVATE
+
+
+# --------------------------------------------------------------------------- one-X helpers
+def test_a_binary_requirements_file_is_bad_input(tmp_path):
+    """Was "internal error", exit 1 (its own TOML reader let UnicodeDecodeError through)."""
+    from stagesep_core.cli import main
+    from stagesep_core.requirements import load_requirements
+
+    path = tmp_path / "req.toml"
+    path.write_bytes(b"\xff\xfe\x00binary")
+    with pytest.raises(InputError, match="--requirements = .*not UTF-8 text"):
+        load_requirements(path)
+    assert main(["check", "--requirements", str(path)]) == 2
+
+
+def test_one_toml_reader_one_json_rule_one_version():
+    import importlib.metadata
+
+    import numpy as np
+
+    import stagesep_core
+    from stagesep_core import atomicio, tomlio, vehicle_io
+
+    assert vehicle_io.read_toml is tomlio.read_toml
+    assert stagesep_core.__version__ == importlib.metadata.version("stagesep")
+    assert atomicio.json_safe({"a": [np.float64("nan"), 1.0, np.inf], "b": np.float64(2.0)}) \
+        == {"a": [None, 1.0, None], "b": 2.0}

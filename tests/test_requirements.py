@@ -115,7 +115,7 @@ def test_unknown_key_lists_the_allowed_keys(tmp_path):
 
 
 def test_unreadable_and_invalid_files(tmp_path):
-    with pytest.raises(InputError, match="--requirements = .*cannot be read"):
+    with pytest.raises(InputError, match="--requirements = .*file not found"):   # the one reader
         load_requirements(tmp_path / "missing.toml")
     with pytest.raises(InputError, match="--requirements = .*is not valid TOML"):
         load_requirements(write(tmp_path, "[limits\nx = "))

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 
-from ..atomicio import atomic_open
+from ..atomicio import atomic_open, json_safe
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML,
                           DEFAULT_EXACT_DISPERSIONS_TOML, check_limit,
                           load_dispersions, monte_carlo)
@@ -16,15 +15,6 @@ from .common import (add_run_options, output_units, add_vehicle_arguments, check
                      vehicle_from_args)
 
 __all__ = ["register", "format_summary"]
-
-
-def _json_safe(x):
-    """NaN/inf -> None (JSON has no NaN), recursively."""
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 def _cmd_montecarlo(args) -> int:
@@ -44,7 +34,7 @@ def _cmd_montecarlo(args) -> int:
     res.to_csv(args.out, units=output_units(args))
     if args.summary:
         with atomic_open(args.summary, "w") as fh:
-            json.dump(_json_safe(summ), fh, indent=1, allow_nan=False)
+            json.dump(json_safe(summ), fh, indent=1, allow_nan=False)
     print(format_summary(summ, args.out, failure_counts(res), output_units(args)))
     return 0
 

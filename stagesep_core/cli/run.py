@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from ..atomicio import json_safe
 from ..result import HEADLINE_KEYS, HEADLINE_UNITS
 from ..simulate import SeparationStalled, simulate
 from .common import add_vehicle_arguments, output_units, vehicle_from_args
@@ -42,8 +43,7 @@ def _cmd_run(args) -> int:
     if code:
         raise NoResult(why.removeprefix("no result: "))
     if args.json:
-        clean = {k: (None if isinstance(v, float) and v != v else v) for k, v in summary.items()}
-        print(json.dumps(clean, indent=None, sort_keys=False, allow_nan=False))   # NaN -> null
+        print(json.dumps(json_safe(summary), indent=None, sort_keys=False, allow_nan=False))
     else:
         print(table(summary, vehicle, output_units(args)))
     return 0

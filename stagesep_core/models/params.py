@@ -18,6 +18,8 @@ import operator
 
 import numpy as np
 
+from ..parameters import InputError
+
 __all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
            "check_reduced"]
 
@@ -105,8 +107,6 @@ def check_reduced(P, model: str) -> None:
     """Raise InputError if parameters ``P`` (one vector or (n_params, n_cases)) use mass
     properties a reduced model cannot represent (Longren's assumptions 1-2: axisymmetric
     stages on their geometric axes, the only product of inertia I_xz2)."""
-    from ..vehicle import InputError
-
     P = np.asarray(P, dtype=float)
     P = P[:, None] if P.ndim == 1 else P
     why = (f"must be 0 for model {model!r} (Longren's reduced equations have axisymmetric "
