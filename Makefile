@@ -26,6 +26,8 @@ $(STAMP): requirements.lock pyproject.toml
 	@mkdir -p .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
 	touch $(STAMP)
 
+# make test: the fast suite (under 2.5 min warm); STAGESEP_SLOW_TESTS=1 adds the report builds,
+# notebook runs and extra numba compiles (.ci/run sets it; tests/conftest.py decides).
 test: $(STAMP)
 	@mkdir -p .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
 	$(BIN)/python -m pytest -q tests

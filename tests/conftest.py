@@ -1,4 +1,10 @@
-"""Shared fixtures: simulations are cached per session so tests stay fast."""
+"""Shared fixtures (simulations cached per session) and the fast/slow split of the suite.
+
+``make test`` runs the fast suite (warm machine: under 2.5 min with the notebooks).  Tests
+that build a report (papermill + the PDF toolchain), execute notebooks beside nbval, or
+compile extra numba engines are marked ``slow`` (or listed in :data:`SLOW_MODULES`) and run
+only when ``STAGESEP_SLOW_TESTS=1``, which ``.ci/run`` sets: CI keeps running everything.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +14,11 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
+
+#: Run the slow tests too (``.ci/run`` sets it).
+SLOW = os.environ.get("STAGESEP_SLOW_TESTS") == "1"
+#: Modules every test of which builds a report (papermill, xelatex: 1-3 min each).
+SLOW_MODULES = ("test_report.py", "test_example_vehicle.py")
 
 from stagesep_core import scanner, simulate  # noqa: E402
 
@@ -21,3 +32,17 @@ def run(model: str, case=1, **changes):
 @pytest.fixture(scope="session")
 def sim():
     return run
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: runs only with STAGESEP_SLOW_TESTS=1 (CI)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if SLOW:
+        return
+    skip = pytest.mark.skip(reason="slow (a report build, a notebook run or a numba compile); "
+                                   "set STAGESEP_SLOW_TESTS=1 (.ci/run does)")
+    for item in items:
+        if item.path.name in SLOW_MODULES or item.get_closest_marker("slow"):
+            item.add_marker(skip)

@@ -31,6 +31,9 @@ def _appendix() -> list[str]:
 
 
 COMMANDS = [c for c in _quick_start() + _appendix() if not c.startswith("make ")]
+#: Commands that execute a notebook (nbval already runs each one in make test): CI only.
+_RUN_NOTEBOOK = [pytest.param(c, marks=pytest.mark.slow) if "run_notebook.py" in c else c
+                 for c in COMMANDS]
 
 
 def test_quick_start_lists_the_builds():
@@ -39,7 +42,7 @@ def test_quick_start_lists_the_builds():
     assert len(COMMANDS) >= 4
 
 
-@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("command", _RUN_NOTEBOOK)
 def test_command_runs(command, tmp_path):
     argv = [str(tmp_path / "out.ipynb") if a in ("/tmp/out.ipynb", "out.ipynb") else a
             for a in shlex.split(command)]

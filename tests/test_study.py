@@ -4,7 +4,6 @@ stagesep_core.units; the vehicle-file reference docs/vehicle-file.md."""
 from __future__ import annotations
 
 import re
-import tomllib
 from pathlib import Path
 
 import pytest
@@ -103,27 +102,27 @@ def test_units_factors_and_headline_units():
         units.unit("force", "metric")
 
 
-def _doc_keys() -> list[str]:
-    text = (ROOT / "docs" / "vehicle-file.md").read_text(encoding="utf-8")
-    return re.findall(r"^\| `([a-z0-9_.]+)` \|", text, re.M)
+def test_vehicle_doc_is_generated_from_the_registry_and_its_defaults_are_scanner(tmp_path):
+    """docs/vehicle-file.md lists every key (it listed 20 of 34 by hand before)."""
+    from stagesep_core import parameters as reg
 
-
-def test_vehicle_doc_lists_every_key_and_each_is_accepted(tmp_path):
-    keys = _doc_keys()
-    scanner_file = tomllib.loads((ROOT / "tests" / "data" / "scanner_us.toml").read_text())
-    file_keys = {"units", "name"} | {f"{s}.{k}" for s, t in scanner_file.items()
-                                     if isinstance(t, dict) for k in t}
-    assert set(keys) == file_keys, "docs/vehicle-file.md and the vehicle format disagree"
-    # a file written from the doc's Scanner column loads and equals the preset
     text = (ROOT / "docs" / "vehicle-file.md").read_text(encoding="utf-8")
-    rows = {m[0]: m[1].strip().strip("`") for m in re.findall(r"^\| `([a-z0-9_.]+)` \|[^|]*\|[^|]*\| ([^|]+) \|", text, re.M)}
-    lines, section = [f"units = {rows['units'].strip()}", f"name = {rows['name'].strip()}"], None
-    for key in keys[2:]:
+    block = re.search(r"<!-- BEGIN GENERATED.*?-->\n(.*?)\n<!-- END GENERATED -->", text, re.S)
+    assert block and block.group(1) == reg.reference_table()
+    keys = re.findall(r"^\| `([a-z0-9_.]+)` \|", text, re.M)
+    assert keys == ["units", "name"] + [p.name for p in reg.PARAMETERS]
+    # a file written from the doc's default column loads and equals the preset
+    rows = dict(re.findall(r"^\| `([a-z0-9_]+\.[a-z0-9_]+)` \|[^|]*\|[^|]*\|[^|]*\| ([^|]+) \|",
+                           text, re.M))
+    lines, section = ['units = "US"'], None
+    for key, value in rows.items():
+        if value.strip() == "--":            # optional, no default
+            continue
         sec, field = key.split(".")
         if sec != section:
             lines.append(f"[{sec}]")
             section = sec
-        lines.append(f"{field} = {rows[key].strip()}")
+        lines.append(f"{field} = {value.strip()}")
     path = tmp_path / "doc.toml"
     path.write_text("\n".join(lines) + "\n")
     v = load_vehicle(path)
