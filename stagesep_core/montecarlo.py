@@ -62,14 +62,10 @@ import numpy as np
 from .result import HEADLINE_KEYS
 from . import parameters as _reg
 from .models.table import BATCH_MODELS, DEFAULT_MODEL
-from .runs import Table, integrator_options, plan_work, run_chunks
-from .runs import batch_chunk as _batch_chunk
-from .runs import simulate_chunk as _simulate_chunk
-from .runs import as_executor as _as_executor
-from .runs import check_chunk_size as _check_chunk_size
-from .runs import check_model as _check_model
-from .runs import chunk_slices as _chunk_slices
-from .runs import default_chunk as _default_chunk
+from .runs import (Table, as_executor as _as_executor, batch_chunk as _batch_chunk,
+                   check_chunk_size as _check_chunk_size, check_model as _check_model,
+                   chunk_slices as _chunk_slices, default_chunk as _default_chunk,
+                   integrator_options, plan_work, run_chunks, simulate_chunk as _simulate_chunk)
 from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
 __all__ = [

@@ -42,7 +42,7 @@ PARAM_SOURCES = (
     ("p0", "conditions.spin"),
     ("q0", "conditions.q0"),
     ("r0", "conditions.r0"),
-    # mass-property generality (exact model; issue 10 item 1)
+    # general mass properties (the exact model; the reduced models refuse non-zero values)
     ("ey1", "upper.cg_offset_y"),      # upper c.g. from its geometric axis, upper axes, ft
     ("ez1", "upper.cg_offset_z"),
     ("ey2", "lower.cg_offset_y"),      # lower c.g. from its geometric axis, lower axes, ft
