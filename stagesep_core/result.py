@@ -236,6 +236,6 @@ class SeparationResult:
             ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w]) for w in window)
             ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w]) for w in window)
             ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
-        row = np.empty(len(HEADLINE_KEYS))
+        row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row

@@ -11,6 +11,10 @@ The trust rule (:func:`distrust`, :func:`untrusted_row`) says where a completed
 case's numbers leave the models' domain; the batch engine applies it to every
 row it returns, and the one-case path to every ``summary()``.
 
+Adding a status = its constant and its :data:`TEXT` entry here (an engine phase's
+code ``10 * (phase - 1) + kind``, a runner's in 90-99), and, if it means "untrusted",
+its test in :func:`untrusted_row` and :func:`distrust`.
+
 This module imports only the outputs registry: every layer may use it.
 """
 

@@ -227,3 +227,39 @@ def test_one_toml_reader_one_json_rule_one_version():
     assert stagesep_core.__version__ == importlib.metadata.version("stagesep")
     assert atomicio.json_safe({"a": [np.float64("nan"), 1.0, np.inf], "b": np.float64(2.0)}) \
         == {"a": [None, 1.0, None], "b": 2.0}
+
+
+def test_worked_example_add_an_output_is_one_record(tmp_path):
+    """docs/architecture.md, "Add an output": on a scratch copy of the package, one record
+    appended to OUTPUTS reaches summary(), the trust rule, the units, the labels and the
+    requirement keys (until the code that measures it is written, the trust rule refuses
+    every result, naming the key: no silent NaN column)."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    pkg = tmp_path / "stagesep_core"
+    shutil.copytree(root / "stagesep_core", pkg, ignore=shutil.ignore_patterns("__pycache__"))
+    src = (pkg / "outputs.py").read_text()
+    record = '    Output("spring_energy_ft_lb", "spring energy", "spring energy", "energy", ".4g"),\n)'
+    (pkg / "outputs.py").write_text(src.replace("\n)\n\n#: ``{key: Output}``.",
+                                                "\n" + record + "\n\n#: ``{key: Output}``.", 1))
+    code = """
+import math
+from stagesep_core import scanner, simulate, units, plots, plots_margins, requirements
+from stagesep_core.models.headline import HEADLINE_UNITS
+k = "spring_energy_ft_lb"
+s = simulate(scanner(1), model="corrected", free_flight_time=0.0).summary()
+assert math.isnan(s[k]) and s["status"] == f"no result: {k} not finite", s
+assert units.column(k, "SI") == ("spring_energy_N_m", units.factor("energy", "SI"))
+assert HEADLINE_UNITS[k] == ("spring energy", "ft lb") and k in plots.HEADLINE_LABELS
+assert k in plots_margins.SHORT and k in requirements.KNOWN_OUTPUT_KEYS
+print("ok")
+"""
+    env = dict(os.environ, PYTHONPATH=str(tmp_path), STAGESEP_NO_NUMBA="1")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr[-2000:]

@@ -266,7 +266,7 @@ class BatchEngine:
             raise InputError("t_max", t_max, "must be > 0 s")
         self.compile()
         n = P.shape[1]
-        out = np.empty((n, len(self.model.columns)))
+        out = np.full((n, len(self.model.columns)), np.nan)   # a column no slot writes stays NaN
         status = np.zeros(n, np.int64)
         steps = np.zeros(n, np.int64)
         self._solve(P, float(rtol), float(atol), float(t_max), bool(refine_peaks), out,
