@@ -29,6 +29,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import statuses
+from .atomicio import atomic_open, check_output_path
 from .engine import simulate_batch
 from .models.table import BATCH_MODELS, DEFAULT_MODEL
 from .models.table import check_model as table_check_model
@@ -128,8 +129,6 @@ class Table:
         complete, or not at all, an existing file untouched on failure.
         """
         if isinstance(path_or_file, (str, bytes)) or hasattr(path_or_file, "__fspath__"):
-            from .atomicio import atomic_open, check_output_path
-
             path = check_output_path(path_or_file, "path")
             with atomic_open(path, "w", newline="") as fh:
                 self._write_csv(fh, units)

@@ -38,6 +38,7 @@ from .parameters import get as _param
 from .runs import (MAX_CHUNK, Table, as_executor, check_chunk_size, check_model,  # noqa: F401
                    integrator_options, plan_work, run_chunks, sweep_cases)
 from .vehicle import SCANNER_CASES, Vehicle, scanner
+from .vehicle_io import load_vehicle
 
 __all__ = [
     "SWEEP_AXES",
@@ -223,8 +224,6 @@ def _base_vehicles(vehicle, case_values, phase_deg, fixed):
                            else ("--phase-deg", phase_deg))
             raise InputError(flag, value, "cannot be combined with --vehicle (set --q0/--r0 instead)")
         if isinstance(vehicle, (str, bytes)) or hasattr(vehicle, "__fspath__"):
-            from .vehicle_io import load_vehicle
-
             vehicle = load_vehicle(vehicle)
         if not isinstance(vehicle, Vehicle):
             raise InputError("vehicle", type(vehicle).__name__,

@@ -12,6 +12,8 @@ from __future__ import annotations
 import inspect
 import sys
 
+from .._jit import bind_module
+from ..engine.model import BatchModel
 from . import headline as _hl_module
 from . import params as _params_module
 from . import reduced as _reduced_module
@@ -20,6 +22,7 @@ from .headline import (EV_DX_REAR, EV_FRICTION1, EV_FRICTION2, EV_LAT_PEAK, EV_P
                        EV_REL_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_T_FRONT, EV_T_REAR, EV_TIPOFF,
                        HEADLINE_KEYS, event_values, friction_force, headline_row, lateral_rate,
                        relative_angle, tipoff_moment)
+from .compiled import kernel
 from .params import DX0, MU, P0, PARAM_NAMES, Q0, R0, check_reduced
 from .reduced import (PHASE1_STATES, PHASE2_STATES, combined_body_rates, corrected_phase1_forces,
                       corrected_phase1_rhs, corrected_phase2_forces, corrected_phase2_rhs,
@@ -148,10 +151,6 @@ def corrected_model():
 
     Output columns are :data:`~stagesep_core.models.headline.HEADLINE_KEYS`.
     """
-    from .._jit import bind_module
-    from ..engine.model import BatchModel
-    from .compiled import kernel
-
     if len(PHASE1_STATES) != 7 or len(PHASE2_STATES) != 13:
         raise RuntimeError("stagesep_core.models.reduced state layout changed; update batch_reduced.py")
     fn = bind_module(sys.modules[__name__], {k: kernel(k) for k in _KERNELS}, _ADAPTORS)
