@@ -263,3 +263,14 @@ print("ok")
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr[-2000:]
+
+
+def test_an_untrusted_nominal_is_never_a_pass(capsys):
+    """check --spin 1e-3: spin reversed before rear release; was PASS, exit 0 (coning -89.8)."""
+    from pathlib import Path
+
+    from stagesep_core.cli import main
+
+    req = Path(__file__).resolve().parents[1] / "examples" / "scanner-requirements.toml"
+    rc = main(["check", "--requirements", str(req), "--spin", "1e-3", "--model", "corrected"])
+    assert rc == 4 and "PASS" not in capsys.readouterr().out
