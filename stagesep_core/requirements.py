@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
 from .outputs import HEADLINE_KEYS
+from .tomlio import read_toml
 from .vehicle import InputError
 
 __all__ = [
@@ -255,6 +256,4 @@ def load_requirements(path, known_keys=None) -> Requirements:
     InputError
         The file cannot be read or parsed, or holds bad input.
     """
-    from .vehicle_io import read_toml     # one reader: unreadable, directory, not UTF-8, ...
-
     return parse_requirements(read_toml(path, "--requirements"), str(path), known_keys)

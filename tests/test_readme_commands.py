@@ -36,6 +36,9 @@ def _appendix() -> list[str]:
 
 
 COMMANDS = [c for c in _quick_start() + _appendix() if not c.startswith("make ")]
+#: Commands that execute a notebook (nbval already runs each one in make test): CI only.
+_RUN_NOTEBOOK = [pytest.param(c, marks=pytest.mark.slow) if "run_notebook.py" in c else c
+                 for c in COMMANDS]
 
 
 def test_quick_start_lists_the_builds():
@@ -44,7 +47,7 @@ def test_quick_start_lists_the_builds():
     assert len(COMMANDS) >= 4
 
 
-@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("command", _RUN_NOTEBOOK)
 def test_command_runs(command, tmp_path):
     # output files of the examples (/tmp/sweep.csv, out.ipynb) go to the test's folder
     argv = [str(tmp_path / Path(a).name) if a.startswith("/tmp/") or a == "out.ipynb" else a

@@ -18,6 +18,8 @@ import operator
 
 import numpy as np
 
+from ..parameters import InputError
+
 __all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
            "check_reduced"]
 
@@ -40,7 +42,7 @@ PARAM_SOURCES = (
     ("p0", "conditions.spin"),
     ("q0", "conditions.q0"),
     ("r0", "conditions.r0"),
-    # mass-property generality (exact model; issue 10 item 1)
+    # general mass properties (the exact model; the reduced models refuse non-zero values)
     ("ey1", "upper.cg_offset_y"),      # upper c.g. from its geometric axis, upper axes, ft
     ("ez1", "upper.cg_offset_z"),
     ("ey2", "lower.cg_offset_y"),      # lower c.g. from its geometric axis, lower axes, ft
@@ -105,8 +107,6 @@ def check_reduced(P, model: str) -> None:
     """Raise InputError if parameters ``P`` (one vector or (n_params, n_cases)) use mass
     properties a reduced model cannot represent (Longren's assumptions 1-2: axisymmetric
     stages on their geometric axes, the only product of inertia I_xz2)."""
-    from ..vehicle import InputError
-
     P = np.asarray(P, dtype=float)
     P = P[:, None] if P.ndim == 1 else P
     why = (f"must be 0 for model {model!r} (Longren's reduced equations have axisymmetric "
