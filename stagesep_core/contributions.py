@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import montecarlo as _mc
-from .dispersions import check_representable
+from .dispersions import SLOT_TABLE, check_representable
 from .models.headline import EXACT_ONLY_KEYS
 from .models.params import params_batch
 from .result import HEADLINE_KEYS
@@ -63,10 +63,7 @@ __all__ = [
 #: integrated rates ``q0_model_rad_s, r0_model_rad_s``; the body-axis rates
 #: are those rotated back).  Regressing on what the model integrates keeps the
 #: regressors functionally distinct.
-DERIVED_INPUT_COLUMNS = ("sample", "lower_ixz_direction_deg", "rate_phase_deg",
-                         "rate_radius_rad_s", "q0_rad_s", "r0_rad_s",
-                         "upper_izz_slug_ft2", "lower_izz_slug_ft2",      # scale with iyy
-                         "rate_center_q_rad_s", "rate_center_r_rad_s")    # act through the rates
+DERIVED_INPUT_COLUMNS = ("sample",) + tuple(r.column for r in SLOT_TABLE if not r.regressor)
 
 
 # ==========================================================================

@@ -17,7 +17,14 @@ of the mean; optional truncation ``low``/``high``), ``uniform`` (``low``,
 ``high``) or ``fixed`` (``value``, default nominal).  Parameters not in the
 file are not dispersed.  :data:`DEFAULT_DISPERSIONS_TOML` is the default set
 with each choice's rationale (also in ``docs/sweeps.md``); a vehicle file may
-have its own set beside it (:func:`dispersions_beside`).
+carry its own set as a ``[dispersions]`` table or have one beside it
+(:func:`vehicle_dispersions`, :func:`dispersions_beside`).  Dispersion files are
+in the core's US units; a vehicle file's table is in that file's ``units``.
+
+Every Monte Carlo input column is one row of :data:`SLOT_TABLE` (slot, column,
+kernel parameter, registry check, label): ``SLOTS``, ``VECTOR_SLOTS``,
+``EXACT_ONLY_SLOTS`` here and the Monte Carlo's columns, packing and rejection
+derive from it.
 """
 
 from __future__ import annotations
@@ -33,29 +40,143 @@ from . import parameters as _reg
 from .vehicle import InputError, Vehicle, scanner
 
 __all__ = [
-    "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS", "DEFAULT_DISPERSIONS_TOML", "Dispersion",
-    "load_dispersions", "default_dispersions", "dispersions_beside", "check_representable",
+    "SLOT_TABLE", "SlotRow", "slot_row", "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS", "DEFAULT_DISPERSIONS_TOML", "Dispersion",
+    "load_dispersions", "default_dispersions", "dispersions_beside", "vehicle_dispersions",
+    "check_representable",
     "as_dispersion", "PRODUCT_TILT_SIGMA_RAD",
 ]
 
-#: Dispersable parameters, in slot order (slot = index of the sample's variate;
-#: slots are only ever appended, so existing draws never change).
-SLOTS = (
-    "upper.mass", "upper.ixx", "upper.iyy",
-    "lower.mass", "lower.ixx", "lower.iyy", "lower.ixz", "lower.ixz_direction_deg",
-    "guide.l1", "guide.shoe_spacing", "guide.l30", "guide.phase1_travel",
-    "conditions.spin", "conditions.dx0", "conditions.mu", "conditions.u1",
-    "rates.phase_deg", "rates.radius", "rates.center_q", "rates.center_r",
+@dataclass(frozen=True)
+class SlotRow:
+    """One row of :data:`SLOT_TABLE`: a Monte Carlo input column and what it does.
+
+    Parameters
+    ----------
+    column : str
+        Column of the sample table and CSV, its unit as suffix (``spin_rad_s``).
+    label : str
+        Chart label (``plots_margins``, contributions).
+    slot : str or None
+        Dispersion slot (``group.field`` of a dispersions file), None for a column
+        computed from others.
+    variate : int or None
+        Index of the sample's uniform variate that slot draws (append-only, so
+        existing draws never change).
+    kernel : str or None
+        Kernel parameter (:data:`stagesep_core.models.params.PARAM_NAMES`) the
+        column sets; the vehicle attribute follows from ``PARAM_SOURCES``.
+    models : {"all", "exact", "reduced"}
+        Models whose kernel reads the column.
+    check : str or None
+        Registry parameter (:mod:`stagesep_core.parameters`) the column's values
+        must satisfy (else the sample is rejected, status 90).
+    nominal : bool
+        The slot's nominal is the vehicle attribute ``slot`` (else computed).
+    exact_only, vector : bool
+        Only the exact model represents the slot; the slot is a component of the
+        lower stage's product as a body-axis vector.
+    regressor : bool
+        A regressor of the contributions (False: it acts through other columns).
+    """
+
+    column: str
+    label: str
+    slot: str | None = None
+    variate: int | None = None
+    kernel: str | None = None
+    models: str = "all"
+    check: str | None = None
+    nominal: bool = True
+    exact_only: bool = False
+    vector: bool = False
+    regressor: bool = True
+
+
+_R = SlotRow
+#: THE table of Monte Carlo inputs, in column order.  Adding a dispersed parameter
+#: = one row here with the next ``variate`` (after its registry entry and its
+#: ``PARAM_SOURCES`` row); everything else derives from it.
+SLOT_TABLE = (
+    _R("upper_mass_slug", "upper-stage mass $m_1$", "upper.mass", 0, "m1", check="upper.mass"),
+    _R("upper_ixx_slug_ft2", "upper roll inertia $I_{xx1}$", "upper.ixx", 1, "ixx1",
+       check="upper.ixx"),
+    _R("upper_iyy_slug_ft2", "upper pitch inertia $I_{yy1}$", "upper.iyy", 2, "iyy1",
+       check="upper.iyy"),
+    _R("lower_mass_slug", "lower-stage mass $m_2$", "lower.mass", 3, "m2", check="lower.mass"),
+    _R("lower_ixx_slug_ft2", "lower roll inertia $I_{xx2}$", "lower.ixx", 4, "ixx2",
+       check="lower.ixx"),
+    _R("lower_iyy_slug_ft2", "lower pitch inertia $I_{yy2}$", "lower.iyy", 5, "iyy2",
+       check="lower.iyy"),
+    # |I_xz2| in the pitch plane (the reduced models'); checked so at any azimuth psi
+    _R("lower_ixz_slug_ft2", "lower product of inertia $|I_{xz2}|$", "lower.ixz", 6, "ixz2",
+       "reduced", check="lower.ixz", nominal=False),
+    _R("lower_ixz_direction_deg", "direction of $I_{xz2}$", "lower.ixz_direction_deg", 7,
+       nominal=False, regressor=False),
+    _R("l1_ft", "rear-shoe arm $l_1$", "guide.l1", 8, "l1", check="guide.l1"),
+    _R("shoe_spacing_ft", "shoe spacing", "guide.shoe_spacing", 9, "spacing",
+       check="guide.shoe_spacing"),
+    _R("l30_ft", "rail station $l_{30}$", "guide.l30", 10, "l30", check="guide.l30"),
+    _R("phase1_travel_ft", "rail travel", "guide.phase1_travel", 11, "travel",
+       check="guide.phase1_travel"),
+    _R("spin_rad_s", "spin $p_0$", "conditions.spin", 12, "p0", check="conditions.spin"),
+    _R("dx0_ft_s", r"separation velocity $\Delta\dot x_0$", "conditions.dx0", 13, "dx0",
+       check="conditions.dx0"),
+    _R("mu", r"friction $\mu$", "conditions.mu", 14, "mu", check="conditions.mu"),
+    _R("u1_ft_s", "forward speed $u_1$", "conditions.u1", 15, "u1", check="conditions.u1"),
+    _R("rate_phase_deg", "phase of the initial rates", "rates.phase_deg", 16, nominal=False,
+       regressor=False),
+    _R("rate_radius_rad_s", "size of the initial rates", "rates.radius", 17, nominal=False,
+       regressor=False),
+    _R("q0_rad_s", "initial rate $q_0$", kernel="q0", models="exact", regressor=False),
+    _R("r0_rad_s", "initial rate $r_0$", kernel="r0", models="exact", regressor=False),
+    # rotated by -psi: what the reduced models integrate
+    _R("q0_model_rad_s", "initial rate $q_0$ (product-of-inertia axes)", kernel="q0",
+       models="reduced", check="conditions.q0"),
+    _R("r0_model_rad_s", "initial rate $r_0$ (product-of-inertia axes)", kernel="r0",
+       models="reduced", check="conditions.r0"),
     # exact-model mass properties
-    "upper.cg_offset_y", "upper.cg_offset_z", "lower.cg_offset_y", "lower.cg_offset_z",
-    "upper.ixy", "upper.ixz", "upper.iyz",
-    # the lower stage's product of inertia as a body-axis vector (I_xy2, I_xz2)
-    "lower.ixy_body", "lower.ixz_body",
+    _R("upper_cg_offset_y_ft", "upper c.g. offset $y$", "upper.cg_offset_y", 20, "ey1",
+       check="upper.cg_offset_y", exact_only=True),
+    _R("upper_cg_offset_z_ft", "upper c.g. offset $z$", "upper.cg_offset_z", 21, "ez1",
+       check="upper.cg_offset_z", exact_only=True),
+    _R("lower_cg_offset_y_ft", "lower c.g. offset $y$", "lower.cg_offset_y", 22, "ey2",
+       check="lower.cg_offset_y", exact_only=True),
+    _R("lower_cg_offset_z_ft", "lower c.g. offset $z$", "lower.cg_offset_z", 23, "ez2",
+       check="lower.cg_offset_z", exact_only=True),
+    _R("upper_ixy_slug_ft2", "upper product $I_{xy1}$", "upper.ixy", 24, "ixy1",
+       check="upper.ixy", exact_only=True),
+    _R("upper_ixz_slug_ft2", "upper product $I_{xz1}$", "upper.ixz", 25, "ixz1",
+       check="upper.ixz", exact_only=True),
+    _R("upper_iyz_slug_ft2", "upper product $I_{yz1}$", "upper.iyz", 26, "iyz1",
+       check="upper.iyz", exact_only=True),
+    # the lower stage's product as a body-axis vector (I_xy2, I_xz2): |I_xz2| at psi
+    _R("lower_ixy_body_slug_ft2", "lower product $I_{xy2}$ (body axes)", "lower.ixy_body", 27,
+       "ixy2", "exact", nominal=False, vector=True),
+    _R("lower_ixz_body_slug_ft2", "lower product $I_{xz2}$ (body axes)", "lower.ixz_body", 28,
+       "ixz2", "exact", nominal=False, vector=True),
+    # scaled with iyy (one rigid body); checked only when the vehicle gives izz
+    _R("upper_izz_slug_ft2", "upper yaw inertia $I_{zz1}$", kernel="izz1", regressor=False),
+    _R("lower_izz_slug_ft2", "lower yaw inertia $I_{zz2}$", kernel="izz2", regressor=False),
+    # the sample's steady-coning centre (an absolute centre when dispersed)
+    _R("rate_center_q_rad_s", "coning centre $q_c$", "rates.center_q", 18, nominal=False,
+       regressor=False),
+    _R("rate_center_r_rad_s", "coning centre $r_c$", "rates.center_r", 19, nominal=False,
+       regressor=False),
 )
+del _R
+#: Dispersable parameters, in slot (variate) order.
+SLOTS = tuple(r.slot for r in sorted((r for r in SLOT_TABLE if r.slot), key=lambda r: r.variate))
 #: The vector form of the lower stage's product of inertia (else magnitude + azimuth).
-VECTOR_SLOTS = ("lower.ixy_body", "lower.ixz_body")
-#: Slots only the exact model represents (c.g. offsets, upper products, the vector form).
-EXACT_ONLY_SLOTS = SLOTS[20:27]
+VECTOR_SLOTS = tuple(r.slot for r in SLOT_TABLE if r.vector)
+#: Slots only the exact model represents (c.g. offsets, upper products; the vector form
+#: is :data:`VECTOR_SLOTS`).
+EXACT_ONLY_SLOTS = tuple(s for s in SLOTS if any(r.exact_only for r in SLOT_TABLE if r.slot == s))
+
+
+def slot_row(slot: str) -> SlotRow:
+    """The :data:`SLOT_TABLE` row of dispersion ``slot``."""
+    return next(r for r in SLOT_TABLE if r.slot == slot)
+
 
 #: The default dispersions; numbers shown for Scanner case 1 (vehicle-sized entries say so).
 DEFAULT_DISPERSIONS_TOML = """\
@@ -285,6 +406,54 @@ def dispersions_beside(vehicle_path) -> Path | None:
     p = Path(vehicle_path)
     own = p.with_name(f"{p.stem}-dispersions.toml")
     return own if own.is_file() else None
+
+
+def _to_core(doc: dict, units: str) -> dict:
+    """A dispersions table written in ``units`` ("US" or "SI") in the core's units: each
+    slot's numbers (not ``sigma_pct``) divided by the SI factor of its column's unit."""
+    from .units import column
+
+    if units != "SI":
+        return doc
+    out = {}
+    for group, table in doc.items():
+        if not isinstance(table, dict):
+            out[group] = table
+            continue
+        out[group] = {}
+        for key, spec in table.items():
+            rows = [r for r in SLOT_TABLE if r.slot == f"{group}.{key}"]
+            f = column(rows[0].column, "SI")[1] if rows else 1.0
+            if isinstance(spec, dict) and f != 1.0:
+                spec = {k: (v / f if k not in ("dist", "sigma_pct") and not isinstance(v, bool)
+                            and isinstance(v, (int, float)) else v) for k, v in spec.items()}
+            out[group][key] = spec
+    return out
+
+
+def vehicle_dispersions(given=None, vehicle_path=None) -> dict | None:
+    """The dispersions a run uses, ``{slot: Dispersion}`` or None for the defaults.
+
+    Precedence: ``given`` (a file, ``--dispersions``) > the vehicle file's own
+    ``[dispersions]`` table (the format of a dispersions file, one sub-table per group,
+    in the vehicle file's ``units``) > ``<stem>-dispersions.toml`` beside the vehicle
+    file (:func:`dispersions_beside`) > None (:func:`default_dispersions`).
+    """
+    if given is not None:
+        return load_dispersions(given)
+    if vehicle_path is not None and Path(vehicle_path).is_file():
+        from .vehicle_io import read_toml
+
+        data = read_toml(vehicle_path, "--vehicle")
+        if "dispersions" in data:
+            table = data["dispersions"]
+            source = f"{vehicle_path}: [dispersions]"
+            if not isinstance(table, dict):
+                raise InputError(source, table, "must be a table of groups, e.g. "
+                                 "[dispersions.conditions]")
+            return _parse_dispersions(_to_core(table, data.get("units")), source)
+    beside = dispersions_beside(vehicle_path)
+    return None if beside is None else load_dispersions(beside)
 
 
 def check_representable(dispersions: dict, model: str, vehicle: Vehicle) -> None:

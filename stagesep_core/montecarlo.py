@@ -42,13 +42,14 @@ no friction, offsets or upper products every scalar output is the same at any
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import dispersions as _disp
 from . import parameters as _reg
-from .dispersions import (DEFAULT_DISPERSIONS_TOML, SLOTS, VECTOR_SLOTS, Dispersion,
+from .dispersions import (DEFAULT_DISPERSIONS_TOML, SLOT_TABLE, SLOTS, VECTOR_SLOTS, Dispersion,
                           default_dispersions, load_dispersions)
 from .result import HEADLINE_KEYS
 from .sweeps import (BATCH_MODELS, DEFAULT_MODEL, Table, _as_executor, _check_chunk_size,
@@ -73,24 +74,7 @@ __all__ = [
 ]
 
 #: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
-INPUT_COLUMNS = (
-    "sample",
-    "upper_mass_slug", "upper_ixx_slug_ft2", "upper_iyy_slug_ft2",
-    "lower_mass_slug", "lower_ixx_slug_ft2", "lower_iyy_slug_ft2",
-    "lower_ixz_slug_ft2", "lower_ixz_direction_deg",
-    "l1_ft", "shoe_spacing_ft", "l30_ft", "phase1_travel_ft",
-    "spin_rad_s", "dx0_ft_s", "mu", "u1_ft_s",
-    "rate_phase_deg", "rate_radius_rad_s",
-    "q0_rad_s", "r0_rad_s",                  # body axes
-    "q0_model_rad_s", "r0_model_rad_s",      # rotated by -psi: what the reduced models integrate
-    "upper_cg_offset_y_ft", "upper_cg_offset_z_ft", "lower_cg_offset_y_ft", "lower_cg_offset_z_ft",
-    "upper_ixy_slug_ft2", "upper_ixz_slug_ft2", "upper_iyz_slug_ft2",
-    "lower_ixy_body_slug_ft2", "lower_ixz_body_slug_ft2",   # |I_xz2| at psi: what exact integrates
-    "upper_izz_slug_ft2", "lower_izz_slug_ft2",             # scaled with iyy (one rigid body)
-    "rate_center_q_rad_s", "rate_center_r_rad_s",           # the sample's steady-coning centre
-)
-#: The exact-model mass-property slots (their values are input columns as drawn).
-_MASS_SLOTS = SLOTS[20:27]
+INPUT_COLUMNS = ("sample",) + tuple(r.column for r in SLOT_TABLE)
 
 #: Default limit of the coning angle at rear release (Eq. 60) for the
 #: exceedance probability, deg.  The paper gives none; 10 deg is a round
@@ -143,30 +127,24 @@ def _centre_scale(vehicle: Vehicle) -> float:
 
 
 def _nominals(vehicle: Vehicle) -> dict:
-    up, lo, g, c = vehicle.upper, vehicle.lower, vehicle.guide, vehicle.conditions
+    lo, c = vehicle.lower, vehicle.conditions
     cq, cr = coning_centre(vehicle)
     psi = math.atan2(-lo.ixy, lo.ixz)
     dq, dr = c.q0 - cq, c.r0 - cr
     # the nutation phase is measured from the product's direction: rotate by -psi
     dq, dr = dq * math.cos(psi) + dr * math.sin(psi), -dq * math.sin(psi) + dr * math.cos(psi)
-    return {
-        "upper.mass": up.mass, "upper.ixx": up.ixx, "upper.iyy": up.iyy,
-        "lower.mass": lo.mass, "lower.ixx": lo.ixx, "lower.iyy": lo.iyy,
+    nom = {r.slot: operator.attrgetter(r.slot)(vehicle) for r in SLOT_TABLE
+           if r.slot and r.nominal}
+    nom.update({
         # (I_xy2, I_xz2) = |I| (−sin ψ, cos ψ)
         "lower.ixz": math.hypot(lo.ixy, lo.ixz),
         "lower.ixz_direction_deg": math.degrees(psi) % 360.0,
-        "guide.l1": g.l1, "guide.shoe_spacing": g.shoe_spacing, "guide.l30": g.l30,
-        "guide.phase1_travel": g.phase1_travel,
-        "conditions.spin": c.spin, "conditions.dx0": c.dx0, "conditions.mu": c.mu,
-        "conditions.u1": c.u1,
         "rates.phase_deg": math.degrees(math.atan2(dq, dr)) % 360.0,
         "rates.radius": math.hypot(dq, dr),
         "rates.center_q": cq, "rates.center_r": cr,
-        "upper.cg_offset_y": up.cg_offset_y, "upper.cg_offset_z": up.cg_offset_z,
-        "lower.cg_offset_y": lo.cg_offset_y, "lower.cg_offset_z": lo.cg_offset_z,
-        "upper.ixy": up.ixy, "upper.ixz": up.ixz, "upper.iyz": up.iyz,
         "lower.ixy_body": lo.ixy, "lower.ixz_body": lo.ixz,
-    }
+    })
+    return nom
 
 
 def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
@@ -232,30 +210,22 @@ def inputs_from_uniforms(u: np.ndarray, dispersions: dict, vehicle: Vehicle,
         q0, r0 = dq * np.cos(psi) - dr * np.sin(psi), dq * np.sin(psi) + dr * np.cos(psi)
     qm = q0 * np.cos(psi) + r0 * np.sin(psi)        # R(-psi) (q0, r0)
     rm = -q0 * np.sin(psi) + r0 * np.cos(psi)
+    computed = {  # columns that are not their slot's value as drawn
+        "q0_rad_s": q0, "r0_rad_s": r0, "q0_model_rad_s": qm, "r0_model_rad_s": rm,
+        "lower_ixy_body_slug_ft2": -vals["lower.ixz"] * np.sin(psi),
+        "lower_ixz_body_slug_ft2": vals["lower.ixz"] * np.cos(psi),
+        "upper_izz_slug_ft2": izz1, "lower_izz_slug_ft2": izz2,
+        "rate_center_q_rad_s": np.broadcast_to(cq, psi.shape),
+        "rate_center_r_rad_s": np.broadcast_to(cr, psi.shape),
+    }
     cols = [np.arange(k0, k1, dtype=float)]
-    cols += [vals[s] for s in SLOTS[:16]]
-    cols += [vals["rates.phase_deg"], vals["rates.radius"], q0, r0, qm, rm]
-    cols += [vals[s] for s in _MASS_SLOTS]
-    cols += [-vals["lower.ixz"] * np.sin(psi), vals["lower.ixz"] * np.cos(psi)]
-    cols += [izz1, izz2, np.broadcast_to(cq, psi.shape), np.broadcast_to(cr, psi.shape)]
+    cols += [computed[r.column] if r.column in computed else vals[r.slot] for r in SLOT_TABLE]
     return np.stack(cols, axis=1)
 
 
 #: Sample columns checked by the registry, as its dotted names (q0/r0: the
 #: rates the model integrates).
-_COLUMN_PARAM = {
-    "upper_mass_slug": "upper.mass", "upper_ixx_slug_ft2": "upper.ixx",
-    "upper_iyy_slug_ft2": "upper.iyy", "lower_mass_slug": "lower.mass",
-    "lower_ixx_slug_ft2": "lower.ixx", "lower_iyy_slug_ft2": "lower.iyy",
-    "lower_ixz_slug_ft2": "lower.ixz", "l1_ft": "guide.l1", "shoe_spacing_ft": "guide.shoe_spacing",
-    "l30_ft": "guide.l30", "phase1_travel_ft": "guide.phase1_travel", "spin_rad_s": "conditions.spin",
-    "dx0_ft_s": "conditions.dx0", "mu": "conditions.mu", "u1_ft_s": "conditions.u1",
-    "q0_model_rad_s": "conditions.q0", "r0_model_rad_s": "conditions.r0",
-    "upper_cg_offset_y_ft": "upper.cg_offset_y", "upper_cg_offset_z_ft": "upper.cg_offset_z",
-    "lower_cg_offset_y_ft": "lower.cg_offset_y", "lower_cg_offset_z_ft": "lower.cg_offset_z",
-    "upper_ixy_slug_ft2": "upper.ixy", "upper_ixz_slug_ft2": "upper.ixz",
-    "upper_iyz_slug_ft2": "upper.iyz",
-}
+_COLUMN_PARAM = {r.column: r.check for r in SLOT_TABLE if r.check}
 
 
 def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
@@ -285,21 +255,7 @@ def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.
 
     c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
     exact = model == "exact"
-    rows = {
-        "m1": "upper_mass_slug", "m2": "lower_mass_slug", "ixx1": "upper_ixx_slug_ft2",
-        "iyy1": "upper_iyy_slug_ft2", "ixx2": "lower_ixx_slug_ft2", "iyy2": "lower_iyy_slug_ft2",
-        "ixz2": "lower_ixz_body_slug_ft2" if exact else "lower_ixz_slug_ft2",
-        "l1": "l1_ft", "spacing": "shoe_spacing_ft", "l30": "l30_ft",
-        "travel": "phase1_travel_ft", "mu": "mu", "u1": "u1_ft_s", "dx0": "dx0_ft_s",
-        "p0": "spin_rad_s", "q0": "q0_rad_s" if exact else "q0_model_rad_s",
-        "r0": "r0_rad_s" if exact else "r0_model_rad_s",
-        "ey1": "upper_cg_offset_y_ft", "ez1": "upper_cg_offset_z_ft",
-        "ey2": "lower_cg_offset_y_ft", "ez2": "lower_cg_offset_z_ft",
-        "ixy1": "upper_ixy_slug_ft2", "ixz1": "upper_ixz_slug_ft2", "iyz1": "upper_iyz_slug_ft2",
-    }
-    if exact:
-        rows["ixy2"] = "lower_ixy_body_slug_ft2"
-    rows["izz1"], rows["izz2"] = "upper_izz_slug_ft2", "lower_izz_slug_ft2"
+    rows = _kernel_columns(model)
     nominal = params_from_vehicle(template)
     P = np.empty((len(PARAM_NAMES), X.shape[0]))
     for i, name in enumerate(PARAM_NAMES):
@@ -309,32 +265,31 @@ def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.
     return P
 
 
+def _kernel_columns(model: str) -> dict:
+    """``{kernel parameter: column}`` that ``model`` reads from a sample row."""
+    which = "exact" if model == "exact" else "reduced"
+    return {r.kernel: r.column for r in SLOT_TABLE if r.kernel and r.models in ("all", which)}
+
+
 def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> Vehicle:
     """The vehicle that sample ``row`` integrates: for ``exact`` the body-axis products
-    and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates."""
-    import dataclasses
+    and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates (the
+    columns :func:`_params` reads, set on the vehicle attributes of ``PARAM_SOURCES``)."""
+    from .models.params import PARAM_SOURCES
 
     c = dict(zip(INPUT_COLUMNS, row.tolist()))
-    exact = model == "exact"
-    up = dataclasses.replace(template.upper, mass=c["upper_mass_slug"], ixx=c["upper_ixx_slug_ft2"],
-                             iyy=c["upper_iyy_slug_ft2"], ixy=c["upper_ixy_slug_ft2"],
-                             ixz=c["upper_ixz_slug_ft2"], iyz=c["upper_iyz_slug_ft2"],
-                             cg_offset_y=c["upper_cg_offset_y_ft"],
-                             cg_offset_z=c["upper_cg_offset_z_ft"],
-                             izz=None if template.upper.izz is None else c["upper_izz_slug_ft2"])
-    lo = dataclasses.replace(
-        template.lower, mass=c["lower_mass_slug"], ixx=c["lower_ixx_slug_ft2"],
-        iyy=c["lower_iyy_slug_ft2"],
-        ixz=c["lower_ixz_body_slug_ft2"] if exact else c["lower_ixz_slug_ft2"],
-        ixy=c["lower_ixy_body_slug_ft2"] if exact else 0.0,
-        cg_offset_y=c["lower_cg_offset_y_ft"], cg_offset_z=c["lower_cg_offset_z_ft"],
-        izz=None if template.lower.izz is None else c["lower_izz_slug_ft2"])
-    rates = ("q0_rad_s", "r0_rad_s") if exact else ("q0_model_rad_s", "r0_model_rad_s")
-    return template.replace(
-        upper=up, lower=lo, l1=c["l1_ft"], shoe_spacing=c["shoe_spacing_ft"], l30=c["l30_ft"],
-        phase1_travel=c["phase1_travel_ft"], spin=c["spin_rad_s"], dx0=c["dx0_ft_s"],
-        mu=c["mu"], u1=c["u1_ft_s"], q0=c[rates[0]], r0=c[rates[1]],
-        name=f"Monte Carlo sample {int(c['sample'])}")
+    attrs = dict(PARAM_SOURCES)
+    changes = {}
+    for name, column in _kernel_columns(model).items():
+        group, fname = attrs[name].split(".")
+        if fname == "yaw_inertia":          # I_zz: the sample's only if the vehicle gives one
+            if getattr(template, group).izz is None:
+                continue
+            fname = "izz"
+        changes[_reg.get(f"{group}.{fname}").flat] = c[column]
+    if model != "exact":
+        changes["lower_ixy"] = 0.0          # the product lies in the pitch plane
+    return template.replace(**changes, name=f"Monte Carlo sample {int(c['sample'])}")
 
 
 def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):

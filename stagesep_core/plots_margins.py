@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from .dispersions import SLOT_TABLE
 from .models.headline import HEADLINE_UNITS
 from .plots import WIDTH, cv, fmt, unit
 
@@ -32,32 +33,8 @@ SHORT = {
 }
 
 
-#: Labels of the Monte Carlo input columns (stagesep_core.montecarlo.INPUT_COLUMNS).
-INPUT_LABELS = {
-    "upper_mass_slug": "upper-stage mass $m_1$", "lower_mass_slug": "lower-stage mass $m_2$",
-    "upper_ixx_slug_ft2": "upper roll inertia $I_{xx1}$",
-    "upper_iyy_slug_ft2": "upper pitch inertia $I_{yy1}$",
-    "lower_ixx_slug_ft2": "lower roll inertia $I_{xx2}$",
-    "lower_iyy_slug_ft2": "lower pitch inertia $I_{yy2}$",
-    "lower_ixz_slug_ft2": "lower product of inertia $|I_{xz2}|$",
-    "lower_ixz_direction_deg": "direction of $I_{xz2}$",
-    "spin_rad_s": "spin $p_0$", "dx0_ft_s": r"separation velocity $\Delta\dot x_0$",
-    "mu": r"friction $\mu$", "u1_ft_s": "forward speed $u_1$",
-    "q0_model_rad_s": "initial rate $q_0$ (product-of-inertia axes)",
-    "r0_model_rad_s": "initial rate $r_0$ (product-of-inertia axes)",
-    "q0_rad_s": "initial rate $q_0$", "r0_rad_s": "initial rate $r_0$",
-    "rate_phase_deg": "phase of the initial rates", "rate_radius_rad_s": "size of the initial rates",
-    "l1_ft": "rear-shoe arm $l_1$", "shoe_spacing_ft": "shoe spacing", "l30_ft": "rail station $l_{30}$",
-    "phase1_travel_ft": "rail travel",
-    "lower_ixy_body_slug_ft2": "lower product $I_{xy2}$ (body axes)",
-    "lower_ixz_body_slug_ft2": "lower product $I_{xz2}$ (body axes)",
-    "upper_ixy_slug_ft2": "upper product $I_{xy1}$", "upper_ixz_slug_ft2": "upper product $I_{xz1}$",
-    "upper_iyz_slug_ft2": "upper product $I_{yz1}$",
-    "upper_cg_offset_y_ft": "upper c.g. offset $y$", "upper_cg_offset_z_ft": "upper c.g. offset $z$",
-    "lower_cg_offset_y_ft": "lower c.g. offset $y$", "lower_cg_offset_z_ft": "lower c.g. offset $z$",
-    "upper_izz_slug_ft2": "upper yaw inertia $I_{zz1}$", "lower_izz_slug_ft2": "lower yaw inertia $I_{zz2}$",
-    "rate_center_q_rad_s": "coning centre $q_c$", "rate_center_r_rad_s": "coning centre $r_c$",
-}
+#: Labels of the Monte Carlo input columns (from the dispersion-slot table).
+INPUT_LABELS = {r.column: r.label for r in SLOT_TABLE}
 
 
 def short_label(key: str, units: str = "US") -> str:

@@ -88,7 +88,8 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
     units = data.get("units")
     if units not in ("US", "SI"):
         raise InputError("units", units, 'must be "US" (slug, ft, s) or "SI" (kg, m, s)')
-    unknown = set(data) - {"units", "name", *_reg.GROUPS}
+    # [dispersions]: the vehicle's own Monte Carlo set (dispersions.vehicle_dispersions)
+    unknown = set(data) - {"units", "name", "dispersions", *_reg.GROUPS}
     if unknown:
         key = sorted(unknown)[0]
         raise InputError(key, data[key], "unknown entry; allowed: units, name and the tables "
@@ -224,7 +225,7 @@ def check_file(path) -> list:
         problems.append(f"units = {units!r}: must be \"US\" (slug, ft, s) or \"SI\" (kg, m, s)")
     problems += [f"{k} = {data[k]!r}: unknown entry; allowed: units, name and the tables "
                  + ", ".join(f"[{g}]" for g in _reg.GROUPS)
-                 for k in sorted(set(data) - {"units", "name", *_reg.GROUPS})]
+                 for k in sorted(set(data) - {"units", "name", "dispersions", *_reg.GROUPS})]
     if "name" in data and not isinstance(data["name"], str):
         problems.append(f"name = {data['name']!r}: must be a string")
     if units in ("US", "SI"):

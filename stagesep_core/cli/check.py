@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import json
 
-from ..dispersions import dispersions_beside
-from ..montecarlo import load_dispersions
+from ..dispersions import vehicle_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
@@ -60,9 +59,8 @@ def _cmd_check(args) -> int:
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
-    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
-    dispersions = None if own is None else load_dispersions(own)
+    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml
+    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,

@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 
 from ..contributions import sobol_indices, tail_drivers
-from ..dispersions import dispersions_beside
-from ..montecarlo import load_dispersions, monte_carlo
+from ..dispersions import vehicle_dispersions
+from ..montecarlo import monte_carlo
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -33,8 +33,7 @@ def _cmd_contributions(args) -> int:
 
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
-    dispersions = None if own is None else load_dispersions(own)
+    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     if args.tail_samples < 1:
         raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
     with executor_for(args) as ex:

@@ -7,9 +7,9 @@ import json
 import math
 
 from ..atomicio import atomic_open
-from ..dispersions import dispersions_beside
+from ..dispersions import vehicle_dispersions
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
-                          load_dispersions, monte_carlo)
+                          monte_carlo)
 from ..result import HEADLINE_UNITS
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
@@ -35,9 +35,8 @@ def _cmd_montecarlo(args) -> int:
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
-    dispersions = None if own is None else load_dispersions(own)
+    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml
+    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     with executor_for(args) as ex:
         res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                           model=args.model, executor=ex, chunk_size=args.chunk_size,
