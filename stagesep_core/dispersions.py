@@ -40,7 +40,8 @@ from . import parameters as _reg
 from .vehicle import InputError, Vehicle, scanner
 
 __all__ = [
-    "SLOT_TABLE", "SlotRow", "slot_row", "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS", "DEFAULT_DISPERSIONS_TOML", "Dispersion",
+    "SLOT_TABLE", "SlotRow", "slot_row", "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS",
+    "DEFAULT_DISPERSIONS_TOML", "Dispersion",
     "load_dispersions", "default_dispersions", "dispersions_beside", "vehicle_dispersions",
     "check_representable",
     "as_dispersion", "PRODUCT_TILT_SIGMA_RAD",

@@ -3,6 +3,7 @@
 
 import csv
 import operator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -177,3 +178,20 @@ def test_montecarlo_cli_uses_the_vehicle_files_dispersions(tmp_path):
     # only the file's two dispersions: the masses stay at the nominal
     assert {float(r["upper_mass_slug"]) for r in rows} == {load_vehicle(path).upper.mass}
 
+
+
+@pytest.mark.parametrize("command", [
+    ["check", "--requirements", str(Path(__file__).resolve().parent.parent / "examples"
+                                    / "scanner-requirements.toml"), "--samples", "20"],
+    ["montecarlo", "--samples", "2", "--seed", "0", "--out", "OUT"],
+    ["contributions", "--samples", "8", "--tail-samples", "20"],
+])
+def test_every_command_reads_the_vehicle_files_dispersions(tmp_path, capsys, command):
+    """check, montecarlo and contributions all read [dispersions] (a wrong key in it is
+    refused, naming it, before any computation)."""
+    path = _vehicle_file(tmp_path, "[dispersions.conditions]\nspinn = { dist = \"fixed\", "
+                                   "value = 1.0 }\n")
+    argv = [str(tmp_path / "o.csv") if a == "OUT" else a for a in command]
+    assert main(argv + ["--vehicle", str(path), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "[dispersions]" in err and "spinn" in err

@@ -92,7 +92,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="S",
                    help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
     p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: those of stagesep montecarlo --help)")
+                   help="dispersions (default: the vehicle file's [dispersions], else "
+                        "<stem>-dispersions.toml beside it, else those of "
+                        "stagesep montecarlo --help)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_check)

@@ -72,7 +72,9 @@ def register(sub) -> None:
                    help="the tail is the worst 1 - P (default 0.99865)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed (default 1)")
     p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: those of stagesep montecarlo --help)")
+                   help="dispersions (default: the vehicle file's [dispersions], else "
+                        "<stem>-dispersions.toml beside it, else those of "
+                        "stagesep montecarlo --help)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_contributions)

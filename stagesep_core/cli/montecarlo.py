@@ -87,7 +87,9 @@ def register(sub) -> None:
     mc.add_argument("--samples", type=int, required=True, metavar="N", help="number of samples")
     mc.add_argument("--seed", type=int, required=True, metavar="S",
                     help="seed; sample k draws from numpy.random.default_rng([S, k])")
-    mc.add_argument("--dispersions", metavar="FILE.toml", help="dispersions (default: see below)")
+    mc.add_argument("--dispersions", metavar="FILE.toml",
+                    help="dispersions (default: the vehicle file's [dispersions], else "
+                         "<stem>-dispersions.toml beside it, else those below)")
     mc.add_argument("--out", metavar="FILE.csv", required=True,
                     help="one row per sample (written atomically)")
     mc.add_argument("--coning-limit", type=float, default=None, metavar="DEG",
