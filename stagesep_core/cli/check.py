@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import json
 
-from ..dispersions import dispersions_beside
-from ..montecarlo import default_dispersions, load_dispersions
+from ..dispersions import default_dispersions, vehicle_dispersions
 from ..requirements import load_requirements
 from ..verdict import check
 from .dispersion_flags import centre_on_flags
@@ -62,14 +61,13 @@ def _cmd_check(args) -> int:
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
-    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
+    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml
+    # (read and checked even with --samples 0), else the defaults; flags centre them
+    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     dispersions = None
     if samples:
         dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
-                                      if own is None else load_dispersions(own), own is None)
-    elif own is not None:
-        load_dispersions(own)                       # checked even when not used
+                                      if own is None else own, own is None)
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,
@@ -102,7 +100,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="S",
                    help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
     p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: those of stagesep montecarlo --help)")
+                   help="dispersions (default: the vehicle file's [dispersions], else "
+                        "<stem>-dispersions.toml beside it, else those of "
+                        "stagesep montecarlo --help)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_check)

@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 
 from ..contributions import sobol_indices, tail_drivers
-from ..dispersions import dispersions_beside
-from ..montecarlo import load_dispersions, monte_carlo
+from ..dispersions import vehicle_dispersions
+from ..montecarlo import monte_carlo
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -33,8 +33,7 @@ def _cmd_contributions(args) -> int:
 
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
-    dispersions = None if own is None else load_dispersions(own)
+    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     if args.tail_samples < 1:
         raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
     with executor_for(args) as ex:
@@ -73,7 +72,9 @@ def register(sub) -> None:
                    help="the tail is the worst 1 - P (default 0.99865)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed (default 1)")
     p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: those of stagesep montecarlo --help)")
+                   help="dispersions (default: the vehicle file's [dispersions], else "
+                        "<stem>-dispersions.toml beside it, else those of "
+                        "stagesep montecarlo --help)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_contributions)

@@ -6,9 +6,9 @@ import argparse
 import json
 
 from ..atomicio import atomic_open, check_distinct, json_safe
-from ..dispersions import dispersions_beside
+from ..dispersions import default_dispersions, vehicle_dispersions
 from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
-                          default_dispersions, load_dispersions, monte_carlo)
+                          monte_carlo)
 from ..result import HEADLINE_UNITS
 from .dispersion_flags import centre_on_flags
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
@@ -28,10 +28,11 @@ def _cmd_montecarlo(args) -> int:
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    # a vehicle's own dispersions, <stem>-dispersions.toml beside its file, unless given
-    own = args.dispersions or dispersions_beside(getattr(args, "vehicle", None))
+    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml,
+    # else the defaults; vehicle flags centre them (cli.dispersion_flags)
+    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
     dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
-                                  if own is None else load_dispersions(own), own is None)
+                                  if own is None else own, own is None)
     with executor_for(args) as ex:
         res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                           model=args.model, executor=ex, chunk_size=args.chunk_size,
@@ -87,7 +88,9 @@ def register(sub) -> None:
     mc.add_argument("--samples", type=int, required=True, metavar="N", help="number of samples")
     mc.add_argument("--seed", type=int, required=True, metavar="S",
                     help="seed; sample k draws from numpy.random.default_rng([S, k])")
-    mc.add_argument("--dispersions", metavar="FILE.toml", help="dispersions (default: see below)")
+    mc.add_argument("--dispersions", metavar="FILE.toml",
+                    help="dispersions (default: the vehicle file's [dispersions], else "
+                         "<stem>-dispersions.toml beside it, else those below)")
     mc.add_argument("--out", metavar="FILE.csv", required=True,
                     help="one row per sample (written atomically)")
     mc.add_argument("--coning-limit", type=float, default=None, metavar="DEG",
