@@ -45,6 +45,9 @@ __all__ = [
     "reference_table",
     "RTOL_RANGE",
     "ATOL_MAX",
+    "SEPARATION_PARAMETERS",
+    "separation_parameter",
+    "check_separation",
 ]
 
 
@@ -248,14 +251,85 @@ PARAMETERS: tuple = tuple(
                   "pitch body rate at t = 0"),
         Parameter("conditions.r0", "r0", "rad/s", "rad/s", 1.0, -10.0, 10.0, 0.078,
                   "yaw body rate at t = 0"),
-        Parameter("conditions.dx0", "dx0", "ft/s", "m/s", FT_M, 1e-3, 1000.0, 20.0,
-                  "initial separation velocity (sliding speed of the shoes on the rails)"),
+        Parameter("conditions.dx0", "dx0", "ft/s", "m/s", FT_M, 0.0, 1000.0, 20.0,
+                  "initial separation velocity (sliding speed of the shoes on the rails; "
+                  "0 only with springs or thrust that drive the stages apart)"),
         Parameter("conditions.u1", "u1", "ft/s", "m/s", FT_M, 0.0, 1e5, 7433.0,
                   "forward speed of the upper stage (enters only the printed phase-2 equations)"),
         Parameter("conditions.mu", "mu", "-", "-", 1.0, 0.0, 2.0, 0.1,
                   "shoe/rail sliding-friction coefficient"),
     ]
 )
+
+# ----------------------------------------------------- separation system (issue 16)
+#: Largest number of springs (pushers) and of points of a thrust table.
+MAX_SPRINGS = 8
+MAX_THRUST_POINTS = 32
+_LEN = dict(unit="ft", si_unit="m", si_factor=FT_M)
+_FORCE = dict(unit="lb", si_unit="N", si_factor=4.4482216152605)
+#: The separation system's parameters: ``springs.<field>`` (one set per ``[[springs]]``
+#: entry) and ``thrust.<field>`` (``[lower.thrust]``, ``[upper.thrust]``).  Optional as a
+#: whole: a vehicle without them behaves exactly as before.  Not in :data:`PARAMETERS`
+#: (whose groups are the vehicle file's single tables); same rules (:func:`check`).
+SEPARATION_PARAMETERS: tuple = (
+    Parameter("springs.station", "spring_station", low=-1000.0, high=1000.0, default=0.0,
+              meaning="where the spring bears on the upper stage, along its axis from the "
+                      "upper c.g. (negative = aft)", **_LEN),
+    Parameter("springs.radius", "spring_radius", low=0.0, high=100.0, default=0.0,
+              meaning="distance of the spring's line of action from the geometric axis", **_LEN),
+    Parameter("springs.azimuth", "spring_azimuth", "rad", "rad", 1.0, -2.0 * math.pi,
+              2.0 * math.pi, 0.0, "azimuth of the spring from the body y axis toward z "
+              "(file key azimuth_deg, deg)", required=False),
+    Parameter("springs.force", "spring_force", low=0.0, high=1e7, default=0.0,
+              meaning="spring force at t = 0 (fully compressed)", **_FORCE),
+    Parameter("springs.rate", "spring_rate", "lb/ft", "N/m", 4.4482216152605 / FT_M, 0.0, 1e9,
+              0.0, "spring rate: force = force - rate * extension, never below 0",
+              required=False),
+    Parameter("springs.stroke", "spring_stroke", low=0.0, high=100.0, default=0.0,
+              meaning="extension at which the spring stops pushing", low_open=True, **_LEN),
+    Parameter("thrust.time", "thrust_time", "s", "s", 1.0, 0.0, 1000.0, 0.0,
+              "table times from t = 0 (increasing; linear between points, 0 after the last)"),
+    Parameter("thrust.force", "thrust_force", low=-1e7, high=1e7, default=0.0,
+              meaning="thrust along the stage's +x axis at the table times (negative = net "
+                      "drag)", **_FORCE),
+    Parameter("thrust.offset_y", "thrust_offset_y", low=-100.0, high=100.0, default=0.0,
+              meaning="line of action's offset from the geometric axis, body y", required=False,
+              **_LEN),
+    Parameter("thrust.offset_z", "thrust_offset_z", low=-100.0, high=100.0, default=0.0,
+              meaning="line of action's offset from the geometric axis, body z", required=False,
+              **_LEN),
+    Parameter("thrust.misalignment_y", "thrust_misalignment_y", "rad", "rad", 1.0, -0.5, 0.5,
+              0.0, "tilt of the line of action toward +y (file key misalignment_y_deg, deg)",
+              required=False),
+    Parameter("thrust.misalignment_z", "thrust_misalignment_z", "rad", "rad", 1.0, -0.5, 0.5,
+              0.0, "tilt of the line of action toward +z (file key misalignment_z_deg, deg)",
+              required=False),
+    Parameter("thrust.level", "thrust_level", "-", "-", 1.0, 0.0, 100.0, 1.0,
+              "factor on the table's forces (a dispersion of the thrust level)", required=False),
+    Parameter("thrust.time_shift", "thrust_time_shift", "s", "s", 1.0, -100.0, 100.0, 0.0,
+              "delay of the whole table (a dispersion of ignition or tail-off timing)",
+              required=False),
+)
+_BY_SEPARATION = {p.name: p for p in SEPARATION_PARAMETERS}
+
+
+def separation_parameter(name: str) -> Parameter:
+    """The entry of a separation-system parameter (``springs.force``, ``thrust.level``)."""
+    p = _BY_SEPARATION.get(name)
+    if p is None:
+        raise KeyError(f"{name!r} is not a separation-system parameter; known: "
+                       f"{', '.join(_BY_SEPARATION)}")
+    return p
+
+
+def check_separation(name: str, value, label: str) -> float:
+    """Validate one separation-system value (core units) against its entry; as a float."""
+    p = separation_parameter(name)
+    x = as_number(label, value)
+    if not p.contains(x):
+        raise InputError(label, value, p.violation(x))
+    return x
+
 
 _BY_NAME = {p.name: p for p in PARAMETERS}
 _BY_FLAT = {p.flat: p for p in PARAMETERS}

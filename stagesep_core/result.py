@@ -80,6 +80,13 @@ class SeparationResult:
     t_aft_end_exit : float
         When the aft-end centre passes the lower stage's forward end, s (NaN
         without the geometry or for the reduced models).
+    spring_work : ndarray or None
+        Work the springs have done, ft lb (``exact``; issue 16).
+    t_recontact : float
+        When the stages close again before the window ends, s (NaN: no recontact).
+    t_window_end : float
+        End of the free-flight window (aft-end exit, recontact or the separation forces'
+        end), s; the rear release when there is none.
     """
 
     model: str
@@ -113,6 +120,9 @@ class SeparationResult:
     aft_excursion: np.ndarray | None = None
     aft_circle_max: np.ndarray | None = None
     t_aft_end_exit: float = math.nan
+    spring_work: np.ndarray | None = None
+    t_recontact: float = math.nan
+    t_window_end: float = math.nan
 
     # --- derived histories -------------------------------------------------
     @property
@@ -218,6 +228,11 @@ class SeparationResult:
             ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w]) for w in window)
             ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w]) for w in window)
             ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
+        if self.spring_work is not None and self.vehicle.has_separation_system:
+            # issue 16: the springs' work at the end of the window (the last sample there)
+            at = np.flatnonzero(self.t <= self.t_window_end)
+            ev[_hl.EV_SPRING_WORK] = self.spring_work[at[-1]] if at.size else 0.0
+            ev[_hl.EV_T_RECONTACT] = self.t_recontact
         row = np.empty(len(HEADLINE_KEYS))
         _hl.headline_row(ev, self._params, row)
         out = {k: float(v) for k, v in zip(HEADLINE_KEYS, row)}

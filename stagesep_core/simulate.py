@@ -72,6 +72,9 @@ class Phase:
     outputs: Callable
     release: Callable | None = None
     stall: Callable | None = None
+    #: events where the right-hand side jumps or kinks (a spring's end of stroke, a thrust
+    #: table's knots; issue 16): the integration restarts there, each at most once
+    kinks: tuple = ()
 
 
 # ------------------------------------------------------------- reduced models
@@ -172,23 +175,32 @@ class _Exact:
         return self.m.initial_state()
 
     def _outputs(self, phase):
-        return lambda t, Y: self.m.outputs(Y, phase)
+        return lambda t, Y: self.m.outputs(Y, phase, t)
 
     def phase1(self) -> Phase:
         return Phase(1, "all shoes on the rails", self.m.phase1_rhs, self._outputs(1),
                      release=event(self.m.front_release, True, 1.0),
-                     stall=event(self.m.stall, True, -1.0))
+                     stall=event(self.m.stall, True, -1.0), kinks=self._kinks(1))
 
     def phase2(self) -> Phase:
         return Phase(2, "rear shoes only", self.m.phase2_rhs, self._outputs(2),
                      release=event(self.m.rear_release, True, 1.0),
-                     stall=event(self.m.stall, True, -1.0))
+                     stall=event(self.m.stall, True, -1.0), kinks=self._kinks(2))
 
     def free(self) -> Phase:
-        # With the clearance geometry, free flight ends when the aft end leaves the bore.
-        exit_event = (event(self.m.aft_end_exit, True, 1.0)
-                      if self.vehicle.has_clearance_geometry else None)
-        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3), release=exit_event)
+        # With the clearance geometry, free flight ends when the aft end leaves the bore;
+        # with a separation system also at a recontact (issue 16: exact.free_window).
+        if self.vehicle.has_separation_system:
+            exit_event = event(self.m.free_window, True, 1.0)
+        else:
+            exit_event = (event(self.m.aft_end_exit, True, 1.0)
+                          if self.vehicle.has_clearance_geometry else None)
+        return Phase(3, "free flight", self.m.free_rhs, self._outputs(3), release=exit_event,
+                     kinks=self._kinks(3))
+
+    def _kinks(self, phase):
+        """Terminal events at the separation system's jumps and kinks (issue 16)."""
+        return tuple(event(f, True, 0.0) for f in self.m.kink_functions(phase))
 
     def phase1_to_phase2(self, y):
         return self.m.phase1_to_phase2(y)
@@ -208,10 +220,42 @@ def build_phases(vehicle: Vehicle, model: str):
     raise InputError("model", model, f"must be one of {', '.join(MODELS)}")
 
 
+def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
+    """solve_ivp restarted at each kink of ``phase.kinks`` (each fires once): the
+    pieces' dense outputs joined into one callable, and the last piece's solution."""
+    kinks = list(phase.kinks)
+    pieces = []
+    while True:
+        sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                        events=(events + kinks) or None, dense_output=True)
+        pieces.append(sol)
+        main = any(len(sol.t_events[i]) for i in range(len(events)))
+        fired = [k for i, k in enumerate(kinks) if len(sol.t_events[len(events) + i])]
+        if sol.status != 1 or main or not fired:
+            break
+        t0, y0 = sol.t[-1], sol.y[:, -1]
+        kinks = [k for k in kinks if k not in fired]
+    if len(pieces) == 1:
+        return sol, sol.sol
+    ends = np.array([p.t[-1] for p in pieces])
+    fns = [p.sol for p in pieces]
+
+    def dense(ts):
+        ts = np.atleast_1d(ts)
+        which = np.minimum(np.searchsorted(ends, ts), len(fns) - 1)
+        return np.column_stack([fns[w](t) for w, t in zip(which, ts)])
+    return sol, dense
+
+
 def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     events = [e for e in (phase.release, phase.stall) if e is not None]
-    sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
-                    events=events or None, dense_output=True)
+    if phase.kinks:
+        sol, dense = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
+        sol.sol = dense
+        sol.t_events = sol.t_events[:len(events)]
+    else:
+        sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                        events=events or None, dense_output=True)
     if sol.status == -1:
         raise RuntimeError(f"integration failed in phase {phase.number}: {sol.message}")
     t1 = sol.t[-1]
@@ -300,26 +344,33 @@ def simulate(vehicle: Vehicle, model: str = "exact", *, free_flight_time: float 
     # Hand-off: rear shoes free.
     y = m.phase2_to_free(y)
     p3 = m.free()
-    t_exit = float("nan")
+    t_exit = t_recontact = float("nan")
+    t_window = t_rear
     if p3.release is not None:
         # Free flight until the aft-end exit (the clearance window), then the rest of
         # free_flight_time without repeating the exit sample (nothing jumps there).
         if p3.release(t, y) < 0.0:
             ts, Y, t, y = _integrate(p3, t, y, t + t_max, rtol, atol, max_output_step)
             pieces.append((3, ts, p3.outputs(ts, Y)))
-        t_exit = t
+        if model == "exact" and vehicle.has_separation_system and m.m.is_recontact(t, y):
+            t_recontact = t
+        elif vehicle.has_clearance_geometry:
+            t_exit = t
+        t_window = t
         p3.release = None
     if t_rear + free_flight_time > t:
         ts, Y, t, y = _integrate(p3, t, y, t_rear + free_flight_time, rtol, atol, max_output_step)
         keep = slice(1, None) if pieces[-1][0] == 3 else slice(None)
         pieces.append((3, ts[keep], p3.outputs(ts[keep], Y[:, keep])))
-    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit)
+    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit, t_recontact, t_window)
 
 
-def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan")):
+def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan"),
+              t_recontact=float("nan"), t_window=float("nan")):
     """Join the phases' outputs into one :class:`SeparationResult`."""
     optional = ("energy", "friction_work", "angular_momentum", "constraint_residual",
-                "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max")
+                "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max",
+                "spring_work")
     keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
     cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
                                                  (len(ts),) + np.shape(out[key])[1:])
@@ -328,4 +379,5 @@ def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan")):
     phase = np.concatenate([np.full(len(ts), k) for k, ts, _ in pieces])
     return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
                             t_front_release=float(t_front), t_rear_release=float(t_rear),
-                            t_aft_end_exit=float(t_exit), **cols)
+                            t_aft_end_exit=float(t_exit), t_recontact=float(t_recontact),
+                            t_window_end=float(t_window), **cols)

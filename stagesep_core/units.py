@@ -66,6 +66,10 @@ HEADLINE_QUANTITY = {
     "aft_end_radial_excursion_max_ft": "length",
     "clearance_min_ft": "length",
     "t_aft_end_exit_s": "time",
+    # separation system (issue 16)
+    "separation_velocity_ft_s": "speed",
+    "spring_energy_ft_lb": "energy",
+    "t_recontact_s": "time",
 }
 
 

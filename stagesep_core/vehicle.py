@@ -32,6 +32,9 @@ __all__ = [
     "Stage",
     "GuideGeometry",
     "SeparationConditions",
+    "Spring",
+    "ThrustTable",
+    "SeparationSystem",
     "Vehicle",
     "scanner",
     "eq63_rates",
@@ -227,6 +230,157 @@ class SeparationConditions:
         _checked(self, "conditions")
 
 
+# ------------------------------------------------ separation system (issue 16)
+def _sep(obj, group: str, fields, label: str) -> None:
+    for f in fields:
+        object.__setattr__(obj, f, _reg.check_separation(f"{group}.{f}", getattr(obj, f),
+                                                         f"{label}.{f}"))
+
+
+@dataclass(frozen=True)
+class Spring:
+    """A spring (pusher) between the stages (docs/models.md, "Separation forces").
+
+    It pushes along the lower stage's x axis through the point P fixed in the upper
+    stage at (station, radius cos azimuth, radius sin azimuth) from the upper c.g.'s
+    station on the geometric axis (upper body axes): +F x̂2 on the upper stage at P,
+    −F x̂2 on the lower stage at the same point.  F = max(0, force − rate · e) while
+    the extension e (P's travel along x̂2 relative to the lower stage) is below
+    ``stroke``, 0 beyond.
+
+    Parameters
+    ----------
+    station : float
+        Along the upper axis from the upper c.g., ft (negative = aft).
+    radius : float
+        From the geometric axis, ft.
+    azimuth : float
+        From the body y axis toward z, rad.
+    force : float
+        Force at t = 0 (fully compressed), lb.
+    rate : float
+        Spring rate, lb/ft.
+    stroke : float
+        Extension at which it stops pushing, ft (> 0).
+    """
+
+    station: float
+    radius: float
+    force: float
+    stroke: float
+    azimuth: float = 0.0
+    rate: float = 0.0
+    label: str = field(default="springs", compare=False)
+
+    def __post_init__(self):
+        _sep(self, "springs", ("station", "radius", "azimuth", "force", "rate", "stroke"),
+             self.label)
+
+    def work(self) -> float:
+        """Work of a full stroke, ft lb: ∫ max(0, force − rate e) de over [0, stroke]."""
+        e = self.stroke if self.rate == 0.0 else min(self.stroke, self.force / self.rate)
+        return self.force * e - 0.5 * self.rate * e * e
+
+
+@dataclass(frozen=True)
+class ThrustTable:
+    """Thrust (or net drag) of one stage against time, on that stage only.
+
+    Parameters
+    ----------
+    time : tuple of float
+        Increasing times from t = 0, s (2 to 32 points; linear between them, the first
+        force before the first time, 0 after the last).
+    force : tuple of float
+        Force along the stage's +x axis at ``time``, lb (negative = net drag).
+    offset_y, offset_z : float
+        Line of action's offset from the geometric axis, body axes, ft.
+    misalignment_y, misalignment_z : float
+        Tilt of the line of action toward +y / +z, rad.
+    level : float
+        Factor on the forces (dispersion of the level; 1 as given).
+    time_shift : float
+        Delay of the whole table, s (dispersion of ignition or tail-off timing).
+    """
+
+    time: tuple
+    force: tuple
+    offset_y: float = 0.0
+    offset_z: float = 0.0
+    misalignment_y: float = 0.0
+    misalignment_z: float = 0.0
+    level: float = 1.0
+    time_shift: float = 0.0
+    label: str = field(default="thrust", compare=False)
+
+    def __post_init__(self):
+        lab = self.label
+        for f in ("time", "force"):
+            v = getattr(self, f)
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__len__"):
+                raise InputError(f"{lab}.{f}", v, "must be a list of numbers")
+            object.__setattr__(self, f, tuple(_reg.check_separation(f"thrust.{f}", x, f"{lab}.{f}")
+                                              for x in v))
+        n = len(self.time)
+        if not 2 <= n <= _reg.MAX_THRUST_POINTS:
+            raise InputError(f"{lab}.time", list(self.time),
+                             f"must have 2 to {_reg.MAX_THRUST_POINTS} points")
+        if len(self.force) != n:
+            raise InputError(f"{lab}.force", list(self.force),
+                             f"must have as many points as {lab}.time ({n})")
+        if any(b <= a for a, b in zip(self.time, self.time[1:])):
+            raise InputError(f"{lab}.time", list(self.time), "must be strictly increasing")
+        _sep(self, "thrust", ("offset_y", "offset_z", "misalignment_y", "misalignment_z",
+                              "level", "time_shift"), lab)
+
+    def at(self, t: float) -> float:
+        """Force at time t (level and shift applied), lb."""
+        u = t - self.time_shift
+        if u > self.time[-1]:
+            return 0.0
+        return self.level * float(np.interp(u, self.time, self.force))
+
+
+@dataclass(frozen=True)
+class SeparationSystem:
+    """Springs and the stages' thrust tables (all optional; issue 16)."""
+
+    springs: tuple = ()
+    lower_thrust: ThrustTable | None = None
+    upper_thrust: ThrustTable | None = None
+
+    def __post_init__(self):
+        springs = tuple(self.springs)
+        if len(springs) > _reg.MAX_SPRINGS:
+            raise InputError("springs", len(springs), f"at most {_reg.MAX_SPRINGS} springs")
+        for s in springs:
+            if not isinstance(s, Spring):
+                raise InputError("springs", s, "must be Spring objects")
+        object.__setattr__(self, "springs", springs)
+        for f in ("lower_thrust", "upper_thrust"):
+            t = getattr(self, f)
+            if t is not None and not isinstance(t, ThrustTable):
+                raise InputError(f.replace("_", "."), t, "must be a ThrustTable or None")
+
+    @property
+    def active(self) -> bool:
+        """True when anything acts (a spring, or a thrust table)."""
+        return bool(self.springs) or self.lower_thrust is not None or self.upper_thrust is not None
+
+    def drives_apart(self) -> bool:
+        """True when at t = 0 something pushes the stages apart: a spring's force, the upper
+        stage's positive or the lower stage's negative thrust."""
+        if any(s.force > 0.0 for s in self.springs):
+            return True
+        up = self.upper_thrust.at(0.0) if self.upper_thrust is not None else 0.0
+        lo = self.lower_thrust.at(0.0) if self.lower_thrust is not None else 0.0
+        return up > 0.0 or lo < 0.0
+
+    def spring_work(self) -> float:
+        """Work of all the springs over their full strokes, ft lb."""
+        return float(sum(s.work() for s in self.springs))
+
+
 # Flat names accepted by Vehicle.replace(), mapped to (part, field): from the registry.
 _FLAT = {p.flat: (p.group, p.field) for p in _reg.PARAMETERS}
 _PART_TYPES = {"upper": Stage, "lower": Stage, "guide": GuideGeometry,
@@ -242,6 +396,8 @@ class Vehicle:
     guide: GuideGeometry
     conditions: SeparationConditions
     name: str = "vehicle"
+    #: springs and thrust (issue 16); None: the separation is driven by dx0 alone
+    separation: SeparationSystem | None = None
 
     def __post_init__(self):
         for part, kind in _PART_TYPES.items():
@@ -249,6 +405,15 @@ class Vehicle:
                 raise InputError(part, getattr(self, part), f"must be a {kind.__name__}")
         if not isinstance(self.name, str):
             raise InputError("name", self.name, "must be a string")
+        sep = self.separation
+        if sep is not None and not isinstance(sep, SeparationSystem):
+            raise InputError("separation", sep, "must be a SeparationSystem or None")
+        if sep is not None and not sep.active:
+            object.__setattr__(self, "separation", None)     # empty: as without one
+        if self.conditions.dx0 == 0.0 and not (self.has_separation_system
+                                                and self.separation.drives_apart()):
+            raise InputError("dx0", 0.0, "must be > 0 ft/s unless springs or thrust drive the "
+                             "stages apart at t = 0 (nothing else separates them)")
         # Clearance geometry: the upper stage's aft end and the lower stage's bore,
         # all four or none.  (The reduced models' limits on the mass properties are
         # checked where those models run: models.params.check_reduced.)
@@ -280,6 +445,11 @@ class Vehicle:
         return self.upper.aft_end is not None
 
     @property
+    def has_separation_system(self) -> bool:
+        """True when springs or thrust tables are given (issue 16)."""
+        return self.separation is not None
+
+    @property
     def reduced_mass(self) -> float:
         """m_{1,2} = m1 m2 / (m1 + m2), slug (Nomenclature)."""
         m1, m2 = self.upper.mass, self.lower.mass
@@ -291,7 +461,8 @@ class Vehicle:
         flat names of :data:`stagesep_core.parameters.PARAMETERS`), or whole
         parts ``upper, lower, guide, conditions, name``."""
         parts = {"upper": self.upper, "lower": self.lower, "guide": self.guide,
-                 "conditions": self.conditions, "name": self.name}
+                 "conditions": self.conditions, "name": self.name,
+                 "separation": self.separation}
         grouped: dict[str, dict] = {}
         for key, value in changes.items():
             if key in parts:

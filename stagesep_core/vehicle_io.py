@@ -39,12 +39,14 @@ core's slug-ft-s system.  Example (Scanner, case 1)::
 
 from __future__ import annotations
 
+import math
 import tomllib
 from pathlib import Path
 
 from . import parameters as _reg
 from .parameters import FT_M, SLUG_KG, SLUGFT2_KGM2  # noqa: F401 - re-exported
-from .vehicle import GuideGeometry, InputError, SeparationConditions, Stage, Vehicle
+from .vehicle import (GuideGeometry, InputError, SeparationConditions, SeparationSystem, Spring,
+                      Stage, ThrustTable, Vehicle)
 
 __all__ = ["load_vehicle", "vehicle_from_dict", "read_toml", "SLUG_KG", "FT_M"]
 
@@ -88,6 +90,7 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
     units = data.get("units")
     if units not in ("US", "SI"):
         raise InputError("units", units, 'must be "US" (slug, ft, s) or "SI" (kg, m, s)')
+    data, separation = _split_separation(data, units)
     unknown = set(data) - {"units", "name", *_reg.GROUPS}
     if unknown:
         key = sorted(unknown)[0]
@@ -106,7 +109,78 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
         guide=GuideGeometry(**parts["guide"]),
         conditions=SeparationConditions(**parts["conditions"]),
         name=name,
+        separation=separation,
     )
+
+
+# ------------------------------------------- separation system (issue 16): [[springs]],
+# [lower.thrust], [upper.thrust]; keys, units and ranges from parameters.SEPARATION_PARAMETERS
+_SPRING_KEYS = {"station": "station", "radius": "radius", "azimuth_deg": "azimuth",
+                "force": "force", "rate": "rate", "stroke": "stroke"}
+_THRUST_KEYS = {"time": "time", "force": "force", "offset_y": "offset_y", "offset_z": "offset_z",
+                "misalignment_y_deg": "misalignment_y", "misalignment_z_deg": "misalignment_z",
+                "level": "level", "time_shift": "time_shift"}
+
+
+def _core_value(group: str, key: str, field: str, value, units: str, label: str):
+    """One file value in core units: degrees to rad, SI by the registry's factor."""
+    p = _reg.separation_parameter(f"{group}.{field}")
+
+    def one(x):
+        x = _reg.as_number(label, x)
+        if key.endswith("_deg"):
+            return math.radians(x)
+        return x / p.si_factor if units == "SI" else x
+    if field in ("time", "force") and group == "thrust":
+        if not isinstance(value, list):
+            raise InputError(label, value, "must be a list of numbers")
+        return tuple(one(x) for x in value)
+    return one(value)
+
+
+def _entries(table, group: str, keys: dict, units: str, label: str) -> dict:
+    if not isinstance(table, dict):
+        raise InputError(label, table, f"must be a table with fields {', '.join(keys)}")
+    extra = set(table) - set(keys)
+    if extra:
+        k = sorted(extra)[0]
+        raise InputError(f"{label}.{k}", table[k], f"unknown field; allowed: {', '.join(keys)}")
+    out = {}
+    for key, field in keys.items():
+        p = _reg.separation_parameter(f"{group}.{field}")
+        if key not in table:
+            if p.required:
+                raise InputError(f"{label}.{key}", None, f"is required ({p.meaning}, "
+                                 f"{p.si_unit if units == 'SI' else p.unit})")
+            continue
+        out[field] = _core_value(group, key, field, table[key], units, f"{label}.{key}")
+    return out
+
+
+def _split_separation(data: dict, units: str):
+    """(data without the separation entries, SeparationSystem or None)."""
+    springs = data.get("springs")
+    thrust = {g: data[g].get("thrust") for g in ("lower", "upper")
+              if isinstance(data.get(g), dict) and "thrust" in data[g]}
+    if springs is None and not thrust:
+        return data, None
+    data = dict(data)
+    data.pop("springs", None)
+    for g in thrust:
+        data[g] = {k: v for k, v in data[g].items() if k != "thrust"}
+    if springs is not None and not (isinstance(springs, list)
+                                    and all(isinstance(x, dict) for x in springs)):
+        raise InputError("springs", springs, "must be an array of tables [[springs]]")
+    if units not in ("US", "SI"):
+        return data, None              # the caller reports the units
+    made = tuple(Spring(label=f"springs[{i}]", **_entries(t, "springs", _SPRING_KEYS, units,
+                                                          f"springs[{i}]"))
+                 for i, t in enumerate(springs or ()))
+    tables = {g: ThrustTable(label=f"{g}.thrust", **_entries(t, "thrust", _THRUST_KEYS, units,
+                                                            f"{g}.thrust"))
+              for g, t in thrust.items()}
+    return data, SeparationSystem(springs=made, lower_thrust=tables.get("lower"),
+                                  upper_thrust=tables.get("upper"))
 
 
 def read_toml(path, what: str = "vehicle") -> dict:
@@ -212,6 +286,16 @@ def _field_problems(data: dict, units: str) -> list:
     return out
 
 
+def _without_separation(data: dict) -> dict:
+    """The file's tables without [[springs]] and the stages' thrust tables (checked when
+    the vehicle is built)."""
+    data = {k: v for k, v in data.items() if k != "springs"}
+    for g in ("lower", "upper"):
+        if isinstance(data.get(g), dict):
+            data[g] = {k: v for k, v in data[g].items() if k != "thrust"}
+    return data
+
+
 def check_file(path) -> list:
     """Every problem of a vehicle file, one line each (empty: the file is good)."""
     try:
@@ -224,11 +308,11 @@ def check_file(path) -> list:
         problems.append(f"units = {units!r}: must be \"US\" (slug, ft, s) or \"SI\" (kg, m, s)")
     problems += [f"{k} = {data[k]!r}: unknown entry; allowed: units, name and the tables "
                  + ", ".join(f"[{g}]" for g in _reg.GROUPS)
-                 for k in sorted(set(data) - {"units", "name", *_reg.GROUPS})]
+                 for k in sorted(set(data) - {"units", "name", "springs", *_reg.GROUPS})]
     if "name" in data and not isinstance(data["name"], str):
         problems.append(f"name = {data['name']!r}: must be a string")
     if units in ("US", "SI"):
-        problems += _field_problems(data, units)
+        problems += _field_problems(_without_separation(data), units)
     if not problems:               # each value in range: now the rules between values
         try:
             vehicle_from_dict(data, source=Path(path).stem)

@@ -33,7 +33,7 @@ from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
 from .model import BatchModel, never_stall, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
-           "DEFAULT_T_MAX"]
+           "DEFAULT_T_MAX", "STATUS_RECONTACT"]
 
 #: Modules whose functions make up the engine (in dependency order).
 ENGINE_MODULES = (plugin, step, dense, events, peaks, control, phase, solve)
@@ -45,6 +45,9 @@ DEFAULT_ATOL = 1e-12
 #: Default bound on the time of each phase, s: a case whose event does not
 #: happen by then is flagged (status 1 or 11), its row set to NaN.
 DEFAULT_T_MAX = 60.0
+#: Status of a case whose stages close again before the aft end cleared (issue 16): its
+#: numbers are kept (t_recontact_s says when); it counts as an exceedance of every limit.
+STATUS_RECONTACT = 30
 _FASTMATH = {"contract", "arcp", "nsz"}  # FMA contraction etc.; no "nnan"/"ninf" (NaN must propagate)
 
 
@@ -272,4 +275,7 @@ class BatchEngine:
         steps = np.zeros(n, np.int64)
         self._solve(P, float(rtol), float(atol), float(t_max), bool(refine_peaks), out,
                     status, steps)
+        if "t_recontact_s" in self.model.columns:     # issue 16: recontact, its own status
+            rc = (status == 0) & np.isfinite(out[:, self.model.columns.index("t_recontact_s")])
+            status[rc] = STATUS_RECONTACT
         return BatchOutput(tuple(self.model.columns), out, status, steps)

@@ -42,6 +42,8 @@ STATUS_TEXT = {
     21: "phase 3: no event (aft-end exit) before t_max",
     22: "phase 3: step size underflow",
     24: "phase 3: step limit reached",
+    30: "recontact: the stages close again (relative axial velocity turned negative before "
+        "the aft end cleared the lower stage)",          # issue 16, build.STATUS_RECONTACT
 }
 #: Status codes that mean a binding separation (friction stopped the sliding).
 STALLED = (3, 13)

@@ -23,17 +23,20 @@ import numpy as np
 from . import exact as _exact_module
 from . import headline as _hl_module
 from . import params as _params_module
-from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_I1, W_SHOE,
-                    W_TAU, W_W1, aft_end_exit, aft_end_free, aft_end_phase2, free_deriv,
-                    front_release, initial_momentum, initial_state, kane, phase1_deriv,
-                    phase1_to_phase2, phase2_deriv, phase2_to_free_state, rear_release, stall,
-                    _rotate)
+from . import separation_forces as _sep_module
+from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_I1, W_SEP,
+                    W_SHOE, W_TAU, W_W1, aft_end_free, aft_end_phase2, free_deriv, free_forces,
+                    free_window, front_release, initial_momentum, initial_state, is_recontact,
+                    kane, phase1_deriv, phase1_to_phase2, phase2_deriv, phase2_to_free_state,
+                    rear_release, spring_work_free, spring_work_rails, stall, _rotate)
+from .separation_forces import spring_end, spring_extension, thrust_knot_switch
 from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
                        EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
                        EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR, EV_REL_REAR, EV_ROLL_FRONT,
-                       EV_ROLL_REAR, EV_T_EXIT, EV_T_FRONT, EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
+                       EV_ROLL_REAR, EV_SPRING_WORK, EV_T_EXIT, EV_T_FRONT, EV_T_RECONTACT,
+                       EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
                        event_values, headline_row, lateral_rate, tipoff_moment, vector_angle)
-from .params import AFT_END, AFT_RADIUS, PARAM_NAMES
+from .params import AFT_END, AFT_RADIUS, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SEP_ON, UPPER_THRUST0
 
 __all__ = ["exact_model"]
 
@@ -54,29 +57,58 @@ def _upper_body_rates(wk):
     return p1, q1, r1
 
 
+#: Switch functions of the separation system (issue 16): one per spring (its end of
+#: stroke: e* − e) and one per thrust table (its knots), after the shoe forces' own.
+N_SEP_SWITCH = 8 + 2
+
+
 def init1(P, y):
     initial_state(P, y)
+
+
+def _sep_switches(t, P, axials, out, o):
+    # spring k stops pushing at e = e*; a thrust table kinks (or ends) at its knots; +1
+    # (never a sign change) for what is not given
+    for k in range(8):
+        out[o + k] = 1.0
+    if P[SEP_ON] == 0.0:
+        out[o + 8] = 1.0
+        out[o + 9] = 1.0
+        return
+    for k in range(int(P[N_SPRINGS])):
+        out[o + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
+    out[o + 8] = thrust_knot_switch(P, LOWER_THRUST0, t)
+    out[o + 9] = thrust_knot_switch(P, UPPER_THRUST0, t)
 
 
 def switch1(t, y, P, out):
     # the four shoe forces: kinks of μ(|f1| + |f2| + |g1| + |g2|), Eq. (26)
     wk = np.empty(KANE_WORK)
-    kane(y, 1, P, wk)
+    kane(y, 1, P, wk, t)
     for k in range(4):
         out[k] = wk[W_SHOE + k]
+    _sep_switches(t, P, wk[W_SEP + 15:], out, 4)
 
 
 def switch2(t, y, P, out):
     wk = np.empty(KANE_WORK)
-    kane(y, 2, P, wk)
+    kane(y, 2, P, wk, t)
     out[0] = wk[W_SHOE]          # f1
     out[1] = wk[W_SHOE + 2]      # g1
+    _sep_switches(t, P, wk[W_SEP + 15:], out, 2)
+
+
+def switch3(t, y, P, out):
+    fo = np.empty(20)
+    if P[SEP_ON] != 0.0:
+        free_forces(t, y, P, fo)
+    _sep_switches(t, P, fo[12:], out, 0)
 
 
 def obs1(t, y, P, out):
     # friction force of phase 1, Eq. (26)
     wk = np.empty(KANE_WORK)
-    kane(y, 1, P, wk)
+    kane(y, 1, P, wk, t)
     out[0] = wk[W_TAU]
 
 
@@ -85,7 +117,7 @@ def obs2(t, y, P, out):
     # aft end's radial excursion and the aft-end circle's largest distance (without the
     # geometry -inf: never a peak candidate, so nothing is refined for them)
     wk = np.empty(KANE_WORK)
-    kane(y, 2, P, wk)
+    kane(y, 2, P, wk, t)
     p1, q1, r1 = _upper_body_rates(wk)
     out[0] = lateral_rate(q1, r1)
     out[1] = wk[W_TAU]
@@ -127,11 +159,11 @@ def _pointing(wk, y2e, P):
 def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     wk = np.empty(KANE_WORK)
     ev = event_values()
-    kane(y2s, 2, P, wk)
+    kane(y2s, 2, P, wk, t1)
     p1, q1, r1 = _upper_body_rates(wk)
     ev[EV_Q1_FRONT] = q1
     ev[EV_R1_FRONT] = r1
-    kane(y2e, 2, P, wk)
+    kane(y2e, 2, P, wk, t2)
     p1, q1, r1 = _upper_body_rates(wk)
     ev[EV_P1_REAR] = p1
     ev[EV_Q1_REAR] = q1
@@ -149,7 +181,16 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev[EV_FRICTION2] = pk2[1]
     ev[EV_TIPOFF] = pk2[2]
     ev[EV_POINTING] = _pointing(wk, y2e, P)
-    if P[AFT_END] == P[AFT_END]:
+    recontact = False
+    if P[SEP_ON] != 0.0:
+        # issue 16: spring work at the end of the window; the window ended by a recontact?
+        ev[EV_SPRING_WORK] = spring_work_rails(wk, P)
+        if t3 > t2:
+            ev[EV_SPRING_WORK] = spring_work_free(t3, y3e, P)
+            recontact = is_recontact(t3, y3e, P)
+        if recontact:
+            ev[EV_T_RECONTACT] = t3
+    if P[AFT_END] == P[AFT_END] and not recontact:
         # phase 1: the geometric axes coincide, excursion 0, the circle at aft_radius
         ev[EV_EXCURSION] = max(0.0, pk2[3], pk3[0])
         ev[EV_CIRCLE] = max(P[AFT_RADIUS], pk2[4], pk3[1])
@@ -157,8 +198,8 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     headline_row(ev, P, out)
 
 
-_ADAPTORS = ("_upper_body_rates", "_pointing", "init1", "switch1", "switch2", "obs1", "obs2",
-             "to3", "obs3", "headline")
+_ADAPTORS = ("_upper_body_rates", "_pointing", "_sep_switches", "init1", "switch1", "switch2",
+             "switch3", "obs1", "obs2", "to3", "obs3", "headline")
 
 
 def exact_model():
@@ -175,13 +216,15 @@ def exact_model():
     fn = bind_module(sys.modules[__name__], kernels, _ADAPTORS)
     fn.pop("_upper_body_rates")
     fn.pop("_pointing")
+    fn.pop("_sep_switches")
     return BatchModel(
         name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
-        n_obs1=1, n_obs2=5, n_switch1=4, n_switch2=2,
-        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=aft_end_exit, n_obs3=2,
+        n_obs1=1, n_obs2=5, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
+        n_switch3=N_SEP_SWITCH,
+        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
-                                                   _hl_module, _params_module)),
+                                                   _hl_module, _params_module, _sep_module)),
         **fn)

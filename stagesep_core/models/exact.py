@@ -39,9 +39,14 @@ __all__ = ["ExactModel"]
 
 from .params import (  # the one parameter layout
     AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2, IXY1, IXY2, IXZ1,
-    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, P0, Q0, R0, SPACING, TRAVEL,
-    U1, params_from_vehicle,
+    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, P0, Q0, R0, SEP_ON, SPACING,
+    TRAVEL, U1, params_from_vehicle,
 )
+from .params import LOWER_THRUST0, N_SPRINGS, UPPER_THRUST0
+from .params import THRUST_T
+from .separation_forces import (rail_forces, spring_end, spring_extension, spring_force,
+                                spring_point, springs_work, thrust_direction, thrust_magnitude,
+                                thrust_point)
 
 # State layouts (indices).
 Q2, V2, W2 = slice(0, 4), slice(4, 7), slice(7, 10)
@@ -56,7 +61,8 @@ FREE_SIZE = 25            # q1(4), v1(3), ω1(3), q2(4), v2(3), ω2(3), R1 − R
 OUT_NAMES = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2", "friction",
              "dx", "l3", "relative_angle", "roll", "energy", "friction_work",
              "hx", "hy", "hz", "constraint_residual",
-             "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max")
+             "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max",
+             "spring_work")
 
 
 @njit
@@ -105,7 +111,8 @@ _W_M = 77         # reduced mass matrix, 6 × 6
 _W_R = 113        # right-hand sides, 6 × 2 (forces; unit friction)
 _W_G1 = 125       # I1 b_α1 + ω1 × I1 ω1 (3)
 _W_BA = 128       # b_a1 (3)
-KANE_WORK = 131
+W_SEP = 131       # separation forces (issue 16): rail_forces' output (15 + 8 springs)
+KANE_WORK = 154
 
 
 @njit
@@ -299,7 +306,7 @@ def _relative_accelerations(wk, nr):
 
 
 @njit
-def kane(y, phase, P, wk):
+def kane(y, phase, P, wk, t=0.0):
     """Kane's equations at state ``y``; fills the scratch ``wk`` (layout ``W_*``).
 
     Σ_i J_viᵀ m_i a_i + J_ωiᵀ (I_i α_i + ω_i × I_i ω_i) = Q, generalized speeds
@@ -311,6 +318,9 @@ def kane(y, phase, P, wk):
     linear in Q_s; the scalar equation is solved exactly for its sign pattern.
     Upper c.g. from the lower one: ρ = (l30 + s) x̂ − e2 + C_rel (l1 x̂ + e1), the
     shoes on the geometric axes, e1, e2 the c.g. offsets (0, e_y, e_z) in each stage's axes.
+    Separation forces (springs; thrust at time ``t``; issue 16): their generalized
+    forces join Q, their resultant the momentum rows, and the shoes carry m1 a1 less the
+    force applied to the upper stage (:func:`.separation_forces.rail_forces`).
     """
     m1, m2 = P[M1], P[M2]
     mt = m1 + m2
@@ -370,6 +380,11 @@ def kane(y, phase, P, wk):
     _jacobians(wk, rx, ry, rz, hx, hy, hz, nx, nz)
     _mass_matrix(wk, nr, m12, dbx, dby, dbz, i1b[0] + gyro[0], i1b[1] + gyro[1],
                  i1b[2] + gyro[2], g2, P)
+    sep = P[SEP_ON] != 0.0
+    if sep:
+        rail_forces(t, wk, W_C, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P, wk[W_SEP:])
+        for a in range(nr):
+            wk[_W_R + a] += wk[W_SEP + 3 + a]
     _cholesky_solve(wk, nr)
     # Upper-stage acceleration a1 = v̇2 + J_v ṙ + b_a1 with v̇2 from momentum:
     # m_t v̇2 = −(m1 b_a1 + m2 b_a2) − m1 J_v ṙ; per unit Q_s the upper c.g. moves (m2/m_t) J_v w.
@@ -378,12 +393,19 @@ def kane(y, phase, P, wk):
     vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt
     vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt
     fq = m2 / mt
+    fy_app, fz_app, my_app, mz_app = 0.0, 0.0, 0.0, 0.0
+    if sep:        # the resultant moves the system c.g.; the shoes carry the rest
+        vd0 += wk[W_SEP] / mt
+        vd1 += wk[W_SEP + 1] / mt
+        vd2 += wk[W_SEP + 2] / mt
+        fy_app, fz_app = wk[W_SEP + 10], wk[W_SEP + 11]
+        my_app, mz_app = wk[W_SEP + 13], wk[W_SEP + 14]
     # Upper-stage wrench: force m1 a1, moment I1 α1 + ω1 × I1 ω1 about its c.g.
     mo0 = _i1_times(wk, al0 + bal1x, al1 + bal1y, al2 + bal1z)
     moq = _i1_times(wk, aq0, aq1, aq2)
-    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y), m1 * (vd2 + jr2 + ba1z),
-                          m1 * fq * jq1, m1 * fq * jq2, mo0[1] + gyro[1], mo0[2] + gyro[2],
-                          moq[1], moq[2], P)
+    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y) - fy_app, m1 * (vd2 + jr2 + ba1z) - fz_app,
+                          m1 * fq * jq1, m1 * fq * jq2, mo0[1] + gyro[1] - my_app,
+                          mo0[2] + gyro[2] - mz_app, moq[1], moq[2], P)
     q_s = _friction(s0, sq, P[MU], ds)
     for k in range(4):
         wk[W_SHOE + k] = s0[k] + q_s * sq[k]
@@ -419,7 +441,7 @@ def _shared_derivatives(y, wk, dy):
 def phase1_deriv(t, y, P, dy):
     """All shoes on the rails: fills ``dy`` with the derivatives of the phase-1 state."""
     wk = np.empty(KANE_WORK)
-    kane(y, 1, P, wk)
+    kane(y, 1, P, wk, t)
     _shared_derivatives(y, wk, dy)
     dy[12] = y[7]                           # roll: ∫p dt
     dy[13] = wk[W_TAU] * abs(y[11])         # friction work
@@ -429,7 +451,7 @@ def phase1_deriv(t, y, P, dy):
 def phase2_deriv(t, y, P, dy):
     """Rear shoes only: fills ``dy`` with the derivatives of the phase-2 state."""
     wk = np.empty(KANE_WORK)
-    kane(y, 2, P, wk)
+    kane(y, 2, P, wk, t)
     _shared_derivatives(y, wk, dy)
     dy[12], dy[13] = y[14], y[15]
     dy[14], dy[15] = wk[W_UDOT + 7], wk[W_UDOT + 8]
@@ -439,18 +461,18 @@ def phase2_deriv(t, y, P, dy):
 
 
 @njit
-def phase1_rhs(y, prm):
+def phase1_rhs(y, prm, t=0.0):
     """All shoes on the rails: derivatives of the phase-1 state (new array)."""
     dy = np.empty(PHASE1_SIZE)
-    phase1_deriv(0.0, y, prm, dy)
+    phase1_deriv(t, y, prm, dy)
     return dy
 
 
 @njit
-def phase2_rhs(y, prm):
+def phase2_rhs(y, prm, t=0.0):
     """Rear shoes only: derivatives of the phase-2 state (new array)."""
     dy = np.empty(PHASE2_SIZE)
-    phase2_deriv(0.0, y, prm, dy)
+    phase2_deriv(t, y, prm, dy)
     return dy
 
 
@@ -493,8 +515,98 @@ def _rotate_t(q, o, x, y, z):
 
 
 @njit
+def _inertia_solve(ixx, iyy, izz, ixy, ixz, iyz, mx, my, mz):
+    """I⁻¹ M for the tensor of :func:`_torque_free_rates` (Cramer's rule)."""
+    a, b, c = ixx, -ixy, -ixz
+    d, e, f = iyy, -iyz, izz
+    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
+    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
+    det = a * A00 + b * A01 + c * A02
+    return ((A00 * mx + A01 * my + A02 * mz) / det, (A01 * mx + A11 * my + A12 * mz) / det,
+            (A02 * mx + A12 * my + A22 * mz) / det)
+
+
+@njit
+def free_forces(t, z, P, fo):
+    """Separation forces in free flight (issue 16), from the free-flight state ``z``.
+
+    Fills ``fo``: [0:3] the force on the upper stage and [3:6] its moment about the
+    upper c.g. (upper axes); [6:9], [9:12] the same for the lower stage (lower axes);
+    [12:12+n_springs] each spring's bearing-point station along x̂2 from the lower
+    c.g., minus l30 (its extension is this less l1 + station).
+    """
+    for i in range(12):
+        fo[i] = 0.0
+    x2 = _rotate(z, 10, 1.0, 0.0, 0.0)
+    xu = _rotate_t(z, 0, x2[0], x2[1], x2[2])          # x̂2 in upper axes
+    for k in range(int(P[N_SPRINGS])):
+        px, py, pz = spring_point(P, k)
+        a = _rotate(z, 0, px, py, pz)
+        d = _rotate_t(z, 10, z[20] + a[0], z[21] + a[1], z[22] + a[2])
+        axial = d[0] - P[L30]
+        fo[12 + k] = axial
+        f = spring_force(P, k, spring_extension(P, k, axial))
+        fx, fy, fz = f * xu[0], f * xu[1], f * xu[2]
+        m = _cross3(px, py, pz, fx, fy, fz)
+        fo[0] += fx
+        fo[1] += fy
+        fo[2] += fz
+        fo[3] += m[0]
+        fo[4] += m[1]
+        fo[5] += m[2]
+        fo[6] -= f                                      # −F x̂2 at the same point
+        fo[10] -= d[2] * f
+        fo[11] += d[1] * f
+    for g in range(2):
+        base = UPPER_THRUST0 if g == 0 else LOWER_THRUST0
+        T = thrust_magnitude(P, base, t)
+        if T == 0.0:
+            continue
+        dx, dy, dz = thrust_direction(P, base)
+        if g == 0:
+            bx, by, bz = thrust_point(P, base, P[EY1], P[EZ1])
+        else:
+            bx, by, bz = thrust_point(P, base, P[EY2], P[EZ2])
+        m = _cross3(bx, by, bz, T * dx, T * dy, T * dz)
+        o = 6 * g
+        fo[o] += T * dx
+        fo[o + 1] += T * dy
+        fo[o + 2] += T * dz
+        fo[o + 3] += m[0]
+        fo[o + 4] += m[1]
+        fo[o + 5] += m[2]
+
+
+@njit
 def free_deriv(t, z, P, dz):
-    """Free flight, torque-free rigid bodies (Eqs. 1-2 applied to each stage): fills ``dz``."""
+    """Free flight, torque-free rigid bodies (Eqs. 1-2 applied to each stage): fills ``dz``.
+    With a separation system (issue 16) each stage carries its forces and moments
+    (:func:`free_forces`): v̇ = −ω × v + F/m, I ω̇ = −ω × I ω + M."""
+    if P[SEP_ON] != 0.0:
+        fo = np.empty(20)
+        free_forces(t, z, P, fo)
+        _free_deriv_plain(z, P, dz)
+        for k in range(2):
+            o, f, m = 10 * k, 6 * k, (P[M1] if k == 0 else P[M2])
+            dz[o + 4] += fo[f] / m
+            dz[o + 5] += fo[f + 1] / m
+            dz[o + 6] += fo[f + 2] / m
+            if k == 0:
+                w = _inertia_solve(P[IXX1], P[IYY1], P[IZZ1], P[IXY1], P[IXZ1], P[IYZ1],
+                                   fo[f + 3], fo[f + 4], fo[f + 5])
+            else:
+                w = _inertia_solve(P[IXX2], P[IYY2], P[IZZ2], P[IXY2], P[IXZ2], P[IYZ2],
+                                   fo[f + 3], fo[f + 4], fo[f + 5])
+            dz[o + 7] += w[0]
+            dz[o + 8] += w[1]
+            dz[o + 9] += w[2]
+        return
+    _free_deriv_plain(z, P, dz)
+
+
+@njit
+def _free_deriv_plain(z, P, dz):
+    """Torque-free part of :func:`free_deriv`."""
     for k in range(2):
         o = 10 * k
         x, yy, zz = z[o + 7], z[o + 8], z[o + 9]
@@ -518,10 +630,10 @@ def free_deriv(t, z, P, dz):
 
 
 @njit
-def free_rhs(z, prm):
+def free_rhs(z, prm, t=0.0):
     """Free flight: derivatives of the free-flight state (new array)."""
     dz = np.empty(FREE_SIZE)
-    free_deriv(0.0, z, prm, dz)
+    free_deriv(t, z, prm, dz)
     return dz
 
 
@@ -641,6 +753,101 @@ def aft_end_exit(t, z, P):
     return aft_end_free(z, P)[0] - P[FORWARD_END]
 
 
+# ---------------------------------------------- separation system in free flight (issue 16)
+@njit
+def free_axial_speed(z, P):
+    """Rear-shoe point's speed along x̂2 relative to the lower stage in free flight, ft/s
+    (ṡ's continuation: negative = the stages close again)."""
+    arm = _rotate(z, 0, P[L1], P[EY1], P[EZ1])
+    w1 = _rotate(z, 0, z[7], z[8], z[9])
+    v1 = _rotate(z, 0, z[4], z[5], z[6])
+    v2 = _rotate(z, 10, z[14], z[15], z[16])
+    c = _cross3(w1[0], w1[1], w1[2], arm[0], arm[1], arm[2])
+    dv = _rotate_t(z, 10, v1[0] - c[0] - v2[0], v1[1] - c[1] - v2[1], v1[2] - c[2] - v2[2])
+    d = _rotate_t(z, 10, z[20] - arm[0], z[21] - arm[1], z[22] - arm[2])
+    return dv[0] - (z[18] * d[2] - z[19] * d[1])         # − (ω2 × d)_x, lower axes
+
+
+@njit
+def forces_end(t, z, P):
+    """≥ 0 once every separation force has ended (springs past their stroke, thrust
+    tables past their last point), rising; +1 if none is given."""
+    g = math.inf
+    fo = np.empty(20)
+    if P[N_SPRINGS] > 0.0:
+        free_forces(t, z, P, fo)
+        for k in range(int(P[N_SPRINGS])):
+            g = min(g, spring_extension(P, k, fo[12 + k]) - spring_end(P, k))
+    for base in (LOWER_THRUST0, UPPER_THRUST0):
+        n = int(P[base])
+        if n > 0:
+            g = min(g, t - P[base + 2] - P[base + THRUST_T + n - 1])
+    return 1.0 if g == math.inf else g
+
+
+@njit
+def free_window(t, z, P):
+    """Free-flight event (rising): the aft end passes the lower stage's forward end
+    (:func:`aft_end_exit`); with a separation system also the recontact, the rear-shoe
+    point's axial speed turning negative, and without the clearance geometry the window
+    is until the separation forces end (:func:`forces_end`)."""
+    if P[SEP_ON] == 0.0:
+        return aft_end_exit(t, z, P)
+    if P[FORWARD_END] == P[FORWARD_END]:
+        g = aft_end_free(z, P)[0] - P[FORWARD_END]
+    else:
+        g = forces_end(t, z, P)
+    return max(g, -free_axial_speed(z, P))
+
+
+@njit
+def is_recontact(t, z, P):
+    """True when :func:`free_window` ended by the recontact (the stages closing again)."""
+    if P[SEP_ON] == 0.0:
+        return False
+    if P[FORWARD_END] == P[FORWARD_END]:
+        g = aft_end_free(z, P)[0] - P[FORWARD_END]
+    else:
+        g = forces_end(t, z, P)
+    return -free_axial_speed(z, P) >= g
+
+
+@njit
+def spring_extensions(t, y, phase, P):
+    """Each spring's extension from a state of phase 1, 2 or 3 (free flight), ft."""
+    n = int(P[N_SPRINGS])
+    out = np.zeros(max(n, 1))
+    if phase == 3:
+        fo = np.empty(20)
+        free_forces(t, y, P, fo)
+        for k in range(n):
+            out[k] = spring_extension(P, k, fo[12 + k])
+    else:
+        wk = np.empty(KANE_WORK)
+        kane(y, phase, P, wk, t)
+        for k in range(n):
+            out[k] = spring_extension(P, k, wk[W_SEP + 15 + k])
+    return out
+
+
+@njit
+def spring_work_free(t, z, P):
+    """Work the springs have done, from the free-flight state, ft lb."""
+    if P[N_SPRINGS] == 0.0:
+        return 0.0
+    fo = np.empty(20)
+    free_forces(t, z, P, fo)
+    return springs_work(P, fo[12:])
+
+
+@njit
+def spring_work_rails(wk, P):
+    """Work the springs have done, from a :func:`kane` scratch (phases 1-2), ft lb."""
+    if P[N_SPRINGS] == 0.0 or P[SEP_ON] == 0.0:
+        return 0.0
+    return springs_work(P, wk[W_SEP + 15:])
+
+
 @njit
 def _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2):
     """Kinetic energy about the system c.g. and angular momentum about it."""
@@ -652,7 +859,7 @@ def _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2):
 
 
 @njit
-def _outputs(Y, phase, prm):
+def _outputs(Y, phase, prm, ts):
     """Output columns :data:`OUT_NAMES` for each sample (column) of ``Y``."""
     n = Y.shape[1]
     out = np.zeros((len(OUT_NAMES), n))
@@ -686,8 +893,9 @@ def _outputs(Y, phase, prm):
             out[21:24, j] = i1i @ w1i
             if geometry:
                 out[24, j], out[25, j], out[26, j] = aft_end_free(y, prm)
+            out[27, j] = spring_work_free(ts[j], y, prm)
             continue
-        kane(y, phase, prm, wk)
+        kane(y, phase, prm, wk, ts[j])
         shoe, tau = wk[W_SHOE:W_SHOE + 4], wk[W_TAU]
         c = wk[W_C:W_C + 9].copy().reshape((3, 3))
         rho, v1, w1 = wk[W_RHO:W_RHO + 3].copy(), wk[W_V1:W_V1 + 3].copy(), wk[W_W1:W_W1 + 3].copy()
@@ -718,6 +926,7 @@ def _outputs(Y, phase, prm):
         out[21:24, j] = c2 @ (i1 @ w1)
         if geometry:
             out[24, j], out[25, j], out[26, j] = aft_end_phase2(wk, s, prm)
+        out[27, j] = spring_work_rails(wk, prm)
     return out
 
 
@@ -788,15 +997,15 @@ class ExactModel:
 
     def phase1_rhs(self, t, y):
         """All shoes on the rails: generalized speeds [v2, ω2, ṡ]."""
-        return phase1_rhs(y, self.prm)
+        return phase1_rhs(y, self.prm, t)
 
     def phase2_rhs(self, t, y):
         """Rear shoes only: generalized speeds [v2, ω2, ṡ, β̇, γ̇]."""
-        return phase2_rhs(y, self.prm)
+        return phase2_rhs(y, self.prm, t)
 
     def free_rhs(self, t, z):
         """Free flight: each stage torque-free."""
-        return free_rhs(z, self.prm)
+        return free_rhs(z, self.prm, t)
 
     # ------------------------------------------------------------ hand-offs
     def phase1_to_phase2(self, y):
@@ -815,6 +1024,30 @@ class ExactModel:
         """Free-flight event: the aft end passes the lower stage's forward end (rising)."""
         return aft_end_exit(t, z, self.prm)
 
+    def kink_functions(self, phase):
+        """Functions ``g(t, y)`` of phase ``phase`` that cross 0 where the separation forces
+        jump or kink: each spring's end of stroke (e* − e), each thrust-table knot (issue 16)."""
+        from .params import SPRING0  # noqa: F401 (layout documented there)
+
+        P = self.prm
+        out = []
+        for k in range(int(P[N_SPRINGS])):
+            out.append(lambda t, y, k=k: float(spring_end(P, k) - spring_extensions(
+                t, np.ascontiguousarray(y, dtype=float), phase, P)[k]))
+        for base in (LOWER_THRUST0, UPPER_THRUST0):
+            for j in range(int(P[base])):
+                knot = P[base + THRUST_T + j] + P[base + 2]
+                out.append(lambda t, y, knot=knot: t - knot)
+        return out
+
+    def free_window(self, t, z):
+        """Free-flight event with a separation system: see :func:`free_window`."""
+        return free_window(t, np.ascontiguousarray(z, dtype=float), self.prm)
+
+    def is_recontact(self, t, z):
+        """True when the free-flight window ended by the recontact."""
+        return bool(is_recontact(t, np.ascontiguousarray(z, dtype=float), self.prm))
+
     # ----------------------------------------------------------------- events
     def front_release(self, t, y):
         """Phase-1 event: front shoes reach the rail end, s − phase1_travel (rising)."""
@@ -829,7 +1062,7 @@ class ExactModel:
         return stall(t, y, self.prm)
 
     # ---------------------------------------------------------------- outputs
-    def outputs(self, Y, phase):
+    def outputs(self, Y, phase, t=None):
         """Histories at the samples (columns) of ``Y``: dict of arrays.
 
         ``angular_momentum`` is about the system c.g. in inertial axes, shape (n, 3);
@@ -837,7 +1070,10 @@ class ExactModel:
         ``aft_*`` the aft end's axial station, radial excursion and the aft-end circle's
         largest distance from the lower stage's geometric axis (NaN without the geometry).
         """
-        out = _outputs(np.ascontiguousarray(Y, dtype=float), phase, self.prm)
+        Y = np.ascontiguousarray(Y, dtype=float)
+        ts = np.zeros(Y.shape[1]) if t is None else np.ascontiguousarray(np.broadcast_to(
+            np.asarray(t, dtype=float), (Y.shape[1],)))
+        out = _outputs(Y, phase, self.prm, ts)
         d = {name: out[i] for i, name in enumerate(OUT_NAMES)}
         d["angular_momentum"] = np.stack([d.pop("hx"), d.pop("hy"), d.pop("hz")], axis=1)
         d["upper_angular_momentum"] = np.stack([d.pop("h1x"), d.pop("h1y"), d.pop("h1z")], axis=1)

@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1
+from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1, M1, M2, SEP_ON
+from .separation_forces import full_stroke_work
 
 __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "headline_row", "event_values",
            "friction_force", "lateral_rate", "coning_angle", "coning_half_angle", "vector_angle",
@@ -43,13 +44,17 @@ HEADLINE_KEYS = (
     "aft_end_radial_excursion_max_ft",
     "clearance_min_ft",
     "t_aft_end_exit_s",
+    # separation system (issue 16; helper A's outputs registry folds these in)
+    "separation_velocity_ft_s",
+    "spring_energy_ft_lb",
+    "t_recontact_s",
 )
 
 #: Keys only the ``exact`` model computes (NaN from the reduced models, which do not
 #: track the stages' absolute attitudes); the last three also need the vehicle's
 #: clearance geometry (NaN without it).
 EXACT_ONLY_KEYS = ("upper_momentum_pointing_deg", "aft_end_radial_excursion_max_ft",
-                   "clearance_min_ft", "t_aft_end_exit_s")
+                   "clearance_min_ft", "t_aft_end_exit_s", "t_recontact_s")
 
 #: Human-readable label and unit of each headline key.
 HEADLINE_UNITS = {
@@ -71,6 +76,9 @@ HEADLINE_UNITS = {
     "aft_end_radial_excursion_max_ft": ("aft-end radial excursion max", "ft"),
     "clearance_min_ft": ("clearance min", "ft"),
     "t_aft_end_exit_s": ("aft-end exit time", "s"),
+    "separation_velocity_ft_s": ("separation velocity at rear release", "ft/s"),
+    "spring_energy_ft_lb": ("work done by the springs", "ft lb"),
+    "t_recontact_s": ("recontact time (stages close again)", "s"),
 }
 
 #: What :func:`headline_row` needs, in core units, in this order.
@@ -90,11 +98,13 @@ EVENT_VALUES = (
     "excursion_max",                     # aft-end centre from the lower axis, max over [0, t_exit], ft
     "aft_circle_max",                    # aft-end circle's largest distance from it, same window, ft
     "t_exit",                            # aft-end centre passes the lower stage's forward end, s
+    "spring_work",                       # work the springs did (issue 16), ft lb
+    "t_recontact",                       # the stages close again before the window ends, s
 )
 (EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
  EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
- EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT
- ) = range(len(EVENT_VALUES))
+ EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
+ EV_SPRING_WORK, EV_T_RECONTACT) = range(len(EVENT_VALUES))
 
 DEG = 180.0 / math.pi
 
@@ -159,7 +169,13 @@ def headline_row(ev, P, out):
     out[6] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
     out[7] = ev[EV_REL_REAR] * DEG
     dx0 = P[DX0]
-    out[8] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
+    if P[SEP_ON] != 0.0:
+        # issue 16: against the ideal separation velocity, dx0 plus the springs' full-stroke
+        # work as relative kinetic energy, (dx0² + 2 W / m12)^½
+        ideal = np.sqrt(dx0 * dx0 + 2.0 * full_stroke_work(P) * (P[M1] + P[M2]) / (P[M1] * P[M2]))
+        out[8] = 100.0 * (ideal - ev[EV_DX_REAR]) / ideal
+    else:
+        out[8] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
     out[9] = ev[EV_FRICTION1]
     out[10] = ev[EV_FRICTION2]
     out[11] = ev[EV_TIPOFF]
@@ -169,6 +185,9 @@ def headline_row(ev, P, out):
     out[15] = ev[EV_EXCURSION]
     out[16] = P[BORE_RADIUS] - ev[EV_CIRCLE]
     out[17] = ev[EV_T_EXIT]
+    out[18] = ev[EV_DX_REAR]
+    out[19] = ev[EV_SPRING_WORK]
+    out[20] = ev[EV_T_RECONTACT]
 
 
 def event_values():
@@ -177,4 +196,5 @@ def event_values():
     ev = np.zeros(len(EVENT_VALUES))
     for k in range(EV_POINTING, len(EVENT_VALUES)):
         ev[k] = np.nan
+    ev[EV_SPRING_WORK] = 0.0
     return ev

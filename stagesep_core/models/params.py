@@ -58,12 +58,69 @@ PARAM_SOURCES = (
     ("forward_end", "lower.forward_end"),  # forward end, ft ahead of the lower c.g. on its axis
     ("bore_radius", "lower.bore_radius"),
 )
+# separation system (issue 16), appended: "separation.<slot>" is read by _separation_slot.
+#: Fields of one spring's slots, in order (azimuth in rad).
+SPRING_FIELDS = ("station", "radius", "azimuth", "force", "rate", "stroke")
+#: Scalar fields of a thrust table's slots, before its time and force points.
+THRUST_FIELDS = ("n", "level", "time_shift", "offset_y", "offset_z", "misalignment_y",
+                 "misalignment_z")
+_MAX_SPRINGS, _MAX_POINTS = 8, 32          # = parameters.MAX_SPRINGS, MAX_THRUST_POINTS
+PARAM_SOURCES = PARAM_SOURCES + (
+    ("sep_on", "separation.sep_on"),           # 1: springs or thrust given, else 0
+    ("n_springs", "separation.n_springs"),
+) + tuple((f"spring{k}_{f}", f"separation.spring{k}_{f}")
+          for k in range(_MAX_SPRINGS) for f in SPRING_FIELDS) + tuple(
+    (f"{g}_thrust_{f}", f"separation.{g}_thrust_{f}")
+    for g in ("lower", "upper")
+    for f in THRUST_FIELDS + tuple(f"t{j}" for j in range(_MAX_POINTS))
+    + tuple(f"f{j}" for j in range(_MAX_POINTS)))
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
 (M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
  L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0,
  EY1, EZ1, EY2, EZ2, IZZ1, IXY1, IXZ1, IYZ1, IZZ2, IXY2, IYZ2,
- AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS) = range(len(PARAM_NAMES))
-_GETTERS = tuple(operator.attrgetter(attr) for _, attr in PARAM_SOURCES)
+ AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS, SEP_ON, N_SPRINGS) = range(34)
+#: First slot of spring k: SPRING0 + SPRING_STRIDE * k + (offset of the field).
+SPRING0, SPRING_STRIDE = 34, len(SPRING_FIELDS)
+#: First slot of a thrust table; its times start at + THRUST_T, forces at + THRUST_F.
+THRUST_STRIDE = len(THRUST_FIELDS) + 2 * _MAX_POINTS
+LOWER_THRUST0 = SPRING0 + SPRING_STRIDE * _MAX_SPRINGS
+UPPER_THRUST0 = LOWER_THRUST0 + THRUST_STRIDE
+THRUST_T, THRUST_F = len(THRUST_FIELDS), len(THRUST_FIELDS) + _MAX_POINTS
+assert UPPER_THRUST0 + THRUST_STRIDE == len(PARAM_NAMES)
+
+
+def _separation_slot(vehicle, slot: str) -> float:
+    """Value of a separation-system slot (0 where nothing is given)."""
+    sep = vehicle.separation
+    if sep is None:
+        return 0.0
+    if slot == "sep_on":
+        return 1.0
+    if slot == "n_springs":
+        return float(len(sep.springs))
+    if slot.startswith("spring"):
+        k, f = slot[6:].split("_", 1)
+        return float(getattr(sep.springs[int(k)], f)) if int(k) < len(sep.springs) else 0.0
+    g, f = slot.split("_thrust_")
+    table = getattr(sep, f"{g}_thrust")
+    if table is None:
+        return 0.0
+    if f == "n":
+        return float(len(table.time))
+    if f[0] in "tf" and f[1:].isdigit():
+        pts = table.time if f[0] == "t" else table.force
+        return float(pts[int(f[1:])]) if int(f[1:]) < len(pts) else 0.0
+    return float(getattr(table, f))
+
+
+def _getter(attr: str):
+    if attr.startswith("separation."):
+        slot = attr.split(".", 1)[1]
+        return lambda v: _separation_slot(v, slot)
+    return operator.attrgetter(attr)
+
+
+_GETTERS = tuple(_getter(attr) for _, attr in PARAM_SOURCES)
 
 
 def index(name: str) -> int:
@@ -111,6 +168,12 @@ def check_reduced(P, model: str) -> None:
     P = P[:, None] if P.ndim == 1 else P
     why = (f"must be 0 for model {model!r} (Longren's reduced equations have axisymmetric "
            "stages on their axes, the only product of inertia lower.ixz); use model='exact'")
+    on = np.flatnonzero(P[index("sep_on")] != 0.0) if P.shape[0] > SEP_ON else np.array([], int)
+    if on.size:                                       # issue 16: separation forces
+        raise InputError("springs / lower.thrust / upper.thrust", "given",
+                         f"the separation system (keys [[springs]], [lower.thrust], "
+                         f"[upper.thrust]) is modelled only by model='exact', not {model!r} "
+                         "(Longren's reduced equations have no separation forces)")
     for slot in _REDUCED_ZERO:
         bad = np.flatnonzero(P[index(slot)] != 0.0)
         if bad.size:
