@@ -253,7 +253,8 @@ PARAMETERS: tuple = tuple(
                   "yaw body rate at t = 0"),
         Parameter("conditions.dx0", "dx0", "ft/s", "m/s", FT_M, 0.0, 1000.0, 20.0,
                   "initial separation velocity (sliding speed of the shoes on the rails; "
-                  "0 only with springs or thrust that drive the stages apart)"),
+                  "exactly 0 allowed when springs or thrust drive the stages apart)",
+                  low_open=True),
         Parameter("conditions.u1", "u1", "ft/s", "m/s", FT_M, 0.0, 1e5, 7433.0,
                   "forward speed of the upper stage (enters only the printed phase-2 equations)"),
         Parameter("conditions.mu", "mu", "-", "-", 1.0, 0.0, 2.0, 0.1,

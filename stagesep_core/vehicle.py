@@ -227,7 +227,15 @@ class SeparationConditions:
     mu: float
 
     def __post_init__(self):
+        # dx0 = 0 exactly: release from rest, allowed when a separation system drives the
+        # stages apart (Vehicle checks that); any other value by the registry's range
+        from_rest = not isinstance(self.dx0, (bool, np.bool_)) and isinstance(
+            self.dx0, (int, float, np.floating, np.integer)) and self.dx0 == 0
+        if from_rest:
+            object.__setattr__(self, "dx0", 1.0)
         _checked(self, "conditions")
+        if from_rest:
+            object.__setattr__(self, "dx0", 0.0)
 
 
 # ------------------------------------------------ separation system (issue 16)

@@ -299,7 +299,8 @@ def test_batch_agrees_with_one_case_path_on_new_outputs_and_general_mass_propert
             err = _rel(out.data[i, j], ref[key], floor)
             assert err <= 1e-4, f"{label}: {key} batch {out.data[i, j]!r} vs {ref[key]!r}"
     assert np.isnan(out.column("clearance_min_ft")[-1])
-    assert np.all(np.isfinite(out.data[:-1]))
+    # (t_recontact_s: NaN unless the stages close again, issue 16)
+    assert np.all(np.isfinite(np.delete(out.data[:-1], out.columns.index("t_recontact_s"), 1)))
 
 
 @pytest.mark.parametrize("stage, field, value", [
