@@ -431,6 +431,9 @@ def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
             cols[f"{g}.ixy"] = np.full(X.shape[0], stage.ixy)
         if f"{g}.iyz" not in cols:
             cols[f"{g}.iyz"] = np.full(X.shape[0], stage.iyz)
+    if vehicle.has_separation_system:     # issue 16: release from rest (dx0 = 0) allowed
+        dx0 = cols["conditions.dx0"]
+        cols["conditions.dx0"] = np.where(dx0 == 0.0, 1.0, dx0)
     ok, why = _reg.check_arrays(cols)
     reasons = {int(i): f"invalid input: {why[i]}" for i in np.flatnonzero(~ok)}
     return np.where(ok, 0, 90).astype(np.int64), reasons

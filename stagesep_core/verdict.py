@@ -333,7 +333,8 @@ def _status_counts(status: np.ndarray) -> dict:
     return {_status_text(int(c)): int(n) for c, n in zip(codes, counts)}
 
 
-def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req) -> VerdictRow:
+def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
+         recontact: str = "") -> VerdictRow:
     limit = float(getattr(lim, side))
     value = math.nan if not nominal or nominal.get(lim.key) is None else float(nominal[lim.key])
     note = nominal_note
@@ -344,6 +345,8 @@ def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req) -> Ver
         margin = rel = None
         ok = False
         note = note or "nominal value is not finite"
+    if recontact:                 # issue 16: a recontact exceeds every requirement
+        ok, note = False, recontact
     st = None
     if samples is not None:
         vals = np.asarray(samples.column(lim.key), dtype=float)
@@ -392,7 +395,10 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
                              "is not an output of this model and version; available: "
                              + ", ".join(sorted(avail)))
     note = f"nominal run failed: {nominal_error}" if not nominal else ""
-    rows = [_row(lim, side, nominal, note, samples, requirements)
+    t_rc = float((nominal or {}).get("t_recontact_s", math.nan))
+    recontact = (f"nominal recontact at t = {t_rc:.4g} s (the stages close again): an "
+                 "exceedance of every requirement") if math.isfinite(t_rc) else ""
+    rows = [_row(lim, side, nominal, note, samples, requirements, recontact)
             for lim in requirements.limits for side in lim.sides]
     v = Verdict(rows=rows, requirements=requirements,
                 vehicle=vehicle or str((nominal or {}).get("vehicle", "")),

@@ -25,8 +25,13 @@ def table(summary: dict, vehicle, units: str = "US") -> str:
         shown = f"{value:>12.4f}" if value == value else f"{'--':>12}"   # NaN: not computed
         lines.append(f"  {label:<{width}}  {shown}  {headline_unit(k, units)}")
     if any(summary[k] != summary[k] for k in HEADLINE_KEYS):
+        rc = summary.get("t_recontact_s", 0.0)
         lines.append("  (--: not computed: pointing needs the exact model, clearance the vehicle's "
-                     "aft-end and bore geometry)")
+                     "aft-end and bore geometry" + ("; recontact time: the stages did not close "
+                                                    "again)" if rc != rc else ")"))
+    if summary.get("t_recontact_s", float("nan")) == summary.get("t_recontact_s"):  # issue 16
+        lines.append(f"  RECONTACT: the stages close again at t = {summary['t_recontact_s']:.4f} s "
+                     "(relative axial velocity negative before the aft end cleared)")
     return "\n".join(lines)
 
 
