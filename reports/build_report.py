@@ -63,6 +63,7 @@ NOTEBOOKS = [
     "03_sensitivity_spacing_spin.ipynb",
     "04_paper_vs_physics.ipynb",
     "05_dispersions_and_margins.ipynb",
+    "06_separation_system.ipynb",          # issue 16: springs, tail-off, recontact
 ]
 
 #: Parameters passed to every notebook for the report (the notebook defaults

@@ -43,7 +43,7 @@ from .params import (  # the one parameter layout
     TRAVEL, U1, params_from_vehicle,
 )
 from .params import LOWER_THRUST0, N_SPRINGS, UPPER_THRUST0
-from .params import THRUST_T
+from .params import THRUST_F, THRUST_T
 from .separation_forces import (rail_forces, spring_end, spring_extension, spring_force,
                                 spring_point, springs_work, thrust_direction, thrust_magnitude,
                                 thrust_point)
@@ -770,8 +770,9 @@ def free_axial_speed(z, P):
 
 @njit
 def forces_end(t, z, P):
-    """≥ 0 once every separation force has ended (springs past their stroke, thrust
-    tables past their last point), rising; +1 if none is given."""
+    """≥ 0 once every separation force that can close the gap has ended (springs past
+    their stroke, thrust tables past their last point; an upper-stage table with no
+    negative force only opens it), rising; +1 if none is given."""
     g = math.inf
     fo = np.empty(20)
     if P[N_SPRINGS] > 0.0:
@@ -780,7 +781,10 @@ def forces_end(t, z, P):
             g = min(g, spring_extension(P, k, fo[12 + k]) - spring_end(P, k))
     for base in (LOWER_THRUST0, UPPER_THRUST0):
         n = int(P[base])
-        if n > 0:
+        pushes = base == UPPER_THRUST0 and P[base + 1] >= 0.0
+        for j in range(n):            # an upper stage's forward thrust only opens the gap
+            pushes = pushes and P[base + THRUST_F + j] >= 0.0
+        if n > 0 and not pushes:
             g = min(g, t - P[base + 2] - P[base + THRUST_T + n - 1])
     return 1.0 if g == math.inf else g
 
