@@ -91,6 +91,12 @@ SLOTS = (
     # appended (existing draws unchanged): exact-model mass properties
     "upper.cg_offset_y", "upper.cg_offset_z", "lower.cg_offset_y", "lower.cg_offset_z",
     "upper.ixy", "upper.ixz", "upper.iyz",
+) + (
+    # appended (issue 16): the separation system, slots named as models.params' (P rows)
+    tuple(f"separation.spring{k}_{f}" for k in range(8) for f in ("force", "radius", "azimuth"))
+    + tuple(f"separation.{g}_thrust_{f}" for g in ("lower", "upper")
+            for f in ("level", "time_shift", "offset_y", "offset_z", "misalignment_y",
+                      "misalignment_z"))
 )
 
 #: Columns of the sample inputs in a Monte Carlo table (before the headline keys).
@@ -109,7 +115,14 @@ INPUT_COLUMNS = (
     "lower_ixy_body_slug_ft2", "lower_ixz_body_slug_ft2",   # |I_xz2| at psi: what exact integrates
 )
 #: The appended mass-property slots and their input columns.
-_MASS_SLOTS = SLOTS[20:]
+_MASS_SLOTS = SLOTS[20:27]
+#: The separation system's slots (issue 16) and their input columns (unit suffixes).
+_SEP_SLOTS = SLOTS[27:]
+_SEP_UNIT = {"force": "_lb", "radius": "_ft", "azimuth": "_rad", "level": "", "time_shift": "_s",
+             "offset_y": "_ft", "offset_z": "_ft", "misalignment_y": "_rad", "misalignment_z": "_rad"}
+_SEP_COLUMNS = tuple(s.split(".")[1] + next(u for f, u in _SEP_UNIT.items() if s.endswith(f))
+                     for s in _SEP_SLOTS)
+INPUT_COLUMNS = INPUT_COLUMNS + _SEP_COLUMNS
 
 #: Default limit of the coning angle at rear release (Eq. 60) for the
 #: exceedance probability, deg.  The paper gives none; 10 deg is a round
@@ -322,6 +335,35 @@ def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = No
         sigma = PRODUCT_TILT_SIGMA_RAD * abs(up.iyy - up.ixx)       # tilt ~ I_xz / (I_yy - I_xx)
         for f in ("ixy", "ixz", "iyz"):
             out[f"upper.{f}"] = Dispersion(f"upper.{f}", "normal", sigma=sigma)
+        out.update(separation_dispersions(vehicle))
+    return out
+
+
+#: Default dispersions of a separation system (issue 16): each spring's force (independent),
+#: its radius and azimuth; each thrust table's level, timing, misalignment and offset.
+SEPARATION_SIGMAS = {"force": ("sigma_pct", 3.0), "radius": ("sigma", 0.003),
+                     "azimuth": ("sigma", math.radians(0.5)), "level": ("sigma_pct", 10.0),
+                     "time_shift": ("sigma", 0.01), "misalignment_y": ("sigma", math.radians(0.1)),
+                     "misalignment_z": ("sigma", math.radians(0.1)), "offset_y": ("sigma", 0.003),
+                     "offset_z": ("sigma", 0.003)}
+
+
+def separation_dispersions(vehicle: Vehicle | None) -> dict:
+    """Default dispersions of ``vehicle``'s separation system (none without one): forces
+    3 % (never negative), radius 0.003 ft, azimuth 0.5 deg per spring; thrust level 10 %
+    (never negative), time shift 0.01 s, misalignment 0.1 deg, offset 0.003 ft per table."""
+    if vehicle is None or not vehicle.has_separation_system:
+        return {}
+    sep, out = vehicle.separation, {}
+    names = [f"separation.spring{k}_{f}" for k in range(len(sep.springs))
+             for f in ("force", "radius", "azimuth")]
+    names += [s for g in ("lower", "upper") if getattr(sep, f"{g}_thrust") is not None
+              for s in _SEP_SLOTS if s.startswith(f"separation.{g}_thrust_")]
+    for name in names:
+        field_ = next(f for f in SEPARATION_SIGMAS if name.endswith(f))
+        kind, sig = SEPARATION_SIGMAS[field_]
+        low = 0.0 if field_ in ("force", "level", "radius") else None
+        out[name] = Dispersion(name, "normal", low=low, **{kind: sig})
     return out
 
 
@@ -366,7 +408,16 @@ def _nominals(vehicle: Vehicle) -> dict:
         "upper.cg_offset_y": up.cg_offset_y, "upper.cg_offset_z": up.cg_offset_z,
         "lower.cg_offset_y": lo.cg_offset_y, "lower.cg_offset_z": lo.cg_offset_z,
         "upper.ixy": up.ixy, "upper.ixz": up.ixz, "upper.iyz": up.iyz,
+        **_separation_nominals(vehicle),
     }
+
+
+def _separation_nominals(vehicle: Vehicle) -> dict:
+    """Nominals of the separation slots: the vehicle's parameter vector (0: not given)."""
+    from .models.params import index, params_from_vehicle
+
+    P = params_from_vehicle(vehicle)
+    return {s: float(P[index(s.split(".")[1])]) for s in _SEP_SLOTS}
 
 
 def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
@@ -398,6 +449,7 @@ def sample_inputs(seed: int, k0: int, k1: int, dispersions: dict, vehicle: Vehic
     cols += [vals["rates.phase_deg"], vals["rates.radius"], q0, r0, qm, rm]
     cols += [vals[s] for s in _MASS_SLOTS]
     cols += [-vals["lower.ixz"] * np.sin(psi), vals["lower.ixz"] * np.cos(psi)]
+    cols += [vals[s] for s in _SEP_SLOTS]
     return np.stack(cols, axis=1)
 
 
@@ -461,6 +513,7 @@ def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.
     }
     if exact:
         rows["ixy2"] = "lower_ixy_body_slug_ft2"
+        rows.update({s.split(".")[1]: col for s, col in zip(_SEP_SLOTS, _SEP_COLUMNS)})
     if template.upper.izz is None:
         rows["izz1"] = "upper_iyy_slug_ft2"
     if template.lower.izz is None:
@@ -497,7 +550,28 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
         upper=up, lower=lo, l1=c["l1_ft"], shoe_spacing=c["shoe_spacing_ft"], l30=c["l30_ft"],
         phase1_travel=c["phase1_travel_ft"], spin=c["spin_rad_s"], dx0=c["dx0_ft_s"],
         mu=c["mu"], u1=c["u1_ft_s"], q0=c[rates[0]], r0=c[rates[1]],
-        name=f"Monte Carlo sample {int(c['sample'])}")
+        name=f"Monte Carlo sample {int(c['sample'])}",
+        separation=_sample_separation(template.separation, c))
+
+
+def _sample_separation(sep, c: dict):
+    """The separation system of a sample (its dispersed values; issue 16)."""
+    import dataclasses
+
+    if sep is None:
+        return None
+    springs = tuple(dataclasses.replace(
+        sp, force=c[f"spring{k}_force_lb"], radius=c[f"spring{k}_radius_ft"],
+        azimuth=c[f"spring{k}_azimuth_rad"]) for k, sp in enumerate(sep.springs))
+    tables = {}
+    for g in ("lower", "upper"):
+        t = getattr(sep, f"{g}_thrust")
+        tables[g] = None if t is None else dataclasses.replace(
+            t, **{f: c[f"{g}_thrust_{f}" + next(u for k, u in _SEP_UNIT.items() if f.endswith(k))]
+                  for f in ("level", "time_shift", "offset_y", "offset_z", "misalignment_y",
+                            "misalignment_z")})
+    return dataclasses.replace(sep, springs=springs, lower_thrust=tables["lower"],
+                               upper_thrust=tables["upper"])
 
 
 def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):

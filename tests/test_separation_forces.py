@@ -325,3 +325,29 @@ def test_batch_agrees_with_one_case_path_with_springs_and_tail_off():
                 assert math.isnan(row[k]), k
             else:
                 assert row[k] == pytest.approx(s[k], rel=rel, abs=1e-9), (k, rtol)
+
+
+# ------------------------------------------------------------------ dispersions (item 4)
+def test_dispersions_of_the_separation_system():
+    from stagesep_core import montecarlo as mc
+    from pathlib import Path
+    from stagesep_core.vehicle_io import load_vehicle
+
+    k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel.toml")
+    d = mc.default_dispersions("exact", k)
+    for name in ("separation.spring3_force", "separation.spring0_azimuth",
+                 "separation.lower_thrust_level", "separation.lower_thrust_time_shift"):
+        assert name in d
+    assert "separation.spring4_force" not in d and "separation.upper_thrust_level" not in d
+    assert not mc.separation_dispersions(scanner(1))
+    X = mc.sample_inputs(7, 0, 400, d, k)
+    f = X[:, [mc.INPUT_COLUMNS.index(f"spring{j}_force_lb") for j in range(4)]]
+    nominal = k.separation.springs[0].force
+    assert np.std(f, axis=0) == pytest.approx(np.full(4, 0.03 * nominal), rel=0.15)
+    assert abs(np.corrcoef(f.T)[0, 1]) < 0.15                   # independent per spring
+    # the sample the engine integrates is the sample's vehicle
+    v = mc.sample_vehicle(X[3], k)
+    assert v.separation.springs[2].force == X[3, mc.INPUT_COLUMNS.index("spring2_force_lb")]
+    P = mc._params(X[3:4], k)
+    from stagesep_core.models.params import params_from_vehicle
+    np.testing.assert_array_equal(P[:, 0], params_from_vehicle(v))
