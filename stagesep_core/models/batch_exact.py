@@ -21,6 +21,7 @@ import sys
 import numpy as np
 
 from . import exact as _exact_module
+from . import exact_free as _exact_free_module
 from . import headline as _hl_module
 from . import params as _params_module
 from . import separation_forces as _sep_module
@@ -226,5 +227,6 @@ def exact_model():
         n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
-                                                   _hl_module, _params_module, _sep_module)),
+                                                   _exact_free_module, _hl_module,
+                                                   _params_module, _sep_module)),
         **fn)

@@ -38,15 +38,19 @@ from .._jit import njit
 __all__ = ["ExactModel"]
 
 from .params import (  # the one parameter layout
-    AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2, IXY1, IXY2, IXZ1,
-    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, P0, Q0, R0, SEP_ON, SPACING,
-    TRAVEL, U1, params_from_vehicle,
+    AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, IXX1, IXX2, IXY1, IXY2, IXZ1,
+    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, N_SPRINGS, P0, Q0, R0,
+    SEP_ON, SPACING, TRAVEL, U1,
 )
-from .params import LOWER_THRUST0, N_SPRINGS, UPPER_THRUST0
-from .params import THRUST_F, THRUST_T
-from .separation_forces import (rail_forces, spring_end, spring_extension, spring_force,
-                                spring_point, springs_work, thrust_direction, thrust_magnitude,
-                                thrust_point)
+from .separation_forces import rail_forces, spring_extension, springs_work
+# free flight and geometry: split into .exact_free, one name space here
+from .exact_free import (  # noqa: F401 (re-exported)
+    FREE_SIZE, aft_end_exit, aft_end_free, circle_max_distance, forces_end, free_axial_speed,
+    free_deriv, free_forces, free_rhs, free_window, initial_momentum, is_recontact,
+    spring_work_free,
+)
+from .exact_free import cross3 as _cross3, rotate as _rotate, rotate_t as _rotate_t  # noqa: F401
+from .exact_free import torque_free_rates as _torque_free_rates  # noqa: F401
 
 # State layouts (indices).
 Q2, V2, W2 = slice(0, 4), slice(4, 7), slice(7, 10)
@@ -56,19 +60,8 @@ BETA, GAMMA, DBETA, DGAMMA = 12, 13, 14, 15
 PHASE2_SIZE = 18          # q2(4), v2(3), ω2(3), s, ṡ, β, γ, β̇, γ̇, roll, work
 ROLL1, WORK1 = 12, 13
 ROLL2, WORK2 = 16, 17
-FREE_SIZE = 25            # q1(4), v1(3), ω1(3), q2(4), v2(3), ω2(3), R1 − R2 (3), roll, work
-#: Output columns of :func:`_outputs`.
-OUT_NAMES = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2", "friction",
-             "dx", "l3", "relative_angle", "roll", "energy", "friction_work",
-             "hx", "hy", "hz", "constraint_residual",
-             "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max",
-             "spring_work")
 
 
-@njit
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 @njit
@@ -82,18 +75,8 @@ def quat_to_matrix(q):
         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-@njit
-def _inertia1(prm):
-    """Upper-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
-    return np.array([[prm[IXX1], -prm[IXY1], -prm[IXZ1]], [-prm[IXY1], prm[IYY1], -prm[IYZ1]],
-                     [-prm[IXZ1], -prm[IYZ1], prm[IZZ1]]])
 
 
-@njit
-def _inertia2(prm):
-    """Lower-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
-    return np.array([[prm[IXX2], -prm[IXY2], -prm[IXZ2]], [-prm[IXY2], prm[IYY2], -prm[IYZ2]],
-                     [-prm[IXZ2], -prm[IYZ2], prm[IZZ2]]])
 
 
 # Scratch layout of :func:`kane` (one float array of :data:`KANE_WORK` slots).
@@ -115,9 +98,6 @@ W_SEP = 131       # separation forces (issue 16): rail_forces' output (15 + 8 sp
 KANE_WORK = 154
 
 
-@njit
-def _cross3(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
 @njit
@@ -476,165 +456,20 @@ def phase2_rhs(y, prm, t=0.0):
     return dy
 
 
-@njit
-def _torque_free_rates(ixx, iyy, izz, ixy, ixz, iyz, p, q, r):
-    """ω̇ = I⁻¹ (−ω × I ω) of a torque-free body, Eq. (2) with the full tensor
-    I = [[ixx, −ixy, −ixz], [−ixy, iyy, −iyz], [−ixz, −iyz, izz]] (Cramer's rule)."""
-    a, b, c = ixx, -ixy, -ixz
-    d, e, f = iyy, -iyz, izz
-    hx, hy, hz = a * p + b * q + c * r, b * p + d * q + e * r, c * p + e * q + f * r
-    bx, by, bz = _cross3(hx, hy, hz, p, q, r)          # −ω × Iω = (Iω) × ω
-    # symmetric [[a, b, c], [b, d, e], [c, e, f]]: adjugate / determinant
-    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
-    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
-    det = a * A00 + b * A01 + c * A02
-    return ((A00 * bx + A01 * by + A02 * bz) / det, (A01 * bx + A11 * by + A12 * bz) / det,
-            (A02 * bx + A12 * by + A22 * bz) / det)
 
 
-@njit
-def _rotate(q, o, x, y, z):
-    """C(q) (x, y, z), C the body-to-inertial matrix of the quaternion q[o:o+4] (normalized)."""
-    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
-    nrm = math.sqrt(w * w + a * a + b * b + c * c)
-    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
-    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b - w * c) * y + 2 * (a * c + w * b) * z,
-            2 * (a * b + w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c - w * a) * z,
-            2 * (a * c - w * b) * x + 2 * (b * c + w * a) * y + (1 - 2 * (a * a + b * b)) * z)
 
 
-@njit
-def _rotate_t(q, o, x, y, z):
-    """C(q)ᵀ (x, y, z): inertial components into body axes."""
-    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
-    nrm = math.sqrt(w * w + a * a + b * b + c * c)
-    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
-    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b + w * c) * y + 2 * (a * c - w * b) * z,
-            2 * (a * b - w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c + w * a) * z,
-            2 * (a * c + w * b) * x + 2 * (b * c - w * a) * y + (1 - 2 * (a * a + b * b)) * z)
 
 
-@njit
-def _inertia_solve(ixx, iyy, izz, ixy, ixz, iyz, mx, my, mz):
-    """I⁻¹ M for the tensor of :func:`_torque_free_rates` (Cramer's rule)."""
-    a, b, c = ixx, -ixy, -ixz
-    d, e, f = iyy, -iyz, izz
-    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
-    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
-    det = a * A00 + b * A01 + c * A02
-    return ((A00 * mx + A01 * my + A02 * mz) / det, (A01 * mx + A11 * my + A12 * mz) / det,
-            (A02 * mx + A12 * my + A22 * mz) / det)
 
 
-@njit
-def free_forces(t, z, P, fo):
-    """Separation forces in free flight (issue 16), from the free-flight state ``z``.
-
-    Fills ``fo``: [0:3] the force on the upper stage and [3:6] its moment about the
-    upper c.g. (upper axes); [6:9], [9:12] the same for the lower stage (lower axes);
-    [12:12+n_springs] each spring's bearing-point station along x̂2 from the lower
-    c.g., minus l30 (its extension is this less l1 + station).
-    """
-    for i in range(12):
-        fo[i] = 0.0
-    x2 = _rotate(z, 10, 1.0, 0.0, 0.0)
-    xu = _rotate_t(z, 0, x2[0], x2[1], x2[2])          # x̂2 in upper axes
-    for k in range(int(P[N_SPRINGS])):
-        px, py, pz = spring_point(P, k)
-        a = _rotate(z, 0, px, py, pz)
-        d = _rotate_t(z, 10, z[20] + a[0], z[21] + a[1], z[22] + a[2])
-        axial = d[0] - P[L30]
-        fo[12 + k] = axial
-        f = spring_force(P, k, spring_extension(P, k, axial))
-        fx, fy, fz = f * xu[0], f * xu[1], f * xu[2]
-        m = _cross3(px, py, pz, fx, fy, fz)
-        fo[0] += fx
-        fo[1] += fy
-        fo[2] += fz
-        fo[3] += m[0]
-        fo[4] += m[1]
-        fo[5] += m[2]
-        fo[6] -= f                                      # −F x̂2 at the same point
-        fo[10] -= d[2] * f
-        fo[11] += d[1] * f
-    for g in range(2):
-        base = UPPER_THRUST0 if g == 0 else LOWER_THRUST0
-        T = thrust_magnitude(P, base, t)
-        if T == 0.0:
-            continue
-        dx, dy, dz = thrust_direction(P, base)
-        if g == 0:
-            bx, by, bz = thrust_point(P, base, P[EY1], P[EZ1])
-        else:
-            bx, by, bz = thrust_point(P, base, P[EY2], P[EZ2])
-        m = _cross3(bx, by, bz, T * dx, T * dy, T * dz)
-        o = 6 * g
-        fo[o] += T * dx
-        fo[o + 1] += T * dy
-        fo[o + 2] += T * dz
-        fo[o + 3] += m[0]
-        fo[o + 4] += m[1]
-        fo[o + 5] += m[2]
 
 
-@njit
-def free_deriv(t, z, P, dz):
-    """Free flight, torque-free rigid bodies (Eqs. 1-2 applied to each stage): fills ``dz``.
-    With a separation system (issue 16) each stage carries its forces and moments
-    (:func:`free_forces`): v̇ = −ω × v + F/m, I ω̇ = −ω × I ω + M."""
-    if P[SEP_ON] != 0.0:
-        fo = np.empty(20)
-        free_forces(t, z, P, fo)
-        _free_deriv_plain(z, P, dz)
-        for k in range(2):
-            o, f, m = 10 * k, 6 * k, (P[M1] if k == 0 else P[M2])
-            dz[o + 4] += fo[f] / m
-            dz[o + 5] += fo[f + 1] / m
-            dz[o + 6] += fo[f + 2] / m
-            if k == 0:
-                w = _inertia_solve(P[IXX1], P[IYY1], P[IZZ1], P[IXY1], P[IXZ1], P[IYZ1],
-                                   fo[f + 3], fo[f + 4], fo[f + 5])
-            else:
-                w = _inertia_solve(P[IXX2], P[IYY2], P[IZZ2], P[IXY2], P[IXZ2], P[IYZ2],
-                                   fo[f + 3], fo[f + 4], fo[f + 5])
-            dz[o + 7] += w[0]
-            dz[o + 8] += w[1]
-            dz[o + 9] += w[2]
-        return
-    _free_deriv_plain(z, P, dz)
 
 
-@njit
-def _free_deriv_plain(z, P, dz):
-    """Torque-free part of :func:`free_deriv`."""
-    for k in range(2):
-        o = 10 * k
-        x, yy, zz = z[o + 7], z[o + 8], z[o + 9]
-        a, b, c, d = z[o], z[o + 1], z[o + 2], z[o + 3]
-        dz[o] = 0.5 * (-b * x - c * yy - d * zz)        # q̇ = ½ q ⊗ (0, ω)
-        dz[o + 1] = 0.5 * (a * x + c * zz - d * yy)
-        dz[o + 2] = 0.5 * (a * yy - b * zz + d * x)
-        dz[o + 3] = 0.5 * (a * zz + b * yy - c * x)
-        vx, vy, vz = _cross3(x, yy, zz, z[o + 4], z[o + 5], z[o + 6])
-        dz[o + 4], dz[o + 5], dz[o + 6] = -vx, -vy, -vz   # Eq. (1), no force
-        if k == 0:
-            w = _torque_free_rates(P[IXX1], P[IYY1], P[IZZ1], P[IXY1], P[IXZ1], P[IYZ1], x, yy, zz)
-        else:
-            w = _torque_free_rates(P[IXX2], P[IYY2], P[IZZ2], P[IXY2], P[IXZ2], P[IYZ2], x, yy, zz)
-        dz[o + 7], dz[o + 8], dz[o + 9] = w[0], w[1], w[2]
-    u = _rotate(z, 0, z[4], z[5], z[6])
-    v = _rotate(z, 10, z[14], z[15], z[16])
-    dz[20], dz[21], dz[22] = u[0] - v[0], u[1] - v[1], u[2] - v[2]
-    dz[23] = z[7]
-    dz[24] = 0.0
 
 
-@njit
-def free_rhs(z, prm, t=0.0):
-    """Free flight: derivatives of the free-flight state (new array)."""
-    dz = np.empty(FREE_SIZE)
-    free_deriv(t, z, prm, dz)
-    return dz
 
 
 @njit
@@ -665,52 +500,8 @@ def phase2_to_free_state(t, y, P, z):
 
 
 # ------------------------------------------------------- pointing and clearance
-@njit
-def initial_momentum(P):
-    """Angular momentum of the whole vehicle about the system c.g. at t = 0, inertial axes
-    (= the lower-stage axes at t = 0), slug ft²/s: (I1 + I2) ω0 + m12 ρ0 × (ω0 × ρ0 + Δẋ0 x̂)."""
-    p, q, r = P[P0], P[Q0], P[R0]
-    rx, ry, rz = P[L30] + P[L1], P[EY1] - P[EY2], P[EZ1] - P[EZ2]
-    m12 = P[M1] * P[M2] / (P[M1] + P[M2])
-    wr = _cross3(p, q, r, rx, ry, rz)
-    hr = _cross3(rx, ry, rz, wr[0] + P[DX0], wr[1], wr[2])
-    ixx, iyy, izz = P[IXX1] + P[IXX2], P[IYY1] + P[IYY2], P[IZZ1] + P[IZZ2]
-    ixy, ixz, iyz = P[IXY1] + P[IXY2], P[IXZ1] + P[IXZ2], P[IYZ1] + P[IYZ2]
-    return (ixx * p - ixy * q - ixz * r + m12 * hr[0], -ixy * p + iyy * q - iyz * r + m12 * hr[1],
-            -ixz * p - iyz * q + izz * r + m12 * hr[2])
 
 
-@njit
-def circle_max_distance(cy, cz, yy, yz, zy, zz, a):
-    """Largest distance from the lower stage's geometric axis of the circle c + a (cos φ y1
-    + sin φ z1), ft: c the aft-end centre from that axis, y1, z1 the upper stage's y, z axes
-    (their lateral components in lower axes).  f(φ) = |·|² is a trigonometric polynomial
-    of degree 2: the best of 8 samples, then Newton's method on f'(φ) = 0."""
-    A, B = cy * yy + cz * yz, cy * zy + cz * zz
-    YY, ZZ, YZ = yy * yy + yz * yz, zy * zy + zz * zz, yy * zy + yz * zz
-    cc = cy * cy + cz * cz
-    best, phi = -1.0, 0.0
-    for k in range(8):
-        ph = 0.25 * math.pi * k
-        cs, sn = math.cos(ph), math.sin(ph)
-        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
-        if f > best:
-            best, phi = f, ph
-    for _ in range(8):
-        cs, sn = math.cos(phi), math.sin(phi)
-        d1 = 2.0 * a * (B * cs - A * sn) + a * a * (2.0 * (ZZ - YY) * sn * cs + 2.0 * YZ * (cs * cs - sn * sn))
-        d2 = (-2.0 * a * (A * cs + B * sn)
-              + a * a * (2.0 * (ZZ - YY) * (cs * cs - sn * sn) - 8.0 * YZ * sn * cs))
-        if not d2 < 0.0:
-            break
-        phi -= d1 / d2
-        cs, sn = math.cos(phi), math.sin(phi)
-        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
-        if f > best:
-            best = f
-        if abs(d1 / d2) < 1e-13:
-            break
-    return math.sqrt(max(best, 0.0))
 
 
 @njit
@@ -728,92 +519,17 @@ def aft_end_phase2(wk, s, P):
     return axial, math.sqrt(cy * cy + cz * cz), far
 
 
-@njit
-def aft_end_free(z, P):
-    """(axial station, radial excursion, circle's largest distance) of the aft end in free
-    flight, from the free-flight state; ft, relative to the lower stage's geometric axis."""
-    ae = P[AFT_END]
-    u = _rotate(z, 0, -ae, -P[EY1], -P[EZ1])          # aft-end centre from the upper c.g.
-    d = _rotate_t(z, 10, z[20] + u[0], z[21] + u[1], z[22] + u[2])
-    cy, cz = d[1] + P[EY2], d[2] + P[EZ2]             # from the lower geometric axis
-    y1 = _rotate(z, 0, 0.0, 1.0, 0.0)
-    z1 = _rotate(z, 0, 0.0, 0.0, 1.0)
-    y1 = _rotate_t(z, 10, y1[0], y1[1], y1[2])
-    z1 = _rotate_t(z, 10, z1[0], z1[1], z1[2])
-    far = circle_max_distance(cy, cz, y1[1], y1[2], z1[1], z1[2], P[AFT_RADIUS])
-    return d[0], math.sqrt(cy * cy + cz * cz), far
 
 
-@njit
-def aft_end_exit(t, z, P):
-    """Free-flight event: the aft-end centre passes the lower stage's forward end (rising);
-    +1 (already there: the phase is empty) when no clearance geometry is given."""
-    if not P[FORWARD_END] == P[FORWARD_END]:
-        return 1.0
-    return aft_end_free(z, P)[0] - P[FORWARD_END]
 
 
 # ---------------------------------------------- separation system in free flight (issue 16)
-@njit
-def free_axial_speed(z, P):
-    """Rear-shoe point's speed along x̂2 relative to the lower stage in free flight, ft/s
-    (ṡ's continuation: negative = the stages close again)."""
-    arm = _rotate(z, 0, P[L1], P[EY1], P[EZ1])
-    w1 = _rotate(z, 0, z[7], z[8], z[9])
-    v1 = _rotate(z, 0, z[4], z[5], z[6])
-    v2 = _rotate(z, 10, z[14], z[15], z[16])
-    c = _cross3(w1[0], w1[1], w1[2], arm[0], arm[1], arm[2])
-    dv = _rotate_t(z, 10, v1[0] - c[0] - v2[0], v1[1] - c[1] - v2[1], v1[2] - c[2] - v2[2])
-    d = _rotate_t(z, 10, z[20] - arm[0], z[21] - arm[1], z[22] - arm[2])
-    return dv[0] - (z[18] * d[2] - z[19] * d[1])         # − (ω2 × d)_x, lower axes
 
 
-@njit
-def forces_end(t, z, P):
-    """≥ 0 once every separation force that can close the gap has ended (springs past
-    their stroke, thrust tables past their last point; an upper-stage table with no
-    negative force only opens it), rising; +1 if none is given."""
-    g = math.inf
-    fo = np.empty(20)
-    if P[N_SPRINGS] > 0.0:
-        free_forces(t, z, P, fo)
-        for k in range(int(P[N_SPRINGS])):
-            g = min(g, spring_extension(P, k, fo[12 + k]) - spring_end(P, k))
-    for base in (LOWER_THRUST0, UPPER_THRUST0):
-        n = int(P[base])
-        pushes = base == UPPER_THRUST0 and P[base + 1] >= 0.0
-        for j in range(n):            # an upper stage's forward thrust only opens the gap
-            pushes = pushes and P[base + THRUST_F + j] >= 0.0
-        if n > 0 and not pushes:
-            g = min(g, t - P[base + 2] - P[base + THRUST_T + n - 1])
-    return 1.0 if g == math.inf else g
 
 
-@njit
-def free_window(t, z, P):
-    """Free-flight event (rising): the aft end passes the lower stage's forward end
-    (:func:`aft_end_exit`); with a separation system also the recontact, the rear-shoe
-    point's axial speed turning negative, and without the clearance geometry the window
-    is until the separation forces end (:func:`forces_end`)."""
-    if P[SEP_ON] == 0.0:
-        return aft_end_exit(t, z, P)
-    if P[FORWARD_END] == P[FORWARD_END]:
-        g = aft_end_free(z, P)[0] - P[FORWARD_END]
-    else:
-        g = forces_end(t, z, P)
-    return max(g, -free_axial_speed(z, P))
 
 
-@njit
-def is_recontact(t, z, P):
-    """True when :func:`free_window` ended by the recontact (the stages closing again)."""
-    if P[SEP_ON] == 0.0:
-        return False
-    if P[FORWARD_END] == P[FORWARD_END]:
-        g = aft_end_free(z, P)[0] - P[FORWARD_END]
-    else:
-        g = forces_end(t, z, P)
-    return -free_axial_speed(z, P) >= g
 
 
 @njit
@@ -834,14 +550,6 @@ def spring_extensions(t, y, phase, P):
     return out
 
 
-@njit
-def spring_work_free(t, z, P):
-    """Work the springs have done, from the free-flight state, ft lb."""
-    if P[N_SPRINGS] == 0.0:
-        return 0.0
-    fo = np.empty(20)
-    free_forces(t, z, P, fo)
-    return springs_work(P, fo[12:])
 
 
 @njit
@@ -852,86 +560,8 @@ def spring_work_rails(wk, P):
     return springs_work(P, wk[W_SEP + 15:])
 
 
-@njit
-def _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2):
-    """Kinetic energy about the system c.g. and angular momentum about it."""
-    mt = m1 + m2
-    vcm = (m1 * v1 + m2 * v2) / mt
-    t = 0.5 * (m1 * v1 @ v1 + m2 * v2 @ v2 + w1 @ (i1 @ w1) + w2 @ (i2 @ w2))
-    h = i1 @ w1 + i2 @ w2 + (m1 * m2 / mt) * _cross(rho, v1 - v2)
-    return t - 0.5 * mt * vcm @ vcm, h
 
 
-@njit
-def _outputs(Y, phase, prm, ts):
-    """Output columns :data:`OUT_NAMES` for each sample (column) of ``Y``."""
-    n = Y.shape[1]
-    out = np.zeros((len(OUT_NAMES), n))
-    ex = np.array([1.0, 0.0, 0.0])
-    i1b, i2 = _inertia1(prm), _inertia2(prm)
-    m1, m2 = prm[M1], prm[M2]
-    e1 = np.array([0.0, prm[EY1], prm[EZ1]])
-    e2 = np.array([0.0, prm[EY2], prm[EZ2]])
-    geometry = prm[AFT_END] == prm[AFT_END]
-    wk = np.empty(KANE_WORK)
-    for j in range(n):
-        y = Y[:, j].copy()
-        if phase == 3:
-            c1, c2 = quat_to_matrix(y[0:4]), quat_to_matrix(y[10:14])
-            w1b, w2b = y[7:10], y[17:20]
-            v1i, v2i = c1 @ y[4:7], c2 @ y[14:17]
-            w1i, w2i = c1 @ w1b, c2 @ w2b
-            i1i = c1 @ i1b @ c1.T
-            e, h = _energy_h(v1i, w1i, i1i, v2i, w2i, c2 @ i2 @ c2.T, y[20:23].copy(), m1, m2)
-            # Rear-shoe station along, and speed relative to, the lower stage's axis.
-            arm = c1 @ (prm[L1] * ex + e1)
-            d = c2.T @ (y[20:23] - arm) + e2
-            dv = c2.T @ (v1i + _cross(w1i, -arm) - v2i) - _cross(w2b.copy(), d - e2)
-            cosang = min(1.0, max(-1.0, c1[0, 0] * c2[0, 0] + c1[1, 0] * c2[1, 0] + c1[2, 0] * c2[2, 0]))
-            out[0:3, j] = w1b
-            out[3:6, j] = w2b
-            out[11, j], out[12, j] = dv[0], d[0]
-            out[13, j] = math.acos(cosang)
-            out[14, j], out[15, j], out[16, j] = y[23], e, y[24]
-            out[17:20, j] = h
-            out[21:24, j] = i1i @ w1i
-            if geometry:
-                out[24, j], out[25, j], out[26, j] = aft_end_free(y, prm)
-            out[27, j] = spring_work_free(ts[j], y, prm)
-            continue
-        kane(y, phase, prm, wk, ts[j])
-        shoe, tau = wk[W_SHOE:W_SHOE + 4], wk[W_TAU]
-        c = wk[W_C:W_C + 9].copy().reshape((3, 3))
-        rho, v1, w1 = wk[W_RHO:W_RHO + 3].copy(), wk[W_V1:W_V1 + 3].copy(), wk[W_W1:W_W1 + 3].copy()
-        i1 = wk[W_I1:W_I1 + 9].copy().reshape((3, 3))
-        v2, w2, s, ds = y[4:7].copy(), y[7:10].copy(), y[10], y[11]
-        c2 = quat_to_matrix(y[0:4])
-        w1b = c.T @ w1
-        e, h = _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2)
-        # Residual: lateral velocity of each shoe in contact relative to its rail
-        # point, from the bodies' own velocities (shoes and rails on the geometric axes).
-        rail_v = v2 + _cross(w2, (prm[L30] + s) * ex - e2) + ds * ex
-        shoe_v = v1 + _cross(w1, -(c @ (prm[L1] * ex + e1)))
-        resid = max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2]))
-        if phase == 1:
-            rail_v = v2 + _cross(w2, (prm[L30] + prm[SPACING] + s) * ex - e2) + ds * ex
-            shoe_v = v1 + _cross(w1, -(c @ ((prm[L1] - prm[SPACING]) * ex + e1)))
-            resid = max(resid, max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2])))
-            rel, roll, work = 0.0, y[12], y[13]
-        else:
-            rel, roll, work = math.acos(min(1.0, c[0, 0])), y[16], y[17]
-        out[0:3, j] = w1b
-        out[3:6, j] = w2
-        out[6:10, j] = shoe
-        out[10, j], out[11, j], out[12, j] = tau, ds, prm[L30] + s
-        out[13, j], out[14, j], out[15, j], out[16, j] = rel, roll, e, work
-        out[17:20, j] = c2 @ h
-        out[20, j] = resid
-        out[21:24, j] = c2 @ (i1 @ w1)
-        if geometry:
-            out[24, j], out[25, j], out[26, j] = aft_end_phase2(wk, s, prm)
-        out[27, j] = spring_work_rails(wk, prm)
-    return out
 
 
 @njit
@@ -986,102 +616,5 @@ def stall(t, y, P):
     return y[DS]
 
 
-class ExactModel:
-    """Right-hand sides, hand-offs, events and outputs of the exact model for one vehicle."""
-
-    def __init__(self, vehicle):
-        self.vehicle = vehicle
-        self.prm = params_from_vehicle(vehicle)
-
-    def initial_state(self):
-        """t = 0: see :func:`initial_state`."""
-        y = np.empty(PHASE1_SIZE)
-        initial_state(self.prm, y)
-        return y
-
-    def phase1_rhs(self, t, y):
-        """All shoes on the rails: generalized speeds [v2, ω2, ṡ]."""
-        return phase1_rhs(y, self.prm, t)
-
-    def phase2_rhs(self, t, y):
-        """Rear shoes only: generalized speeds [v2, ω2, ṡ, β̇, γ̇]."""
-        return phase2_rhs(y, self.prm, t)
-
-    def free_rhs(self, t, z):
-        """Free flight: each stage torque-free."""
-        return free_rhs(z, self.prm, t)
-
-    # ------------------------------------------------------------ hand-offs
-    def phase1_to_phase2(self, y):
-        """Front-shoe release: see :func:`phase1_to_phase2`."""
-        z = np.empty(PHASE2_SIZE)
-        phase1_to_phase2(0.0, y, self.prm, z)
-        return z
-
-    def phase2_to_free(self, y):
-        """Rear-shoe release: see :func:`phase2_to_free_state`."""
-        z = np.empty(FREE_SIZE)
-        phase2_to_free_state(0.0, np.ascontiguousarray(y, dtype=float), self.prm, z)
-        return z
-
-    def aft_end_exit(self, t, z):
-        """Free-flight event: the aft end passes the lower stage's forward end (rising)."""
-        return aft_end_exit(t, z, self.prm)
-
-    def kink_functions(self, phase):
-        """Functions ``g(t, y)`` of phase ``phase`` that cross 0 where the separation forces
-        jump or kink: each spring's end of stroke (e* − e), each thrust-table knot (issue 16)."""
-        from .params import SPRING0  # noqa: F401 (layout documented there)
-
-        P = self.prm
-        out = []
-        for k in range(int(P[N_SPRINGS])):
-            out.append(lambda t, y, k=k: float(spring_end(P, k) - spring_extensions(
-                t, np.ascontiguousarray(y, dtype=float), phase, P)[k]))
-        for base in (LOWER_THRUST0, UPPER_THRUST0):
-            for j in range(int(P[base])):
-                knot = P[base + THRUST_T + j] + P[base + 2]
-                out.append(lambda t, y, knot=knot: t - knot)
-        return out
-
-    def free_window(self, t, z):
-        """Free-flight event with a separation system: see :func:`free_window`."""
-        return free_window(t, np.ascontiguousarray(z, dtype=float), self.prm)
-
-    def is_recontact(self, t, z):
-        """True when the free-flight window ended by the recontact."""
-        return bool(is_recontact(t, np.ascontiguousarray(z, dtype=float), self.prm))
-
-    # ----------------------------------------------------------------- events
-    def front_release(self, t, y):
-        """Phase-1 event: front shoes reach the rail end, s − phase1_travel (rising)."""
-        return front_release(t, y, self.prm)
-
-    def rear_release(self, t, y):
-        """Phase-2 event: rear shoes reach the rail end, s − (travel + spacing) (rising)."""
-        return rear_release(t, y, self.prm)
-
-    def stall(self, t, y):
-        """Event: the sliding stops (binding), Δẋ = 0 (falling)."""
-        return stall(t, y, self.prm)
-
-    # ---------------------------------------------------------------- outputs
-    def outputs(self, Y, phase, t=None):
-        """Histories at the samples (columns) of ``Y``: dict of arrays.
-
-        ``angular_momentum`` is about the system c.g. in inertial axes, shape (n, 3);
-        ``upper_angular_momentum`` the upper stage's about its own c.g., inertial axes;
-        ``aft_*`` the aft end's axial station, radial excursion and the aft-end circle's
-        largest distance from the lower stage's geometric axis (NaN without the geometry).
-        """
-        Y = np.ascontiguousarray(Y, dtype=float)
-        ts = np.zeros(Y.shape[1]) if t is None else np.ascontiguousarray(np.broadcast_to(
-            np.asarray(t, dtype=float), (Y.shape[1],)))
-        out = _outputs(Y, phase, self.prm, ts)
-        d = {name: out[i] for i, name in enumerate(OUT_NAMES)}
-        d["angular_momentum"] = np.stack([d.pop("hx"), d.pop("hy"), d.pop("hz")], axis=1)
-        d["upper_angular_momentum"] = np.stack([d.pop("h1x"), d.pop("h1y"), d.pop("h1z")], axis=1)
-        if not self.vehicle.has_clearance_geometry:
-            for k in ("aft_axial", "aft_excursion", "aft_circle_max"):
-                d[k] = np.full(out.shape[1], np.nan)
-        return d
+# Split modules, re-exported here (the one name space of the exact model's kernels).
+from .exact_model import OUT_NAMES, ExactModel  # noqa: E402,F401
