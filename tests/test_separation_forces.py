@@ -333,7 +333,7 @@ def test_dispersions_of_the_separation_system():
     from pathlib import Path
     from stagesep_core.vehicle_io import load_vehicle
 
-    k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel.toml")
+    k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel-springs.toml")
     d = mc.default_dispersions("exact", k)
     for name in ("separation.spring3_force", "separation.spring0_azimuth",
                  "separation.lower_thrust_level", "separation.lower_thrust_time_shift"):
@@ -351,3 +351,16 @@ def test_dispersions_of_the_separation_system():
     P = mc._params(X[3:4], k)
     from stagesep_core.models.params import params_from_vehicle
     np.testing.assert_array_equal(P[:, 0], params_from_vehicle(v))
+
+
+def test_check_counts_a_nominal_recontact_as_an_exceedance():
+    from stagesep_core.requirements import parse_requirements
+    from stagesep_core.verdict import evaluate
+
+    v = _quiet(dx0=20.0).replace(separation=SeparationSystem(lower_thrust=_thrust(40.0)))
+    nominal = simulate(v).summary()
+    assert math.isfinite(nominal["t_recontact_s"])
+    req = parse_requirements({"limits": {"upper_lateral_rate_at_rear_release_deg_s": {"max": 8.0}}})
+    verdict = evaluate(req, nominal)
+    assert not verdict.passed and "recontact" in verdict.rows[0].note
+    assert verdict.rows[0].margin > 0.0          # the limit itself is met: the recontact fails it
