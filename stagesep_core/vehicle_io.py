@@ -280,6 +280,8 @@ def _field_problems(data: dict, units: str) -> list:
             except InputError as exc:
                 out.append(str(exc))
                 continue
+            if p.name == "conditions.dx0" and x == 0:      # release from rest: Vehicle decides
+                continue
             if not p.contains(x / p.si_factor if units == "SI" else x):   # said in the file's units
                 out.append(f"{group}.{f} = {x:g}: outside the allowed range "
                            f"{p.range_text(units == 'SI')} ({p.meaning})")
