@@ -299,7 +299,7 @@ def test_reduced_models_refuse_the_separation_system(model):
 
 def test_new_keys_are_headline_columns_and_zero_without_a_system():
     s = simulate(scanner(1)).summary()
-    assert s["spring_energy_ft_lb"] == 0.0 and math.isnan(s["t_recontact_s"])
+    assert math.isnan(s["spring_energy_ft_lb"]) and math.isnan(s["t_recontact_s"])  # no system
     assert s["separation_velocity_ft_s"] == pytest.approx(20.0 * (1 - s[
         "separation_velocity_decrease_pct"] / 100.0), rel=1e-12)
     assert {"separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s"} <= set(HEADLINE_KEYS)

@@ -51,10 +51,10 @@ HEADLINE_KEYS = (
 )
 
 #: Keys only the ``exact`` model computes (NaN from the reduced models, which do not
-#: track the stages' absolute attitudes); the last three also need the vehicle's
-#: clearance geometry (NaN without it).
+#: track the stages' absolute attitudes); the clearance keys also need the vehicle's
+#: clearance geometry, the last two a separation system (NaN without them).
 EXACT_ONLY_KEYS = ("upper_momentum_pointing_deg", "aft_end_radial_excursion_max_ft",
-                   "clearance_min_ft", "t_aft_end_exit_s", "t_recontact_s")
+                   "clearance_min_ft", "t_aft_end_exit_s", "spring_energy_ft_lb", "t_recontact_s")
 
 #: Human-readable label and unit of each headline key.
 HEADLINE_UNITS = {
@@ -196,5 +196,4 @@ def event_values():
     ev = np.zeros(len(EVENT_VALUES))
     for k in range(EV_POINTING, len(EVENT_VALUES)):
         ev[k] = np.nan
-    ev[EV_SPRING_WORK] = 0.0
     return ev
