@@ -361,6 +361,10 @@ HEADLINE_FORMATS = {
     "aft_end_radial_excursion_max_ft": ".4f",
     "clearance_min_ft": ".4f",
     "t_aft_end_exit_s": ".4f",
+    # separation system (issue 16)
+    "separation_velocity_ft_s": ".4g",
+    "spring_energy_ft_lb": ".4g",
+    "t_recontact_s": ".4f",
 }
 
 #: Short labels of the headline keys for tables (symbols, no units).
@@ -383,6 +387,10 @@ HEADLINE_LABELS = {
     "aft_end_radial_excursion_max_ft": "aft-end radial excursion",
     "clearance_min_ft": "minimum clearance",
     "t_aft_end_exit_s": "aft-end exit time",
+    # separation system (issue 16)
+    "separation_velocity_ft_s": "separation velocity at rear release",
+    "spring_energy_ft_lb": "work of the springs",
+    "t_recontact_s": "recontact time",
 }
 
 
