@@ -202,7 +202,8 @@ def test_every_headline_key_can_be_required():
     v = v.replace(upper=dataclasses.replace(v.upper, aft_end=4.0, aft_radius=0.4),
                   lower=dataclasses.replace(v.lower, forward_end=18.5, bore_radius=0.7))
     nominal = simulate(v, model="exact").summary()
-    # (t_recontact_s: NaN unless the stages close again, and a recontact fails every row)
+    # (issue 16: spring_energy_ft_lb needs springs; t_recontact_s is NaN unless the stages
+    # close again, and a recontact fails every row)
     req = parse_requirements({"limits": {k: {"max": 1e9} for k in HEADLINE_KEYS
-                                         if k != "t_recontact_s"}})
+                                         if k not in ("spring_energy_ft_lb", "t_recontact_s")}})
     assert evaluate(req, nominal).passed

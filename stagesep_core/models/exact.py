@@ -286,6 +286,22 @@ def _relative_accelerations(wk, nr):
 
 
 @njit
+def _applied(t, wk, nr, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P):
+    """Separation forces (issue 16) of :func:`kane` (:func:`.separation_forces.rail_forces`):
+    their generalized forces join the right-hand sides in the scratch, their resultant moves
+    the system c.g., and the shoes carry m1 a1 less what is applied to the upper stage.
+    Returns −F_tot/m_t (3: subtracted, so that 0 leaves a −0.0 alone) and the force and
+    moment applied to the upper stage (fy, fz, my, mz)."""
+    if P[SEP_ON] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    rail_forces(t, wk, W_C, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P, wk[W_SEP:])
+    for a in range(nr):
+        wk[_W_R + a] += wk[W_SEP + 3 + a]
+    return (-(wk[W_SEP] / mt), -(wk[W_SEP + 1] / mt), -(wk[W_SEP + 2] / mt),
+            wk[W_SEP + 10], wk[W_SEP + 11], wk[W_SEP + 13], wk[W_SEP + 14])
+
+
+@njit
 def kane(y, phase, P, wk, t=0.0):
     """Kane's equations at state ``y``; fills the scratch ``wk`` (layout ``W_*``).
 
@@ -298,9 +314,6 @@ def kane(y, phase, P, wk, t=0.0):
     linear in Q_s; the scalar equation is solved exactly for its sign pattern.
     Upper c.g. from the lower one: ρ = (l30 + s) x̂ − e2 + C_rel (l1 x̂ + e1), the
     shoes on the geometric axes, e1, e2 the c.g. offsets (0, e_y, e_z) in each stage's axes.
-    Separation forces (springs; thrust at time ``t``; issue 16): their generalized
-    forces join Q, their resultant the momentum rows, and the shoes carry m1 a1 less the
-    force applied to the upper stage (:func:`.separation_forces.rail_forces`).
     """
     m1, m2 = P[M1], P[M2]
     mt = m1 + m2
@@ -360,32 +373,21 @@ def kane(y, phase, P, wk, t=0.0):
     _jacobians(wk, rx, ry, rz, hx, hy, hz, nx, nz)
     _mass_matrix(wk, nr, m12, dbx, dby, dbz, i1b[0] + gyro[0], i1b[1] + gyro[1],
                  i1b[2] + gyro[2], g2, P)
-    sep = P[SEP_ON] != 0.0
-    if sep:
-        rail_forces(t, wk, W_C, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P, wk[W_SEP:])
-        for a in range(nr):
-            wk[_W_R + a] += wk[W_SEP + 3 + a]
+    ap = _applied(t, wk, nr, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P)   # issue 16
     _cholesky_solve(wk, nr)
     # Upper-stage acceleration a1 = v̇2 + J_v ṙ + b_a1 with v̇2 from momentum:
     # m_t v̇2 = −(m1 b_a1 + m2 b_a2) − m1 J_v ṙ; per unit Q_s the upper c.g. moves (m2/m_t) J_v w.
     jr0, jr1, jr2, jq0, jq1, jq2, al0, al1, al2, aq0, aq1, aq2 = _relative_accelerations(wk, nr)
-    vd0 = (-(m1 * ba1x + m2 * ba2[0]) - m1 * jr0) / mt
-    vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt
-    vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt
+    vd0 = (-(m1 * ba1x + m2 * ba2[0]) - m1 * jr0) / mt - ap[0]    # ap[0:3]: −F_tot/m_t
+    vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt - ap[1]
+    vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt - ap[2]
     fq = m2 / mt
-    fy_app, fz_app, my_app, mz_app = 0.0, 0.0, 0.0, 0.0
-    if sep:        # the resultant moves the system c.g.; the shoes carry the rest
-        vd0 += wk[W_SEP] / mt
-        vd1 += wk[W_SEP + 1] / mt
-        vd2 += wk[W_SEP + 2] / mt
-        fy_app, fz_app = wk[W_SEP + 10], wk[W_SEP + 11]
-        my_app, mz_app = wk[W_SEP + 13], wk[W_SEP + 14]
     # Upper-stage wrench: force m1 a1, moment I1 α1 + ω1 × I1 ω1 about its c.g.
     mo0 = _i1_times(wk, al0 + bal1x, al1 + bal1y, al2 + bal1z)
     moq = _i1_times(wk, aq0, aq1, aq2)
-    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y) - fy_app, m1 * (vd2 + jr2 + ba1z) - fz_app,
-                          m1 * fq * jq1, m1 * fq * jq2, mo0[1] + gyro[1] - my_app,
-                          mo0[2] + gyro[2] - mz_app, moq[1], moq[2], P)
+    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y) - ap[3],
+                          m1 * (vd2 + jr2 + ba1z) - ap[4], m1 * fq * jq1, m1 * fq * jq2,
+                          mo0[1] + gyro[1] - ap[5], mo0[2] + gyro[2] - ap[6], moq[1], moq[2], P)
     q_s = _friction(s0, sq, P[MU], ds)
     for k in range(4):
         wk[W_SHOE + k] = s0[k] + q_s * sq[k]
