@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from .parameters import InputError
 
 __all__ = ["Output", "OUTPUTS", "BY_KEY", "HEADLINE_KEYS", "EXACT_ONLY_KEYS", "ATTITUDES",
-           "GEOMETRY", "output", "unavailable", "check_available"]
+           "GEOMETRY", "SEPARATION", "output", "unavailable", "check_available"]
 
 #: What a model or a vehicle must represent for an output to exist:
 #: ``ATTITUDES``: the stages' absolute attitudes (the exact model; the reduced
@@ -29,10 +29,14 @@ __all__ = ["Output", "OUTPUTS", "BY_KEY", "HEADLINE_KEYS", "EXACT_ONLY_KEYS", "A
 #: geometry (upper aft end, lower bore).
 ATTITUDES = "attitudes"
 GEOMETRY = "geometry"
+#: ``SEPARATION``: the vehicle's separation system (springs or thrust tables).
+SEPARATION = "separation"
 
 _WHY = {ATTITUDES: "needs a model that tracks the stages' attitudes (exact)",
         GEOMETRY: "needs the vehicle's clearance geometry (upper.aft_end, upper.aft_radius, "
-                  "lower.forward_end, lower.bore_radius)"}
+                  "lower.forward_end, lower.bore_radius)",
+        SEPARATION: "needs the vehicle's separation system ([[springs]], [lower.thrust] or "
+                    "[upper.thrust])"}
 
 
 @dataclass(frozen=True)
@@ -73,6 +77,7 @@ class Output:
 
 
 _A, _AG = frozenset({ATTITUDES}), frozenset({ATTITUDES, GEOMETRY})
+_AS = frozenset({ATTITUDES, SEPARATION})
 
 #: Every headline number, in column order.
 OUTPUTS = (
@@ -111,6 +116,14 @@ OUTPUTS = (
     Output("clearance_min_ft", "clearance min", "minimum clearance", "length", ".4f", _AG,
            short="minimum clearance"),
     Output("t_aft_end_exit_s", "aft-end exit time", "aft-end exit time", "time", ".4f", _AG),
+    # the separation system (springs, thrust tables): models/separation_forces.py
+    Output("separation_velocity_ft_s", "separation velocity at rear release",
+           "separation velocity at rear release", "speed", ".3f", short="separation velocity"),
+    Output("spring_energy_ft_lb", "work done by the springs", "spring work", "energy", ".4g",
+           _AS, short="spring work"),
+    # NaN unless the stages close again before the aft end clears (status RECONTACT)
+    Output("t_recontact_s", "recontact time (stages close again)", "recontact time", "time",
+           ".4f", _AS),
 )
 
 #: ``{key: Output}``.
@@ -135,7 +148,7 @@ def output(key: str) -> Output:
             from None
 
 
-def unavailable(key: str, represents, has_geometry: bool) -> str:
+def unavailable(key: str, represents, has_geometry: bool, has_separation: bool = False) -> str:
     """Why ``key`` cannot be given ("" if it can): the one availability rule.
 
     Parameters
@@ -146,16 +159,20 @@ def unavailable(key: str, represents, has_geometry: bool) -> str:
         What the model represents (its entry in the model table).
     has_geometry : bool
         Whether the vehicle has its clearance geometry.
+    has_separation : bool
+        Whether the vehicle has a separation system (springs or thrust tables).
     """
-    have = set(represents) | ({GEOMETRY} if has_geometry else set())
+    have = (set(represents) | ({GEOMETRY} if has_geometry else set())
+            | ({SEPARATION} if has_separation else set()))
     missing = sorted(output(key).requires - have)
     return "; ".join(_WHY[m] for m in missing)
 
 
-def check_available(keys, model: str, represents, has_geometry: bool, what: str = "output"):
+def check_available(keys, model: str, represents, has_geometry: bool, what: str = "output",
+                    has_separation: bool = False):
     """``InputError`` for the first of ``keys`` that cannot be given, naming it and why."""
     for key in keys:
-        why = unavailable(key, represents, has_geometry)
+        why = unavailable(key, represents, has_geometry, has_separation)
         if why:
             raise InputError(what, key, f"is not computed with model {model!r} for this "
                                         f"vehicle: it {why}")

@@ -45,10 +45,42 @@ def build_phases(vehicle: Vehicle, model: str):
     return model_entry(model).one_case(vehicle)
 
 
+def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
+    """solve_ivp restarted at each kink of ``phase.kinks`` (each fires once): the
+    pieces' dense outputs joined into one callable, and the last piece's solution."""
+    kinks = list(phase.kinks)
+    pieces = []
+    while True:
+        sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                        events=(events + kinks) or None, dense_output=True)
+        pieces.append(sol)
+        main = any(len(sol.t_events[i]) for i in range(len(events)))
+        fired = [k for i, k in enumerate(kinks) if len(sol.t_events[len(events) + i])]
+        if sol.status != 1 or main or not fired:
+            break
+        t0, y0 = sol.t[-1], sol.y[:, -1]
+        kinks = [k for k in kinks if k not in fired]
+    if len(pieces) == 1:
+        return sol, sol.sol
+    ends = np.array([p.t[-1] for p in pieces])
+    fns = [p.sol for p in pieces]
+
+    def dense(ts):
+        ts = np.atleast_1d(ts)
+        which = np.minimum(np.searchsorted(ends, ts), len(fns) - 1)
+        return np.column_stack([fns[w](t) for w, t in zip(which, ts)])
+    return sol, dense
+
+
 def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     events = [e for e in (phase.release, phase.stall) if e is not None]
-    sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
-                    events=events or None, dense_output=True)
+    if phase.kinks:
+        sol, dense = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
+        sol.sol = dense
+        sol.t_events = sol.t_events[:len(events)]
+    else:
+        sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
+                        events=events or None, dense_output=True)
     if sol.status == -1:
         raise RuntimeError(f"integration failed in phase {phase.number}: {sol.message}")
     t1 = sol.t[-1]
@@ -136,26 +168,33 @@ def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: 
     # Hand-off: rear shoes free.
     y = m.phase2_to_free(y)
     p3 = m.free()
-    t_exit = float("nan")
+    t_exit = t_recontact = float("nan")
+    t_window = t_rear
     if p3.release is not None:
         # Free flight until the aft-end exit (the clearance window), then the rest of
         # free_flight_time without repeating the exit sample (nothing jumps there).
         if p3.release(t, y) < 0.0:
             ts, Y, t, y = _integrate(p3, t, y, t + t_max, rtol, atol, max_output_step)
             pieces.append((3, ts, p3.outputs(ts, Y)))
-        t_exit = t
+        if getattr(m, "is_recontact", None) is not None and m.is_recontact(t, y):
+            t_recontact = t
+        elif vehicle.has_clearance_geometry:
+            t_exit = t
+        t_window = t
         p3.release = None
     if t_rear + free_flight_time > t:
         ts, Y, t, y = _integrate(p3, t, y, t_rear + free_flight_time, rtol, atol, max_output_step)
         keep = slice(1, None) if pieces[-1][0] == 3 else slice(None)
         pieces.append((3, ts[keep], p3.outputs(ts[keep], Y[:, keep])))
-    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit)
+    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit, t_recontact, t_window)
 
 
-def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan")):
+def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan"),
+              t_recontact=float("nan"), t_window=float("nan")):
     """Join the phases' outputs into one :class:`SeparationResult`."""
     optional = ("energy", "friction_work", "angular_momentum", "constraint_residual",
-                "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max")
+                "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max",
+                "spring_work")
     keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
     cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
                                                  (len(ts),) + np.shape(out[key])[1:])
@@ -164,4 +203,5 @@ def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan")):
     phase = np.concatenate([np.full(len(ts), k) for k, ts, _ in pieces])
     return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
                             t_front_release=float(t_front), t_rear_release=float(t_rear),
-                            t_aft_end_exit=float(t_exit), **cols)
+                            t_aft_end_exit=float(t_exit), t_recontact=float(t_recontact),
+                            t_window_end=float(t_window), **cols)

@@ -26,10 +26,14 @@ import numpy as np
 
 from .outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS
 
-__all__ = ["OK", "STALLED", "SPIN_REVERSED", "NONFINITE", "INVALID", "INTEGRATION", "FAILED",
+__all__ = ["OK", "RECONTACT", "STALLED", "SPIN_REVERSED", "NONFINITE", "INVALID", "INTEGRATION", "FAILED",
            "TEXT", "text", "untrusted_row", "distrust", "TRUST_RULE"]
 
 OK = 0
+#: The engine's phase 3 (free flight), kind 5: the relative axial velocity turned negative
+#: before the aft end cleared the lower stage -- the stages close again.  The case keeps its
+#: numbers (``t_recontact_s`` says when); every requirement counts it as an exceedance.
+RECONTACT = 25
 # The runners' codes (90-99).
 INVALID = 90            # the case's input was refused
 SPIN_REVERSED = 91      # trust rule: spin at rear release not positive
@@ -52,6 +56,8 @@ TEXT = {
     21: "phase 3: no event (aft-end exit) before t_max",
     22: "phase 3: step size underflow",
     24: "phase 3: step limit reached",
+    RECONTACT: "recontact: the stages close again (relative axial velocity turned negative "
+               "before the aft end cleared the lower stage)",
     # runners
     INVALID: "invalid input",
     SPIN_REVERSED: "no result: spin at rear release not positive (the coning angle of Eq. (60) "

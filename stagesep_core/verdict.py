@@ -381,7 +381,7 @@ def _status_counts(status: np.ndarray) -> dict:
 
 
 def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
-         c_decide=None) -> VerdictRow:
+         c_decide=None, recontact: str = "") -> VerdictRow:
     limit = float(getattr(lim, side))
     value = math.nan if not nominal or nominal.get(lim.key) is None else float(nominal[lim.key])
     note = nominal_note
@@ -392,6 +392,8 @@ def _row(lim: Limit, side: str, nominal, nominal_note: str, samples, req,
         margin = rel = None
         ok = False
         note = note or "nominal value is not finite"
+    if recontact:                 # issue 16: a recontact exceeds every requirement
+        ok, note = False, recontact
     st = None
     if samples is not None:
         vals = np.asarray(samples.column(lim.key), dtype=float)
@@ -454,7 +456,10 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
                              + ", ".join(sorted(avail)))
     note = f"nominal run failed: {nominal_error}" if not nominal else ""
     c_decide = requirements.confidence if confidence is None else confidence
-    rows = [_row(lim, side, nominal, note, samples, requirements, c_decide)
+    t_rc = float((nominal or {}).get("t_recontact_s", math.nan))
+    recontact = (f"nominal recontact at t = {t_rc:.4g} s (the stages close again): an "
+                 "exceedance of every requirement") if math.isfinite(t_rc) else ""
+    rows = [_row(lim, side, nominal, note, samples, requirements, c_decide, recontact)
             for lim in requirements.limits for side in lim.sides]
     v = Verdict(rows=rows, requirements=requirements,
                 vehicle=vehicle or str((nominal or {}).get("vehicle", "")),

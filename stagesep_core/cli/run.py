@@ -13,21 +13,21 @@ from .errors import NoResult
 __all__ = ["register", "table"]
 
 
-#: Headline keys only the exact model gives (the upper stage's angular momentum).
-_EXACT_ONLY = ("upper_momentum_pointing_deg", "upper_coning_half_angle_deg")
+def _missing_note(summary: dict, vehicle) -> str:
+    """Why the keys shown as ``--`` have no number ('' if every key has one): the outputs
+    registry's availability rule for this model and vehicle."""
+    from ..models.table import unavailable_outputs
 
-
-def _missing_note(summary: dict) -> str:
-    """Why the keys shown as ``--`` have no number ('' if every key has one)."""
+    why = unavailable_outputs(summary["model"], vehicle)
     missing = [k for k in HEADLINE_KEYS if summary[k] != summary[k]]
-    if not missing:
-        return ""
-    why = []
-    if any(k in _EXACT_ONLY for k in missing) and summary["model"] != "exact":
-        why.append("pointing needs the exact model")
-    if any(k not in _EXACT_ONLY for k in missing):
-        why.append("clearance needs the vehicle's aft-end and bore geometry")
-    return "  (--: not computed: " + "; ".join(why or ["not given by this model"]) + ")"
+    reasons = {}
+    for k in missing:
+        if k in why:
+            reasons.setdefault(why[k], []).append(HEADLINE_UNITS[k][0])
+    text = [f"{', '.join(labels)}: {reason}" for reason, labels in reasons.items()]
+    if "t_recontact_s" in missing and "t_recontact_s" not in why:
+        text.append("recontact time: the stages did not close again")
+    return ("  (--: " + "; ".join(text) + ")") if text else ""
 
 
 def table(summary: dict, vehicle, units: str = "US", note: str = "") -> str:
@@ -43,9 +43,12 @@ def table(summary: dict, vehicle, units: str = "US", note: str = "") -> str:
         value = headline_value(k, summary[k], units)
         shown = f"{value:>12.4f}" if value == value else f"{'--':>12}"   # NaN: not computed
         lines.append(f"  {label:<{width}}  {shown}  {headline_unit(k, units)}")
-    missing = _missing_note(summary)
+    missing = _missing_note(summary, vehicle)
     if missing:
         lines.append(missing)
+    if summary.get("t_recontact_s", float("nan")) == summary.get("t_recontact_s"):
+        lines.append(f"  RECONTACT: the stages close again at t = {summary['t_recontact_s']:.4f} s "
+                     "(relative axial velocity negative before the aft end cleared)")
     return "\n".join(lines)
 
 

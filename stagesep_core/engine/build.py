@@ -31,6 +31,7 @@ import numpy as np
 
 from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
 from ..parameters import InputError
+from ..statuses import RECONTACT
 from .model import BatchModel, never_stall, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
@@ -271,6 +272,9 @@ class BatchEngine:
         steps = np.zeros(n, np.int64)
         self._solve(P, float(rtol), float(atol), float(t_max), bool(refine_peaks), out,
                     status, steps)
+        if "t_recontact_s" in self.model.columns:     # recontact: its own status, numbers kept
+            rc = (status == 0) & np.isfinite(out[:, self.model.columns.index("t_recontact_s")])
+            status[rc] = RECONTACT
         if self.model.trust is not None:        # the trust rule, at the source
             self.model.trust(out, status)
         return BatchOutput(tuple(self.model.columns), out, status, steps)

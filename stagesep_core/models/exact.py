@@ -38,10 +38,19 @@ from .._jit import njit
 __all__ = ["ExactModel"]
 
 from .params import (  # the one parameter layout
-    AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2, IXY1, IXY2, IXZ1,
-    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, P0, Q0, R0, SPACING, TRAVEL,
-    U1, params_from_vehicle,
+    AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, IXX1, IXX2, IXY1, IXY2, IXZ1,
+    IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, N_SPRINGS, P0, Q0, R0,
+    SEP_ON, SPACING, TRAVEL, U1,
 )
+from .separation_forces import rail_forces, spring_extension, springs_work
+# free flight and geometry: split into .exact_free, one name space here
+from .exact_free import (  # noqa: F401 (re-exported)
+    FREE_SIZE, aft_end_exit, aft_end_free, circle_max_distance, forces_end, free_axial_speed,
+    free_deriv, free_forces, free_rhs, free_window, initial_momentum, is_recontact,
+    spring_work_free,
+)
+from .exact_free import cross3 as _cross3, rotate as _rotate, rotate_t as _rotate_t  # noqa: F401
+from .exact_free import torque_free_rates as _torque_free_rates  # noqa: F401
 
 # State layouts (indices).
 Q2, V2, W2 = slice(0, 4), slice(4, 7), slice(7, 10)
@@ -51,18 +60,8 @@ BETA, GAMMA, DBETA, DGAMMA = 12, 13, 14, 15
 PHASE2_SIZE = 18          # q2(4), v2(3), ω2(3), s, ṡ, β, γ, β̇, γ̇, roll, work
 ROLL1, WORK1 = 12, 13
 ROLL2, WORK2 = 16, 17
-FREE_SIZE = 25            # q1(4), v1(3), ω1(3), q2(4), v2(3), ω2(3), R1 − R2 (3), roll, work
-#: Output columns of :func:`_outputs`.
-OUT_NAMES = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2", "friction",
-             "dx", "l3", "relative_angle", "roll", "energy", "friction_work",
-             "hx", "hy", "hz", "constraint_residual",
-             "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max")
 
 
-@njit
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 @njit
@@ -76,18 +75,8 @@ def quat_to_matrix(q):
         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-@njit
-def _inertia1(prm):
-    """Upper-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
-    return np.array([[prm[IXX1], -prm[IXY1], -prm[IXZ1]], [-prm[IXY1], prm[IYY1], -prm[IYZ1]],
-                     [-prm[IXZ1], -prm[IYZ1], prm[IZZ1]]])
 
 
-@njit
-def _inertia2(prm):
-    """Lower-stage inertia matrix in its body axes, Eq. (2) convention (−products off the diagonal)."""
-    return np.array([[prm[IXX2], -prm[IXY2], -prm[IXZ2]], [-prm[IXY2], prm[IYY2], -prm[IYZ2]],
-                     [-prm[IXZ2], -prm[IYZ2], prm[IZZ2]]])
 
 
 # Scratch layout of :func:`kane` (one float array of :data:`KANE_WORK` slots).
@@ -105,12 +94,10 @@ _W_M = 77         # reduced mass matrix, 6 × 6
 _W_R = 113        # right-hand sides, 6 × 2 (forces; unit friction)
 _W_G1 = 125       # I1 b_α1 + ω1 × I1 ω1 (3)
 _W_BA = 128       # b_a1 (3)
-KANE_WORK = 131
+W_SEP = 131       # separation forces (issue 16): rail_forces' output (15 + 8 springs)
+KANE_WORK = 154
 
 
-@njit
-def _cross3(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
 @njit
@@ -299,7 +286,23 @@ def _relative_accelerations(wk, nr):
 
 
 @njit
-def kane(y, phase, P, wk):
+def _applied(t, wk, nr, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P):
+    """Separation forces (issue 16) of :func:`kane` (:func:`.separation_forces.rail_forces`):
+    their generalized forces join the right-hand sides in the scratch, their resultant moves
+    the system c.g., and the shoes carry m1 a1 less what is applied to the upper stage.
+    Returns −F_tot/m_t (3: subtracted, so that 0 leaves a −0.0 alone) and the force and
+    moment applied to the upper stage (fy, fz, my, mz)."""
+    if P[SEP_ON] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    rail_forces(t, wk, W_C, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P, wk[W_SEP:])
+    for a in range(nr):
+        wk[_W_R + a] += wk[W_SEP + 3 + a]
+    return (-(wk[W_SEP] / mt), -(wk[W_SEP + 1] / mt), -(wk[W_SEP + 2] / mt),
+            wk[W_SEP + 10], wk[W_SEP + 11], wk[W_SEP + 13], wk[W_SEP + 14])
+
+
+@njit
+def kane(y, phase, P, wk, t=0.0):
     """Kane's equations at state ``y``; fills the scratch ``wk`` (layout ``W_*``).
 
     Σ_i J_viᵀ m_i a_i + J_ωiᵀ (I_i α_i + ω_i × I_i ω_i) = Q, generalized speeds
@@ -370,20 +373,21 @@ def kane(y, phase, P, wk):
     _jacobians(wk, rx, ry, rz, hx, hy, hz, nx, nz)
     _mass_matrix(wk, nr, m12, dbx, dby, dbz, i1b[0] + gyro[0], i1b[1] + gyro[1],
                  i1b[2] + gyro[2], g2, P)
+    ap = _applied(t, wk, nr, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P)   # issue 16
     _cholesky_solve(wk, nr)
     # Upper-stage acceleration a1 = v̇2 + J_v ṙ + b_a1 with v̇2 from momentum:
     # m_t v̇2 = −(m1 b_a1 + m2 b_a2) − m1 J_v ṙ; per unit Q_s the upper c.g. moves (m2/m_t) J_v w.
     jr0, jr1, jr2, jq0, jq1, jq2, al0, al1, al2, aq0, aq1, aq2 = _relative_accelerations(wk, nr)
-    vd0 = (-(m1 * ba1x + m2 * ba2[0]) - m1 * jr0) / mt
-    vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt
-    vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt
+    vd0 = (-(m1 * ba1x + m2 * ba2[0]) - m1 * jr0) / mt - ap[0]    # ap[0:3]: −F_tot/m_t
+    vd1 = (-(m1 * ba1y + m2 * ba2[1]) - m1 * jr1) / mt - ap[1]
+    vd2 = (-(m1 * ba1z + m2 * ba2[2]) - m1 * jr2) / mt - ap[2]
     fq = m2 / mt
     # Upper-stage wrench: force m1 a1, moment I1 α1 + ω1 × I1 ω1 about its c.g.
     mo0 = _i1_times(wk, al0 + bal1x, al1 + bal1y, al2 + bal1z)
     moq = _i1_times(wk, aq0, aq1, aq2)
-    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y), m1 * (vd2 + jr2 + ba1z),
-                          m1 * fq * jq1, m1 * fq * jq2, mo0[1] + gyro[1], mo0[2] + gyro[2],
-                          moq[1], moq[2], P)
+    s0, sq = _shoe_forces(phase, m1 * (vd1 + jr1 + ba1y) - ap[3],
+                          m1 * (vd2 + jr2 + ba1z) - ap[4], m1 * fq * jq1, m1 * fq * jq2,
+                          mo0[1] + gyro[1] - ap[5], mo0[2] + gyro[2] - ap[6], moq[1], moq[2], P)
     q_s = _friction(s0, sq, P[MU], ds)
     for k in range(4):
         wk[W_SHOE + k] = s0[k] + q_s * sq[k]
@@ -419,7 +423,7 @@ def _shared_derivatives(y, wk, dy):
 def phase1_deriv(t, y, P, dy):
     """All shoes on the rails: fills ``dy`` with the derivatives of the phase-1 state."""
     wk = np.empty(KANE_WORK)
-    kane(y, 1, P, wk)
+    kane(y, 1, P, wk, t)
     _shared_derivatives(y, wk, dy)
     dy[12] = y[7]                           # roll: ∫p dt
     dy[13] = wk[W_TAU] * abs(y[11])         # friction work
@@ -429,7 +433,7 @@ def phase1_deriv(t, y, P, dy):
 def phase2_deriv(t, y, P, dy):
     """Rear shoes only: fills ``dy`` with the derivatives of the phase-2 state."""
     wk = np.empty(KANE_WORK)
-    kane(y, 2, P, wk)
+    kane(y, 2, P, wk, t)
     _shared_derivatives(y, wk, dy)
     dy[12], dy[13] = y[14], y[15]
     dy[14], dy[15] = wk[W_UDOT + 7], wk[W_UDOT + 8]
@@ -439,90 +443,35 @@ def phase2_deriv(t, y, P, dy):
 
 
 @njit
-def phase1_rhs(y, prm):
+def phase1_rhs(y, prm, t=0.0):
     """All shoes on the rails: derivatives of the phase-1 state (new array)."""
     dy = np.empty(PHASE1_SIZE)
-    phase1_deriv(0.0, y, prm, dy)
+    phase1_deriv(t, y, prm, dy)
     return dy
 
 
 @njit
-def phase2_rhs(y, prm):
+def phase2_rhs(y, prm, t=0.0):
     """Rear shoes only: derivatives of the phase-2 state (new array)."""
     dy = np.empty(PHASE2_SIZE)
-    phase2_deriv(0.0, y, prm, dy)
+    phase2_deriv(t, y, prm, dy)
     return dy
 
 
-@njit
-def _torque_free_rates(ixx, iyy, izz, ixy, ixz, iyz, p, q, r):
-    """ω̇ = I⁻¹ (−ω × I ω) of a torque-free body, Eq. (2) with the full tensor
-    I = [[ixx, −ixy, −ixz], [−ixy, iyy, −iyz], [−ixz, −iyz, izz]] (Cramer's rule)."""
-    a, b, c = ixx, -ixy, -ixz
-    d, e, f = iyy, -iyz, izz
-    hx, hy, hz = a * p + b * q + c * r, b * p + d * q + e * r, c * p + e * q + f * r
-    bx, by, bz = _cross3(hx, hy, hz, p, q, r)          # −ω × Iω = (Iω) × ω
-    # symmetric [[a, b, c], [b, d, e], [c, e, f]]: adjugate / determinant
-    A00, A01, A02 = d * f - e * e, c * e - b * f, b * e - c * d
-    A11, A12, A22 = a * f - c * c, b * c - a * e, a * d - b * b
-    det = a * A00 + b * A01 + c * A02
-    return ((A00 * bx + A01 * by + A02 * bz) / det, (A01 * bx + A11 * by + A12 * bz) / det,
-            (A02 * bx + A12 * by + A22 * bz) / det)
 
 
-@njit
-def _rotate(q, o, x, y, z):
-    """C(q) (x, y, z), C the body-to-inertial matrix of the quaternion q[o:o+4] (normalized)."""
-    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
-    nrm = math.sqrt(w * w + a * a + b * b + c * c)
-    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
-    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b - w * c) * y + 2 * (a * c + w * b) * z,
-            2 * (a * b + w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c - w * a) * z,
-            2 * (a * c - w * b) * x + 2 * (b * c + w * a) * y + (1 - 2 * (a * a + b * b)) * z)
 
 
-@njit
-def _rotate_t(q, o, x, y, z):
-    """C(q)ᵀ (x, y, z): inertial components into body axes."""
-    w, a, b, c = q[o], q[o + 1], q[o + 2], q[o + 3]
-    nrm = math.sqrt(w * w + a * a + b * b + c * c)
-    w, a, b, c = w / nrm, a / nrm, b / nrm, c / nrm
-    return ((1 - 2 * (b * b + c * c)) * x + 2 * (a * b + w * c) * y + 2 * (a * c - w * b) * z,
-            2 * (a * b - w * c) * x + (1 - 2 * (a * a + c * c)) * y + 2 * (b * c + w * a) * z,
-            2 * (a * c + w * b) * x + 2 * (b * c - w * a) * y + (1 - 2 * (a * a + b * b)) * z)
 
 
-@njit
-def free_deriv(t, z, P, dz):
-    """Free flight, torque-free rigid bodies (Eqs. 1-2 applied to each stage): fills ``dz``."""
-    for k in range(2):
-        o = 10 * k
-        x, yy, zz = z[o + 7], z[o + 8], z[o + 9]
-        a, b, c, d = z[o], z[o + 1], z[o + 2], z[o + 3]
-        dz[o] = 0.5 * (-b * x - c * yy - d * zz)        # q̇ = ½ q ⊗ (0, ω)
-        dz[o + 1] = 0.5 * (a * x + c * zz - d * yy)
-        dz[o + 2] = 0.5 * (a * yy - b * zz + d * x)
-        dz[o + 3] = 0.5 * (a * zz + b * yy - c * x)
-        vx, vy, vz = _cross3(x, yy, zz, z[o + 4], z[o + 5], z[o + 6])
-        dz[o + 4], dz[o + 5], dz[o + 6] = -vx, -vy, -vz   # Eq. (1), no force
-        if k == 0:
-            w = _torque_free_rates(P[IXX1], P[IYY1], P[IZZ1], P[IXY1], P[IXZ1], P[IYZ1], x, yy, zz)
-        else:
-            w = _torque_free_rates(P[IXX2], P[IYY2], P[IZZ2], P[IXY2], P[IXZ2], P[IYZ2], x, yy, zz)
-        dz[o + 7], dz[o + 8], dz[o + 9] = w[0], w[1], w[2]
-    u = _rotate(z, 0, z[4], z[5], z[6])
-    v = _rotate(z, 10, z[14], z[15], z[16])
-    dz[20], dz[21], dz[22] = u[0] - v[0], u[1] - v[1], u[2] - v[2]
-    dz[23] = z[7]
-    dz[24] = 0.0
 
 
-@njit
-def free_rhs(z, prm):
-    """Free flight: derivatives of the free-flight state (new array)."""
-    dz = np.empty(FREE_SIZE)
-    free_deriv(0.0, z, prm, dz)
-    return dz
+
+
+
+
+
+
 
 
 @njit
@@ -553,52 +502,8 @@ def phase2_to_free_state(t, y, P, z):
 
 
 # ------------------------------------------------------- pointing and clearance
-@njit
-def initial_momentum(P):
-    """Angular momentum of the whole vehicle about the system c.g. at t = 0, inertial axes
-    (= the lower-stage axes at t = 0), slug ft²/s: (I1 + I2) ω0 + m12 ρ0 × (ω0 × ρ0 + Δẋ0 x̂)."""
-    p, q, r = P[P0], P[Q0], P[R0]
-    rx, ry, rz = P[L30] + P[L1], P[EY1] - P[EY2], P[EZ1] - P[EZ2]
-    m12 = P[M1] * P[M2] / (P[M1] + P[M2])
-    wr = _cross3(p, q, r, rx, ry, rz)
-    hr = _cross3(rx, ry, rz, wr[0] + P[DX0], wr[1], wr[2])
-    ixx, iyy, izz = P[IXX1] + P[IXX2], P[IYY1] + P[IYY2], P[IZZ1] + P[IZZ2]
-    ixy, ixz, iyz = P[IXY1] + P[IXY2], P[IXZ1] + P[IXZ2], P[IYZ1] + P[IYZ2]
-    return (ixx * p - ixy * q - ixz * r + m12 * hr[0], -ixy * p + iyy * q - iyz * r + m12 * hr[1],
-            -ixz * p - iyz * q + izz * r + m12 * hr[2])
 
 
-@njit
-def circle_max_distance(cy, cz, yy, yz, zy, zz, a):
-    """Largest distance from the lower stage's geometric axis of the circle c + a (cos φ y1
-    + sin φ z1), ft: c the aft-end centre from that axis, y1, z1 the upper stage's y, z axes
-    (their lateral components in lower axes).  f(φ) = |·|² is a trigonometric polynomial
-    of degree 2: the best of 8 samples, then Newton's method on f'(φ) = 0."""
-    A, B = cy * yy + cz * yz, cy * zy + cz * zz
-    YY, ZZ, YZ = yy * yy + yz * yz, zy * zy + zz * zz, yy * zy + yz * zz
-    cc = cy * cy + cz * cz
-    best, phi = -1.0, 0.0
-    for k in range(8):
-        ph = 0.25 * math.pi * k
-        cs, sn = math.cos(ph), math.sin(ph)
-        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
-        if f > best:
-            best, phi = f, ph
-    for _ in range(8):
-        cs, sn = math.cos(phi), math.sin(phi)
-        d1 = 2.0 * a * (B * cs - A * sn) + a * a * (2.0 * (ZZ - YY) * sn * cs + 2.0 * YZ * (cs * cs - sn * sn))
-        d2 = (-2.0 * a * (A * cs + B * sn)
-              + a * a * (2.0 * (ZZ - YY) * (cs * cs - sn * sn) - 8.0 * YZ * sn * cs))
-        if not d2 < 0.0:
-            break
-        phi -= d1 / d2
-        cs, sn = math.cos(phi), math.sin(phi)
-        f = cc + 2.0 * a * (A * cs + B * sn) + a * a * (YY * cs * cs + ZZ * sn * sn + 2.0 * YZ * cs * sn)
-        if f > best:
-            best = f
-        if abs(d1 / d2) < 1e-13:
-            break
-    return math.sqrt(max(best, 0.0))
 
 
 @njit
@@ -616,109 +521,49 @@ def aft_end_phase2(wk, s, P):
     return axial, math.sqrt(cy * cy + cz * cz), far
 
 
-@njit
-def aft_end_free(z, P):
-    """(axial station, radial excursion, circle's largest distance) of the aft end in free
-    flight, from the free-flight state; ft, relative to the lower stage's geometric axis."""
-    ae = P[AFT_END]
-    u = _rotate(z, 0, -ae, -P[EY1], -P[EZ1])          # aft-end centre from the upper c.g.
-    d = _rotate_t(z, 10, z[20] + u[0], z[21] + u[1], z[22] + u[2])
-    cy, cz = d[1] + P[EY2], d[2] + P[EZ2]             # from the lower geometric axis
-    y1 = _rotate(z, 0, 0.0, 1.0, 0.0)
-    z1 = _rotate(z, 0, 0.0, 0.0, 1.0)
-    y1 = _rotate_t(z, 10, y1[0], y1[1], y1[2])
-    z1 = _rotate_t(z, 10, z1[0], z1[1], z1[2])
-    far = circle_max_distance(cy, cz, y1[1], y1[2], z1[1], z1[2], P[AFT_RADIUS])
-    return d[0], math.sqrt(cy * cy + cz * cz), far
+
+
+
+
+# ---------------------------------------------- separation system in free flight (issue 16)
+
+
+
+
+
+
 
 
 @njit
-def aft_end_exit(t, z, P):
-    """Free-flight event: the aft-end centre passes the lower stage's forward end (rising);
-    +1 (already there: the phase is empty) when no clearance geometry is given."""
-    if not P[FORWARD_END] == P[FORWARD_END]:
-        return 1.0
-    return aft_end_free(z, P)[0] - P[FORWARD_END]
-
-
-@njit
-def _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2):
-    """Kinetic energy about the system c.g. and angular momentum about it."""
-    mt = m1 + m2
-    vcm = (m1 * v1 + m2 * v2) / mt
-    t = 0.5 * (m1 * v1 @ v1 + m2 * v2 @ v2 + w1 @ (i1 @ w1) + w2 @ (i2 @ w2))
-    h = i1 @ w1 + i2 @ w2 + (m1 * m2 / mt) * _cross(rho, v1 - v2)
-    return t - 0.5 * mt * vcm @ vcm, h
-
-
-@njit
-def _outputs(Y, phase, prm):
-    """Output columns :data:`OUT_NAMES` for each sample (column) of ``Y``."""
-    n = Y.shape[1]
-    out = np.zeros((len(OUT_NAMES), n))
-    ex = np.array([1.0, 0.0, 0.0])
-    i1b, i2 = _inertia1(prm), _inertia2(prm)
-    m1, m2 = prm[M1], prm[M2]
-    e1 = np.array([0.0, prm[EY1], prm[EZ1]])
-    e2 = np.array([0.0, prm[EY2], prm[EZ2]])
-    geometry = prm[AFT_END] == prm[AFT_END]
-    wk = np.empty(KANE_WORK)
-    for j in range(n):
-        y = Y[:, j].copy()
-        if phase == 3:
-            c1, c2 = quat_to_matrix(y[0:4]), quat_to_matrix(y[10:14])
-            w1b, w2b = y[7:10], y[17:20]
-            v1i, v2i = c1 @ y[4:7], c2 @ y[14:17]
-            w1i, w2i = c1 @ w1b, c2 @ w2b
-            i1i = c1 @ i1b @ c1.T
-            e, h = _energy_h(v1i, w1i, i1i, v2i, w2i, c2 @ i2 @ c2.T, y[20:23].copy(), m1, m2)
-            # Rear-shoe station along, and speed relative to, the lower stage's axis.
-            arm = c1 @ (prm[L1] * ex + e1)
-            d = c2.T @ (y[20:23] - arm) + e2
-            dv = c2.T @ (v1i + _cross(w1i, -arm) - v2i) - _cross(w2b.copy(), d - e2)
-            cosang = min(1.0, max(-1.0, c1[0, 0] * c2[0, 0] + c1[1, 0] * c2[1, 0] + c1[2, 0] * c2[2, 0]))
-            out[0:3, j] = w1b
-            out[3:6, j] = w2b
-            out[11, j], out[12, j] = dv[0], d[0]
-            out[13, j] = math.acos(cosang)
-            out[14, j], out[15, j], out[16, j] = y[23], e, y[24]
-            out[17:20, j] = h
-            out[21:24, j] = i1i @ w1i
-            if geometry:
-                out[24, j], out[25, j], out[26, j] = aft_end_free(y, prm)
-            continue
-        kane(y, phase, prm, wk)
-        shoe, tau = wk[W_SHOE:W_SHOE + 4], wk[W_TAU]
-        c = wk[W_C:W_C + 9].copy().reshape((3, 3))
-        rho, v1, w1 = wk[W_RHO:W_RHO + 3].copy(), wk[W_V1:W_V1 + 3].copy(), wk[W_W1:W_W1 + 3].copy()
-        i1 = wk[W_I1:W_I1 + 9].copy().reshape((3, 3))
-        v2, w2, s, ds = y[4:7].copy(), y[7:10].copy(), y[10], y[11]
-        c2 = quat_to_matrix(y[0:4])
-        w1b = c.T @ w1
-        e, h = _energy_h(v1, w1, i1, v2, w2, i2, rho, m1, m2)
-        # Residual: lateral velocity of each shoe in contact relative to its rail
-        # point, from the bodies' own velocities (shoes and rails on the geometric axes).
-        rail_v = v2 + _cross(w2, (prm[L30] + s) * ex - e2) + ds * ex
-        shoe_v = v1 + _cross(w1, -(c @ (prm[L1] * ex + e1)))
-        resid = max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2]))
-        if phase == 1:
-            rail_v = v2 + _cross(w2, (prm[L30] + prm[SPACING] + s) * ex - e2) + ds * ex
-            shoe_v = v1 + _cross(w1, -(c @ ((prm[L1] - prm[SPACING]) * ex + e1)))
-            resid = max(resid, max(abs(shoe_v[1] - rail_v[1]), abs(shoe_v[2] - rail_v[2])))
-            rel, roll, work = 0.0, y[12], y[13]
-        else:
-            rel, roll, work = math.acos(min(1.0, c[0, 0])), y[16], y[17]
-        out[0:3, j] = w1b
-        out[3:6, j] = w2
-        out[6:10, j] = shoe
-        out[10, j], out[11, j], out[12, j] = tau, ds, prm[L30] + s
-        out[13, j], out[14, j], out[15, j], out[16, j] = rel, roll, e, work
-        out[17:20, j] = c2 @ h
-        out[20, j] = resid
-        out[21:24, j] = c2 @ (i1 @ w1)
-        if geometry:
-            out[24, j], out[25, j], out[26, j] = aft_end_phase2(wk, s, prm)
+def spring_extensions(t, y, phase, P):
+    """Each spring's extension from a state of phase 1, 2 or 3 (free flight), ft."""
+    n = int(P[N_SPRINGS])
+    out = np.zeros(max(n, 1))
+    if phase == 3:
+        fo = np.empty(20)
+        free_forces(t, y, P, fo)
+        for k in range(n):
+            out[k] = spring_extension(P, k, fo[12 + k])
+    else:
+        wk = np.empty(KANE_WORK)
+        kane(y, phase, P, wk, t)
+        for k in range(n):
+            out[k] = spring_extension(P, k, wk[W_SEP + 15 + k])
     return out
+
+
+
+
+@njit
+def spring_work_rails(wk, P):
+    """Work the springs have done, from a :func:`kane` scratch (phases 1-2), ft lb."""
+    if P[N_SPRINGS] == 0.0 or P[SEP_ON] == 0.0:
+        return 0.0
+    return springs_work(P, wk[W_SEP + 15:])
+
+
+
+
 
 
 @njit
@@ -773,75 +618,5 @@ def stall(t, y, P):
     return y[DS]
 
 
-class ExactModel:
-    """Right-hand sides, hand-offs, events and outputs of the exact model for one vehicle."""
-
-    def __init__(self, vehicle):
-        self.vehicle = vehicle
-        self.prm = params_from_vehicle(vehicle)
-
-    def initial_state(self):
-        """t = 0: see :func:`initial_state`."""
-        y = np.empty(PHASE1_SIZE)
-        initial_state(self.prm, y)
-        return y
-
-    def phase1_rhs(self, t, y):
-        """All shoes on the rails: generalized speeds [v2, ω2, ṡ]."""
-        return phase1_rhs(y, self.prm)
-
-    def phase2_rhs(self, t, y):
-        """Rear shoes only: generalized speeds [v2, ω2, ṡ, β̇, γ̇]."""
-        return phase2_rhs(y, self.prm)
-
-    def free_rhs(self, t, z):
-        """Free flight: each stage torque-free."""
-        return free_rhs(z, self.prm)
-
-    # ------------------------------------------------------------ hand-offs
-    def phase1_to_phase2(self, y):
-        """Front-shoe release: see :func:`phase1_to_phase2`."""
-        z = np.empty(PHASE2_SIZE)
-        phase1_to_phase2(0.0, y, self.prm, z)
-        return z
-
-    def phase2_to_free(self, y):
-        """Rear-shoe release: see :func:`phase2_to_free_state`."""
-        z = np.empty(FREE_SIZE)
-        phase2_to_free_state(0.0, np.ascontiguousarray(y, dtype=float), self.prm, z)
-        return z
-
-    def aft_end_exit(self, t, z):
-        """Free-flight event: the aft end passes the lower stage's forward end (rising)."""
-        return aft_end_exit(t, z, self.prm)
-
-    # ----------------------------------------------------------------- events
-    def front_release(self, t, y):
-        """Phase-1 event: front shoes reach the rail end, s − phase1_travel (rising)."""
-        return front_release(t, y, self.prm)
-
-    def rear_release(self, t, y):
-        """Phase-2 event: rear shoes reach the rail end, s − (travel + spacing) (rising)."""
-        return rear_release(t, y, self.prm)
-
-    def stall(self, t, y):
-        """Event: the sliding stops (binding), Δẋ = 0 (falling)."""
-        return stall(t, y, self.prm)
-
-    # ---------------------------------------------------------------- outputs
-    def outputs(self, Y, phase):
-        """Histories at the samples (columns) of ``Y``: dict of arrays.
-
-        ``angular_momentum`` is about the system c.g. in inertial axes, shape (n, 3);
-        ``upper_angular_momentum`` the upper stage's about its own c.g., inertial axes;
-        ``aft_*`` the aft end's axial station, radial excursion and the aft-end circle's
-        largest distance from the lower stage's geometric axis (NaN without the geometry).
-        """
-        out = _outputs(np.ascontiguousarray(Y, dtype=float), phase, self.prm)
-        d = {name: out[i] for i, name in enumerate(OUT_NAMES)}
-        d["angular_momentum"] = np.stack([d.pop("hx"), d.pop("hy"), d.pop("hz")], axis=1)
-        d["upper_angular_momentum"] = np.stack([d.pop("h1x"), d.pop("h1y"), d.pop("h1z")], axis=1)
-        if not self.vehicle.has_clearance_geometry:
-            for k in ("aft_axial", "aft_excursion", "aft_circle_max"):
-                d[k] = np.full(out.shape[1], np.nan)
-        return d
+# Split modules, re-exported here (the one name space of the exact model's kernels).
+from .exact_model import OUT_NAMES, ExactModel  # noqa: E402,F401

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
 from ..units import DEG, unit
-from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1
+from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1, M1, M2, SEP_ON
+from .separation_forces import full_stroke_work
 
 __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "headline_row", "event_values",
            "friction_force", "lateral_rate", "coning_angle", "coning_half_angle", "vector_angle",
@@ -31,7 +32,8 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 # Column of each number headline_row writes (numba reads these as constants).
 (H_T_FRONT, H_T_REAR, H_ROLL, H_LAT_FRONT, H_LAT_PEAK, H_LAT_REAR, H_LOWER_LAT_REAR, H_REL_REAR,
  H_DX_DECREASE, H_FRICTION1, H_FRICTION2, H_TIPOFF, H_CONING, H_POINTING, H_HALF_ANGLE,
- H_EXCURSION, H_CLEARANCE, H_T_EXIT) = (HEADLINE_KEYS.index(k) for k in (
+ H_EXCURSION, H_CLEARANCE, H_T_EXIT, H_SEP_VELOCITY, H_SPRING_WORK, H_T_RECONTACT
+ ) = (HEADLINE_KEYS.index(k) for k in (
     "t_front_release_s", "t_rear_release_s", "roll_between_releases_deg",
     "upper_lateral_rate_at_front_release_deg_s", "upper_lateral_rate_peak_deg_s",
     "upper_lateral_rate_at_rear_release_deg_s", "lower_lateral_rate_at_rear_release_deg_s",
@@ -39,7 +41,7 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
     "friction_peak_phase1_lb", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb",
     "coning_angle_at_rear_release_deg", "upper_momentum_pointing_deg",
     "upper_coning_half_angle_deg", "aft_end_radial_excursion_max_ft", "clearance_min_ft",
-    "t_aft_end_exit_s"))
+    "t_aft_end_exit_s", "separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s"))
 
 #: What :func:`headline_row` needs, in core units, in this order.
 EVENT_VALUES = (
@@ -58,11 +60,13 @@ EVENT_VALUES = (
     "excursion_max",                     # aft-end centre from the lower axis, max over [0, t_exit], ft
     "aft_circle_max",                    # aft-end circle's largest distance from it, same window, ft
     "t_exit",                            # aft-end centre passes the lower stage's forward end, s
+    "spring_work",                       # work the springs did (issue 16), ft lb
+    "t_recontact",                       # the stages close again before the window ends, s
 )
 (EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
  EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
- EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT
- ) = range(len(EVENT_VALUES))
+ EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
+ EV_SPRING_WORK, EV_T_RECONTACT) = range(len(EVENT_VALUES))
 
 def friction_force(mu, f1, f2, g1, g2):
     """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
@@ -116,7 +120,13 @@ def headline_row(ev, P, out):
     out[H_LOWER_LAT_REAR] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
     out[H_REL_REAR] = ev[EV_REL_REAR] * DEG
     dx0 = P[DX0]
-    out[H_DX_DECREASE] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
+    if P[SEP_ON] != 0.0:
+        # against the ideal separation velocity: dx0 plus the springs' full-stroke work as
+        # relative kinetic energy, (dx0² + 2 W / m12)^½ (m12 the reduced mass)
+        ideal = np.sqrt(dx0 * dx0 + 2.0 * full_stroke_work(P) * (P[M1] + P[M2]) / (P[M1] * P[M2]))
+        out[H_DX_DECREASE] = 100.0 * (ideal - ev[EV_DX_REAR]) / ideal
+    else:
+        out[H_DX_DECREASE] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
     out[H_FRICTION1] = ev[EV_FRICTION1]
     out[H_FRICTION2] = ev[EV_FRICTION2]
     out[H_TIPOFF] = ev[EV_TIPOFF]
@@ -126,6 +136,9 @@ def headline_row(ev, P, out):
     out[H_EXCURSION] = ev[EV_EXCURSION]
     out[H_CLEARANCE] = P[BORE_RADIUS] - ev[EV_CIRCLE]
     out[H_T_EXIT] = ev[EV_T_EXIT]
+    out[H_SEP_VELOCITY] = ev[EV_DX_REAR]
+    out[H_SPRING_WORK] = ev[EV_SPRING_WORK] if P[SEP_ON] != 0.0 else np.nan
+    out[H_T_RECONTACT] = ev[EV_T_RECONTACT]
 
 def event_values():
     """An empty event-value vector (layout :data:`EVENT_VALUES`): zeros, and NaN for the

@@ -42,3 +42,6 @@ class Phase:
     outputs: Callable
     release: Callable | None = None
     stall: Callable | None = None
+    #: events where the right-hand side jumps or kinks (a spring's end of stroke, a thrust
+    #: table's knots): the integration restarts there, each at most once
+    kinks: tuple = ()

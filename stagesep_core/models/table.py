@@ -98,9 +98,10 @@ def unavailable_outputs(model: str, vehicle) -> dict:
     """``{key: why}`` of the outputs ``model`` cannot give for ``vehicle``."""
     entry = model_entry(model)
     geometry = bool(vehicle.has_clearance_geometry)
+    separation = bool(getattr(vehicle, "has_separation_system", False))
     out = {}
     for key in HEADLINE_KEYS:
-        why = unavailable(key, entry.represents, geometry)
+        why = unavailable(key, entry.represents, geometry, separation)
         if why:
             out[key] = why
     return out
@@ -115,7 +116,8 @@ def available_outputs(model: str, vehicle) -> tuple:
 def check_outputs(keys, model: str, vehicle, what: str = "output") -> None:
     """``InputError`` for the first of ``keys`` that ``model`` cannot give for ``vehicle``."""
     check_available(keys, model, model_entry(model).represents,
-                    bool(vehicle.has_clearance_geometry), what)
+                    bool(vehicle.has_clearance_geometry), what,
+                    bool(getattr(vehicle, "has_separation_system", False)))
 
 
 def _trusting(factory):
