@@ -76,7 +76,8 @@ def _section(data: dict, section: str, units: str) -> dict:
             raise InputError(f"{section}.{f}", None, f"is required ({p.meaning}, {p.unit})")
         x = _reg.as_number(f"{section}.{f}", table[f])
         core = x / p.si_factor if units == "SI" else x
-        if units == "SI" and not p.contains(core):     # said in the file's units
+        from_rest = p.name == "conditions.dx0" and core == 0   # release from rest: Vehicle decides
+        if units == "SI" and not from_rest and not p.contains(core):   # said in the file's units
             raise InputError(f"{section}.{f}", table[f], p.violation(x, si=True))
         values[f] = core
     return values
