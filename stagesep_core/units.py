@@ -114,6 +114,11 @@ _SUFFIXES = (("_slug_ft2", "inertia", "_kg_m2"), ("_ft_lb", "moment", "_N_m"),
              ("_lb", "force", "_N"), ("_ft", "length", "_m"), ("_s", "time", "_s"))
 
 
+#: SI suffix of a quantity that shares its US unit suffix with another (``_ft_lb``: a moment
+#: in N m, an energy in J).
+_SI_SUFFIX_OF = {"energy": "_J"}
+
+
 def unit_suffix(name: str) -> tuple:
     """(US unit suffix, quantity) of a column name (``"dx0_ft_s"`` -> ``("_ft_s", "speed")``),
     ``("", None)`` for a name without one."""
@@ -137,7 +142,8 @@ def column(name: str, system: str) -> tuple[str, float]:
         return name, 1.0
     for suffix, quantity, si in _SUFFIXES:
         if name.endswith(suffix):
-            return name[: -len(suffix)] + si, factor(quantity, "SI")   # 1 for s, deg, %
+            q = HEADLINE_QUANTITY.get(name, quantity)   # ft lb: a moment (N m) or an energy (J)
+            return name[: -len(suffix)] + _SI_SUFFIX_OF.get(q, si), factor(q, "SI")
     return name, 1.0
 
 

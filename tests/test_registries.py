@@ -18,7 +18,9 @@ def test_every_output_list_derives_from_the_registry():
     for o in outputs.OUTPUTS:
         assert o.quantity in units.QUANTITIES, o.key
         # the key's name ends in the unit of its quantity (CSV columns are renamed by it)
-        assert units.unit_suffix(o.key)[1] in (o.quantity, None) or o.quantity == "percent", o.key
+        suffix_quantity = units.unit_suffix(o.key)[1]
+        assert (suffix_quantity in (o.quantity, None) or o.quantity == "percent"
+                or units.unit(suffix_quantity, "US") == units.unit(o.quantity, "US")), o.key
         assert verdict.label_and_unit(o.key) == (o.label, units.unit(o.quantity, "US"))
 
 
@@ -45,8 +47,8 @@ def test_headline_row_fills_every_column_by_key():
 
 
 def test_label_of_a_name_outside_the_registry_comes_from_its_suffix():
-    assert verdict.label_and_unit("spring_energy_ft_lb") == ("spring energy", "ft lb")
-    assert verdict.label_and_unit("separation_velocity_ft_s") == ("separation velocity", "ft/s")
+    assert verdict.label_and_unit("gap_at_rear_release_ft") == ("gap at rear release", "ft")
+    assert verdict.label_and_unit("closing_speed_ft_s") == ("closing speed", "ft/s")
     assert verdict.label_and_unit("nothing") == ("nothing", "")
 
 
@@ -192,7 +194,7 @@ def test_engine_imports_no_model_and_there_are_no_import_circles():
 
 #: Private imports left in files other helpers own (helper B splits models/exact.py); the
 #: integrator empties this after the merge.
-PENDING_PRIVATE = {("stagesep_core.models.batch_exact", "_rotate")}
+PENDING_PRIVATE = set()
 
 
 def test_no_module_imports_another_modules_private_names():
@@ -244,18 +246,18 @@ def test_worked_example_add_an_output_is_one_record(tmp_path):
     pkg = tmp_path / "stagesep_core"
     shutil.copytree(root / "stagesep_core", pkg, ignore=shutil.ignore_patterns("__pycache__"))
     src = (pkg / "outputs.py").read_text()
-    record = '    Output("spring_energy_ft_lb", "spring energy", "spring energy", "energy", ".4g"),\n)'
+    record = '    Output("gap_at_rear_release_ft", "gap at rear release", "gap at rear release", "length", ".4f"),\n)'
     (pkg / "outputs.py").write_text(src.replace("\n)\n\n#: ``{key: Output}``.",
                                                 "\n" + record + "\n\n#: ``{key: Output}``.", 1))
     code = """
 import math
 from stagesep_core import scanner, simulate, units, plots, plots_margins, requirements
 from stagesep_core.models.headline import HEADLINE_UNITS
-k = "spring_energy_ft_lb"
+k = "gap_at_rear_release_ft"
 s = simulate(scanner(1), model="corrected", free_flight_time=0.0).summary()
 assert math.isnan(s[k]) and s["status"] == f"no result: {k} not finite", s
-assert units.column(k, "SI") == ("spring_energy_N_m", units.factor("energy", "SI"))
-assert HEADLINE_UNITS[k] == ("spring energy", "ft lb") and k in plots.HEADLINE_LABELS
+assert units.column(k, "SI") == ("gap_at_rear_release_m", units.factor("length", "SI"))
+assert HEADLINE_UNITS[k] == ("gap at rear release", "ft") and k in plots.HEADLINE_LABELS
 assert k in plots_margins.SHORT and k in requirements.KNOWN_OUTPUT_KEYS
 print("ok")
 """

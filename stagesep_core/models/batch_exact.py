@@ -29,7 +29,8 @@ from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W
                     W_SHOE, W_TAU, W_W1, aft_end_free, aft_end_phase2, free_deriv, free_forces,
                     free_window, front_release, initial_momentum, initial_state, is_recontact,
                     kane, phase1_deriv, phase1_to_phase2, phase2_deriv, phase2_to_free_state,
-                    rear_release, spring_work_free, spring_work_rails, stall, _rotate)
+                    rear_release, spring_work_free, spring_work_rails, stall)
+from .exact_free import rotate as _rotate
 from .separation_forces import spring_end, spring_extension, thrust_knot_switch
 from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
                        EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,

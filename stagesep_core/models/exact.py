@@ -617,6 +617,3 @@ def stall(t, y, P):
     """Event: the sliding stops (binding), Δẋ = 0 (falling)."""
     return y[DS]
 
-
-# Split modules, re-exported here (the one name space of the exact model's kernels).
-from .exact_model import OUT_NAMES, ExactModel  # noqa: E402,F401

@@ -1,9 +1,9 @@
-"""The exact model's one-case adaptor: :class:`~stagesep_core.models.exact.ExactModel` as
+"""The exact model's one-case adaptor: :class:`~stagesep_core.models.exact_model.ExactModel` as
 solve_ivp phases (:class:`~stagesep_core.models.phases.Phase`)."""
 
 from __future__ import annotations
 
-from .exact import ExactModel
+from .exact_model import ExactModel
 from ..vehicle import Vehicle
 from .phases import Phase, event
 
@@ -11,7 +11,7 @@ __all__ = ["ExactPhases"]
 
 
 class ExactPhases:
-    """The exact model (:class:`~stagesep_core.models.exact.ExactModel`) as solve_ivp phases."""
+    """The exact model (:class:`~stagesep_core.models.exact_model.ExactModel`) as solve_ivp phases."""
 
     def __init__(self, vehicle: Vehicle):
         self.m = ExactModel(vehicle)
