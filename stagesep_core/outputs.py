@@ -165,7 +165,7 @@ def unavailable(key: str, represents, has_geometry: bool, has_separation: bool =
     have = (set(represents) | ({GEOMETRY} if has_geometry else set())
             | ({SEPARATION} if has_separation else set()))
     missing = sorted(output(key).requires - have)
-    return "; ".join(_WHY[m] for m in missing)
+    return " and ".join(_WHY[m] for m in missing)
 
 
 def check_available(keys, model: str, represents, has_geometry: bool, what: str = "output",
