@@ -124,6 +124,15 @@ OUTPUTS = (
     # NaN unless the stages close again before the aft end clears (status RECONTACT)
     Output("t_recontact_s", "recontact time (stages close again)", "recontact time", "time",
            ".4f", _AS),
+    # the split of upper_momentum_pointing_deg (issue 15): the angle a release at t = 0 with
+    # no guidance gives (the coning the vehicle already has), and the angle between the H1
+    # after rear release and that one (what the rails and the separation add)
+    Output("upper_pointing_inherited_deg", "upper pointing inherited (release at t = 0)",
+           "pointing inherited (release at t = 0)", "angle", ".2f", _A,
+           short="inherited pointing"),
+    Output("upper_pointing_from_separation_deg", "upper pointing from separation",
+           "pointing added by the separation", "angle", ".2f", _A,
+           short="pointing from separation"),
 )
 
 #: ``{key: Output}``.

@@ -238,7 +238,12 @@ class SeparationResult:
         ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m])
         if self.upper_angular_momentum is not None:
             h1, h0 = self.upper_angular_momentum[last2], self.angular_momentum[0]
+            # a release at t = 0 with no guidance: the upper stage is then free, its H1
+            # that at t = 0 ever after
+            hi = self.upper_angular_momentum[0]
             ev[_hl.EV_POINTING] = _hl.vector_angle(*h1, *h0)
+            ev[_hl.EV_POINTING_INHERITED] = _hl.vector_angle(*hi, *h0)
+            ev[_hl.EV_POINTING_SEPARATION] = _hl.vector_angle(*h1, *hi)
         if self.aft_excursion is not None and math.isfinite(self.t_aft_end_exit):
             # over [0, t_exit], phase by phase (the release samples appear twice)
             window = [self.in_phase(k) & (self.t <= self.t_aft_end_exit) for k in (1, 2, 3)]

@@ -31,9 +31,11 @@ from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W
                     kane, phase1_deriv, phase1_to_phase2, phase2_deriv, phase2_to_free_state,
                     rear_release, spring_work_free, spring_work_rails, stall)
 from .exact_free import rotate as _rotate
+from .exact_free import upper_initial_momentum
 from .separation_forces import spring_end, spring_extension, thrust_knot_switch
 from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
-                       EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
+                       EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_POINTING_INHERITED,
+                       EV_POINTING_SEPARATION, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
                        EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR, EV_REL_REAR, EV_ROLL_FRONT,
                        EV_ROLL_REAR, EV_SPRING_WORK, EV_T_EXIT, EV_T_FRONT, EV_T_RECONTACT,
                        EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
@@ -146,16 +148,20 @@ def obs3(t, y, P, out):
         out[1] = far
 
 
-def _pointing(wk, y2e, P):
-    """Angle between the upper stage's angular momentum about its c.g. at rear release
-    (inertial axes: C2 I1 ω1) and the whole vehicle's about the system c.g. at t = 0."""
+def _pointing(wk, y2e, P, ev):
+    """The pointing angles (:data:`EVENT_VALUES`), from the upper stage's angular momentum
+    about its c.g. at rear release (inertial axes: C2 I1 ω1), the whole vehicle's about the
+    system c.g. at t = 0 and the upper stage's for a release at t = 0 (constant: free)."""
     i, w = W_I1, W_W1
     hx = wk[i] * wk[w] + wk[i + 1] * wk[w + 1] + wk[i + 2] * wk[w + 2]
     hy = wk[i + 3] * wk[w] + wk[i + 4] * wk[w + 1] + wk[i + 5] * wk[w + 2]
     hz = wk[i + 6] * wk[w] + wk[i + 7] * wk[w + 1] + wk[i + 8] * wk[w + 2]
     h1 = _rotate(y2e, 0, hx, hy, hz)
     h0 = initial_momentum(P)
-    return vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
+    hi = upper_initial_momentum(P)
+    ev[EV_POINTING] = vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
+    ev[EV_POINTING_INHERITED] = vector_angle(hi[0], hi[1], hi[2], h0[0], h0[1], h0[2])
+    ev[EV_POINTING_SEPARATION] = vector_angle(h1[0], h1[1], h1[2], hi[0], hi[1], hi[2])
 
 
 def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
@@ -182,7 +188,7 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev[EV_FRICTION1] = pk1[0]
     ev[EV_FRICTION2] = pk2[1]
     ev[EV_TIPOFF] = pk2[2]
-    ev[EV_POINTING] = _pointing(wk, y2e, P)
+    _pointing(wk, y2e, P, ev)
     recontact = False
     if P[SEP_ON] != 0.0:
         # issue 16: spring work at the end of the window; the window ended by a recontact?

@@ -2,8 +2,9 @@
 
 Free flight: each stage a rigid body (Eqs. 1-2), torque-free or, with a separation system
 (issue 16), carrying its springs' and thrust's forces and moments; the aft end's station and
-excursion (clearance); the vehicle's angular momentum at t = 0 (pointing); the free-flight
-window's event (aft-end exit or recontact).  Units slug, ft, s, lb, rad.
+excursion (clearance); the vehicle's and the upper stage's angular momenta at t = 0
+(pointing); the free-flight window's event (aft-end exit or recontact).  Units slug, ft, s,
+lb, rad.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from .separation_forces import (spring_end, spring_extension, spring_force, spri
                                 springs_work, thrust_direction, thrust_magnitude, thrust_point)
 
 __all__ = ["cross3", "rotate", "rotate_t", "torque_free_rates", "inertia_solve", "free_forces",
-           "free_deriv", "free_rhs", "initial_momentum", "circle_max_distance", "aft_end_free",
+           "free_deriv", "free_rhs", "initial_momentum", "upper_initial_momentum",
+           "circle_max_distance", "aft_end_free",
            "aft_end_exit", "free_axial_speed", "forces_end", "free_window", "is_recontact",
            "spring_work_free"]
 
@@ -208,6 +210,19 @@ def initial_momentum(P):
     ixy, ixz, iyz = P[IXY1] + P[IXY2], P[IXZ1] + P[IXZ2], P[IYZ1] + P[IYZ2]
     return (ixx * p - ixy * q - ixz * r + m12 * hr[0], -ixy * p + iyy * q - iyz * r + m12 * hr[1],
             -ixz * p - iyz * q + izz * r + m12 * hr[2])
+
+
+@njit
+def upper_initial_momentum(P):
+    """The upper stage's angular momentum about its own c.g. at t = 0, inertial axes (= both
+    stages' axes at t = 0), slug ft²/s: I1 ω0 with the full tensor (Eq. 2 convention).
+
+    Released at t = 0 with no guidance the upper stage is a free rigid body, so this is its
+    H1 ever after (torque-free: constant in inertial axes): the pointing it inherits.
+    """
+    p, q, r = P[P0], P[Q0], P[R0]
+    return (P[IXX1] * p - P[IXY1] * q - P[IXZ1] * r, -P[IXY1] * p + P[IYY1] * q - P[IYZ1] * r,
+            -P[IXZ1] * p - P[IYZ1] * q + P[IZZ1] * r)
 
 
 @njit

@@ -32,8 +32,8 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 # Column of each number headline_row writes (numba reads these as constants).
 (H_T_FRONT, H_T_REAR, H_ROLL, H_LAT_FRONT, H_LAT_PEAK, H_LAT_REAR, H_LOWER_LAT_REAR, H_REL_REAR,
  H_DX_DECREASE, H_FRICTION1, H_FRICTION2, H_TIPOFF, H_CONING, H_POINTING, H_HALF_ANGLE,
- H_EXCURSION, H_CLEARANCE, H_T_EXIT, H_SEP_VELOCITY, H_SPRING_WORK, H_T_RECONTACT
- ) = (HEADLINE_KEYS.index(k) for k in (
+ H_EXCURSION, H_CLEARANCE, H_T_EXIT, H_SEP_VELOCITY, H_SPRING_WORK, H_T_RECONTACT,
+ H_POINTING_INHERITED, H_POINTING_SEPARATION) = (HEADLINE_KEYS.index(k) for k in (
     "t_front_release_s", "t_rear_release_s", "roll_between_releases_deg",
     "upper_lateral_rate_at_front_release_deg_s", "upper_lateral_rate_peak_deg_s",
     "upper_lateral_rate_at_rear_release_deg_s", "lower_lateral_rate_at_rear_release_deg_s",
@@ -41,7 +41,8 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
     "friction_peak_phase1_lb", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb",
     "coning_angle_at_rear_release_deg", "upper_momentum_pointing_deg",
     "upper_coning_half_angle_deg", "aft_end_radial_excursion_max_ft", "clearance_min_ft",
-    "t_aft_end_exit_s", "separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s"))
+    "t_aft_end_exit_s", "separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s",
+    "upper_pointing_inherited_deg", "upper_pointing_from_separation_deg"))
 
 #: What :func:`headline_row` needs, in core units, in this order.
 EVENT_VALUES = (
@@ -57,6 +58,8 @@ EVENT_VALUES = (
     "tipoff_peak",                       # peak of Eq. (61) over phase 2, ft lb
     # NaN unless the model computes them (the reduced models do not):
     "pointing",                          # angle(H1 after rear release, H of the vehicle at t = 0), rad
+    "pointing_inherited",                # angle(H1 of a release at t = 0, H at t = 0), rad
+    "pointing_separation",               # angle(H1 after rear release, that H1), rad
     "excursion_max",                     # aft-end centre from the lower axis, max over [0, t_exit], ft
     "aft_circle_max",                    # aft-end circle's largest distance from it, same window, ft
     "t_exit",                            # aft-end centre passes the lower stage's forward end, s
@@ -65,7 +68,8 @@ EVENT_VALUES = (
 )
 (EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
  EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
- EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
+ EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_POINTING_INHERITED,
+ EV_POINTING_SEPARATION, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
  EV_SPRING_WORK, EV_T_RECONTACT) = range(len(EVENT_VALUES))
 
 def friction_force(mu, f1, f2, g1, g2):
@@ -132,6 +136,8 @@ def headline_row(ev, P, out):
     out[H_TIPOFF] = ev[EV_TIPOFF]
     out[H_CONING] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG  # Eq. (60)
     out[H_POINTING] = ev[EV_POINTING] * DEG
+    out[H_POINTING_INHERITED] = ev[EV_POINTING_INHERITED] * DEG
+    out[H_POINTING_SEPARATION] = ev[EV_POINTING_SEPARATION] * DEG
     out[H_HALF_ANGLE] = coning_half_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG
     out[H_EXCURSION] = ev[EV_EXCURSION]
     out[H_CLEARANCE] = P[BORE_RADIUS] - ev[EV_CIRCLE]
