@@ -239,7 +239,13 @@ def verdict_markdown(f: dict) -> str:
                  f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
                  + (f"; bound {pb:.1f} deg" if pb is not None else "")
                  + "): the total pointing error at upper-stage ignition, much of it inherited "
-                 "from the vehicle's coning before staging.")
+                 "from the vehicle's coning before staging")
+        inh, sep = m.get("pointing_inherited"), m.get("pointing_from_separation")
+        # issue 15: the split, each part by its name (a release at t = 0 with no rails)
+        tail += ("." if inh is None or sep is None else
+                 f": {inh:.1f} deg would be inherited by a release at staging with no guidance "
+                 f"(upper_pointing_inherited_deg), and the rails and the separation turn it by "
+                 f"{sep:.1f} deg from there (upper_pointing_from_separation_deg).")
     items = []
     for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
         more = (f"about {d['samples_to_decide']} samples would likely decide it"

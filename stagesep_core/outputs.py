@@ -131,7 +131,7 @@ OUTPUTS = (
            "pointing inherited (release at t = 0)", "angle", ".2f", _A,
            short="inherited pointing"),
     Output("upper_pointing_from_separation_deg", "upper pointing from separation",
-           "pointing added by the separation", "angle", ".2f", _A,
+           "pointing from the separation", "angle", ".2f", _A,
            short="pointing from separation"),
 )
 
