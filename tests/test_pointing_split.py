@@ -114,3 +114,25 @@ def test_batch_equals_one_case(results, name):
     assert b[INHERITED] == pytest.approx(s[INHERITED], rel=1e-12, abs=1e-12)
     for key in (TOTAL, SEPARATION):
         assert b[key] == pytest.approx(s[key], rel=1e-7, abs=1e-9), key
+
+
+def test_the_report_summary_names_each_part():
+    """reports/summary.py: the total at ignition, then each part by its name and number."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "reports"))
+    import summary
+
+    m = {"verdict": "pass", "samples": 2000, "failed": 0, "probability": 0.99865,
+         "confidence": 0.9, "model": "exact", "requirements": "r.toml", "illustrative": True,
+         "pointing_nominal": 12.8637, "pointing_bound": 20.04, "pointing_inherited": 7.974,
+         "pointing_from_separation": 5.864, "rows": []}
+    text = summary.verdict_markdown({"margins": m})
+    assert "points 12.9 deg from the vehicle's at staging (nominal; bound 20.0 deg)" in text
+    assert "the total pointing error at upper-stage ignition" in text
+    assert "8.0 deg would be inherited" in text and "(upper_pointing_inherited_deg)" in text
+    assert "by 5.9 deg from there (upper_pointing_from_separation_deg)" in text
+    # without the parts (an older notebook 05 or a model without them): the sentence ends
+    text = summary.verdict_markdown({"margins": dict(m, pointing_inherited=None)})
+    assert "before staging." in text and "inherited_deg" not in text
