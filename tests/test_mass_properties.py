@@ -114,9 +114,16 @@ def test_initial_momentum_kernel_matches_the_state():
     """H of the vehicle at t = 0 from the parameters (used for the pointing angle in the
     batch engine) equals H computed from the initial state of the one-case path."""
     v = general(2)
-    m = X.ExactModel(v)
-    h_state = m.outputs(m.initial_state()[:, None], 1)["angular_momentum"][0]
+    from stagesep_core.models.exact_free import upper_initial_momentum
+    from stagesep_core.models.exact_model import ExactModel
+
+    m = ExactModel(v)
+    out = m.outputs(m.initial_state()[:, None], 1)
+    h_state = out["angular_momentum"][0]
     np.testing.assert_allclose(X.initial_momentum(m.prm), h_state, rtol=1e-13, atol=1e-9)
+    # and the upper stage's own (the inherited pointing's H1, issue 15)
+    np.testing.assert_allclose(upper_initial_momentum(m.prm), out["upper_angular_momentum"][0],
+                               rtol=1e-13, atol=1e-9)
 
 
 # ------------------------------------------------------------- limits with closed forms
@@ -299,8 +306,10 @@ def test_batch_agrees_with_one_case_path_on_new_outputs_and_general_mass_propert
             err = _rel(out.data[i, j], ref[key], floor)
             assert err <= 1e-4, f"{label}: {key} batch {out.data[i, j]!r} vs {ref[key]!r}"
     assert np.isnan(out.column("clearance_min_ft")[-1])
-    # (t_recontact_s: NaN unless the stages close again, issue 16)
-    assert np.all(np.isfinite(np.delete(out.data[:-1], out.columns.index("t_recontact_s"), 1)))
+    # (t_recontact_s: NaN unless the stages close again; spring_energy_ft_lb: NaN without a
+    # separation system, issue 16)
+    by_design = [out.columns.index(k) for k in ("t_recontact_s", "spring_energy_ft_lb")]
+    assert np.all(np.isfinite(np.delete(out.data[:-1], by_design, 1)))
 
 
 @pytest.mark.parametrize("stage, field, value", [
