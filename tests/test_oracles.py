@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 
 from stagesep_core import scanner, simulate
 from stagesep_core.models import exact as X
+from stagesep_core.models.exact_model import ExactModel
 from stagesep_core.models import reduced as K
 
 
@@ -19,7 +20,7 @@ def test_free_upper_stage_nutation_closed_form():
     theta_eq60 = r.coning_angle[free]
     assert np.ptp(theta_eq60) < 1e-9, "Eq. (60) angle should be constant in free flight"
     # Same angle from the attitude: integrate the exact free-flight state directly.
-    m = X.ExactModel(v)
+    m = ExactModel(v)
     z0 = np.zeros(X.FREE_SIZE)
     z0[0] = z0[10] = 1.0
     z0[7:10] = [r.p1[free][0], r.q1[free][0], r.r1[free][0]]
@@ -70,7 +71,7 @@ def test_phase1_relative_acceleration_by_sympy():
 def test_phase1_forces_match_exact_model():
     """Corrected phase-1 shoe forces equal the exact model's constraint forces."""
     v = scanner(1, mu=0.0)
-    m = X.ExactModel(v)
+    m = ExactModel(v)
     y = m.initial_state()
     y[X.S] = 1.3
     y[X.W2] = [29.8, 0.041, -0.033]
@@ -122,7 +123,7 @@ def test_phase2_corrected_forces_match_exact_at_zero_tilt(dbeta, dgamma, rtol):
     """At the start of phase 2 (no tilt yet) the corrected rear-shoe forces
     equal the exact model's, whatever the rates."""
     v = scanner(2, mu=0.0)
-    m = X.ExactModel(v)
+    m = ExactModel(v)
     y = m.phase1_to_phase2(m.initial_state())
     y[X.S] = v.guide.phase1_travel
     y[X.W2] = [29.8, 0.05, 0.02]

@@ -17,8 +17,8 @@ def test_make_report_passes_requirements():
     out = subprocess.run(["make", "-n", "report", "VEHICLE=examples/kestrel.toml",
                           "REQUIREMENTS=examples/kestrel-requirements.toml"], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout
-    assert ("build_report.py --vehicle examples/kestrel.toml --requirements "
-            "examples/kestrel-requirements.toml") in out
+    assert ("build_report.py --vehicle 'examples/kestrel.toml' --requirements "
+            "'examples/kestrel-requirements.toml'") in out          # quoted: paths with spaces
 
 
 def test_missing_requirements_file_is_one_line(capsys):
