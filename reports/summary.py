@@ -254,7 +254,8 @@ def verdict_markdown(f: dict) -> str:
         items.append(f"- {d['label']}: {d['outcome']} (P(exceed) in [{d['p_exceed_lower']:.2g}, "
                      f"{d['p_exceed_upper']:.2g}] at N = {d['samples']}); {more}"
                      + ("" if d["top_tail_driver"] is None else f"; top tail driver "
-                        f"`{d['top_tail_driver']}` ({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
+                        f"{d.get('top_tail_driver_label') or d['top_tail_driver']} "
+                        f"({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
     return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
             f"{m['model']} model, {m['samples']} samples, {m['failed']} failed, drawn "
             f"sequentially until decided; limits of `{m['requirements']}`"

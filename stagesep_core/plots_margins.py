@@ -221,5 +221,8 @@ def decision_findings(verdict, tails: dict) -> list:
                     "more_samples_would_decide": r.outcome == "undetermined"
                     and r.statistics.samples_to_decide is not None,
                     "top_tail_driver": None if top is None else top.input,
+                    # its label (the slot table's), for text a reader sees
+                    "top_tail_driver_label": None if top is None else INPUT_LABELS.get(
+                        top.input, top.input.replace("_", " ")),
                     "top_tail_shift_sigma": None if top is None else top.shift_sigma})
     return out
