@@ -41,6 +41,7 @@ from .vehicle import InputError, Vehicle, scanner
 
 __all__ = [
     "SLOT_TABLE", "SlotRow", "slot_row", "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS",
+    "SEPARATION_SLOTS", "SEPARATION_SIGMAS", "separation_dispersions", "separation_check",
     "DEFAULT_DISPERSIONS_TOML", "Dispersion",
     "load_dispersions", "default_dispersions", "dispersions_beside", "vehicle_dispersions",
     "check_representable",
@@ -164,7 +165,23 @@ SLOT_TABLE = (
     _R("rate_center_r_rad_s", "coning centre $r_c$", "rates.center_r", 19, nominal=False,
        regressor=False),
 )
-del _R
+#: The separation system's dispersed fields (issue 16 item 4) and their columns' unit suffixes:
+#: per spring (k < 8) and per thrust table (lower, upper).
+SPRING_DISPERSED = (("force", "_lb", "force"), ("radius", "_ft", "radius"),
+                    ("azimuth", "_rad", "azimuth"))
+THRUST_DISPERSED = (("level", "", "level"), ("time_shift", "_s", "time shift"),
+                    ("offset_y", "_ft", "offset $y$"), ("offset_z", "_ft", "offset $z$"),
+                    ("misalignment_y", "_rad", "misalignment $y$"),
+                    ("misalignment_z", "_rad", "misalignment $z$"))
+_SEP_ROWS = [(f"spring{k}_{f}", f"spring {k} {what}", u)
+             for k in range(_reg.MAX_SPRINGS) for f, u, what in SPRING_DISPERSED]
+_SEP_ROWS += [(f"{g}_thrust_{f}", f"{g}-stage thrust {what}", u)
+              for g in ("lower", "upper") for f, u, what in THRUST_DISPERSED]
+# appended (existing draws unchanged): the kernel parameter is the slot's own name; the
+# nominal is the vehicle's parameter vector (0 where the vehicle has no such spring/table)
+SLOT_TABLE += tuple(_R(name + unit, label, f"separation.{name}", 29 + i, name, "exact",
+                       nominal=False) for i, (name, label, unit) in enumerate(_SEP_ROWS))
+del _R, _SEP_ROWS
 #: Dispersable parameters, in slot (variate) order.
 SLOTS = tuple(r.slot for r in sorted((r for r in SLOT_TABLE if r.slot), key=lambda r: r.variate))
 #: The vector form of the lower stage's product of inertia (else magnitude + azimuth).
@@ -172,6 +189,8 @@ VECTOR_SLOTS = tuple(r.slot for r in SLOT_TABLE if r.vector)
 #: Slots only the exact model represents (c.g. offsets, upper products; the vector form
 #: is :data:`VECTOR_SLOTS`).
 EXACT_ONLY_SLOTS = tuple(s for s in SLOTS if any(r.exact_only for r in SLOT_TABLE if r.slot == s))
+#: The separation system's slots (issue 16; exact model only, like the system itself).
+SEPARATION_SLOTS = tuple(s for s in SLOTS if s.startswith("separation."))
 
 
 def slot_row(slot: str) -> SlotRow:
@@ -404,10 +423,58 @@ def default_dispersions(model: str = "exact", vehicle: Vehicle | None = None) ->
         s = math.hypot(v.lower.ixy, v.lower.ixz) * math.sqrt(2.0 / math.pi)  # Rayleigh mean = |I|
         for slot in VECTOR_SLOTS:
             out[slot] = Dispersion(slot, "normal", mean=0.0, sigma=s)
+        out.update(separation_dispersions(v))
         return out
     for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:
         out.pop(slot, None)
     out["lower.ixz"] = Dispersion("lower.ixz", "normal", sigma_pct=30.0, low=0.0)
+    return out
+
+
+#: Default scatter of a separation system's fields (issue 16 item 4): (kind, sigma) in core
+#: units.  Illustrative engineering choices (the paper has no separation system): spring
+#: forces 3 % (a matched set), spring position 0.003 ft (1 mm) and 0.5 deg, thrust level
+#: 10 % and timing 0.01 s (a tail-off), line of action 0.1 deg and 0.003 ft.
+SEPARATION_SIGMAS = {"force": ("sigma_pct", 3.0), "radius": ("sigma", 0.003),
+                     "azimuth": ("sigma", math.radians(0.5)), "level": ("sigma_pct", 10.0),
+                     "time_shift": ("sigma", 0.01), "offset_y": ("sigma", 0.003),
+                     "offset_z": ("sigma", 0.003), "misalignment_y": ("sigma", math.radians(0.1)),
+                     "misalignment_z": ("sigma", math.radians(0.1))}
+
+
+def separation_check(slot: str) -> str:
+    """Separation-registry entry (:func:`stagesep_core.parameters.separation_parameter`) the
+    values of a :data:`SEPARATION_SLOTS` slot must satisfy (``springs.force``)."""
+    name = slot.split(".", 1)[1]
+    if name.startswith("spring"):
+        return "springs." + name.split("_", 1)[1]
+    return "thrust." + name.split("_thrust_", 1)[1]
+
+
+def _present(slot: str, vehicle: Vehicle) -> bool:
+    """The vehicle has the spring or thrust table of separation ``slot``."""
+    sep, name = vehicle.separation, slot.split(".", 1)[1]
+    if sep is None:
+        return False
+    if name.startswith("spring"):
+        return int(name[6:].split("_", 1)[0]) < len(sep.springs)
+    return getattr(sep, name.split("_thrust_", 1)[0] + "_thrust") is not None
+
+
+def separation_dispersions(vehicle: Vehicle | None) -> dict:
+    """Default dispersions of ``vehicle``'s separation system, ``{slot: Dispersion}`` (empty
+    without one): :data:`SEPARATION_SIGMAS` for each of its springs (each force independent)
+    and thrust tables; forces, radii and levels truncated at 0 (never negative)."""
+    if vehicle is None or not vehicle.has_separation_system:
+        return {}
+    out = {}
+    for slot in SEPARATION_SLOTS:
+        if not _present(slot, vehicle):
+            continue
+        field_ = separation_check(slot).split(".", 1)[1]
+        kind, sigma = SEPARATION_SIGMAS[field_]
+        low = 0.0 if field_ in ("force", "radius", "level") else None
+        out[slot] = Dispersion(slot, "normal", low=low, **{kind: sigma})
     return out
 
 
@@ -476,8 +543,14 @@ def check_representable(dispersions: dict, model: str, vehicle: Vehicle) -> None
     not invariant under that rotation (its rails are at 0/90 deg): at a psi that is not a
     multiple of 90 deg its friction is wrong (Scanner: a phase-1 friction peak of 84 lb
     against the exact model's 116 lb).  So with friction a reduced model refuses a
-    dispersed psi (or the vector form); the exact-only slots are refused too.
+    dispersed psi (or the vector form); the exact-only slots are refused too.  Any model
+    refuses a dispersed spring or thrust table the vehicle does not have.
     """
+    for slot in SEPARATION_SLOTS:                  # any model: a spring the vehicle lacks
+        if slot in dispersions and not _present(slot, vehicle):
+            raise InputError(f"dispersions: {slot}", dispersions[slot].dist,
+                             "the vehicle has no such spring or thrust table (its [[springs]], "
+                             "[lower.thrust], [upper.thrust]); disperse only those it has")
     if model == "exact":
         return
     for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:

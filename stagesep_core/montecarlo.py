@@ -41,6 +41,7 @@ no friction, offsets or upper products every scalar output is the same at any
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import operator
 from dataclasses import dataclass, field
@@ -54,8 +55,9 @@ from .runs import (Table, as_executor as _as_executor, batch_chunk as _batch_chu
                    check_chunk_size as _check_chunk_size, check_model as _check_model,
                    chunk_slices as _chunk_slices, default_chunk as _default_chunk,
                    integrator_options, plan_work, run_chunks, simulate_chunk as _simulate_chunk)
-from .dispersions import (DEFAULT_DISPERSIONS_TOML, SLOT_TABLE, SLOTS, VECTOR_SLOTS, Dispersion,
-                          default_dispersions, load_dispersions)
+from .dispersions import (DEFAULT_DISPERSIONS_TOML, SEPARATION_SLOTS, SLOT_TABLE, SLOTS,
+                          VECTOR_SLOTS, Dispersion, default_dispersions, load_dispersions,
+                          separation_dispersions)
 from .result import HEADLINE_KEYS
 from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
@@ -66,6 +68,7 @@ __all__ = [
     "Dispersion",
     "load_dispersions",
     "default_dispersions",
+    "separation_dispersions",
     "sample_inputs",
     "monte_carlo",
     "MonteCarloResult",
@@ -146,7 +149,21 @@ def _nominals(vehicle: Vehicle) -> dict:
         "rates.center_q": cq, "rates.center_r": cr,
         "lower.ixy_body": lo.ixy, "lower.ixz_body": lo.ixz,
     })
+    nom.update(_separation_nominals(vehicle))
     return nom
+
+
+#: The separation slots' rows (issue 16): kernel parameter = slot name, exact model only.
+_SEP_ROWS = tuple(r for r in SLOT_TABLE if r.slot in SEPARATION_SLOTS)
+
+
+def _separation_nominals(vehicle: Vehicle) -> dict:
+    """Nominals of the separation slots: the vehicle's parameter vector (0 where it has no
+    such spring or thrust table, as the kernel reads it)."""
+    from .models.params import index, params_from_vehicle
+
+    P = params_from_vehicle(vehicle)
+    return {r.slot: float(P[index(r.kernel)]) for r in _SEP_ROWS}
 
 
 def uniforms(seed: int, k0: int, k1: int) -> np.ndarray:
@@ -248,6 +265,11 @@ def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
         dx0 = cols["conditions.dx0"]
         cols["conditions.dx0"] = np.where(dx0 == 0.0, 1.0, dx0)
     ok, why = _reg.check_arrays(cols)
+    for r in _SEP_ROWS if vehicle.has_separation_system else ():    # its springs' ranges
+        p = _reg.separation_parameter(_disp.separation_check(r.slot))
+        x = X[:, INPUT_COLUMNS.index(r.column)]
+        for i in np.flatnonzero(ok & ~p.contains(x)):
+            ok[i], why[i] = False, f"{r.slot} = {x[i]:.6g}: {p.violation(x[i])}"
     reasons = {int(i): f"invalid input: {why[i]}" for i in np.flatnonzero(~ok)}
     return np.where(ok, 0, 90).astype(np.int64), reasons
 
@@ -287,6 +309,8 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
     changes = {}
     for name, column in _kernel_columns(model).items():
         group, fname = attrs[name].split(".")
+        if group == "separation":           # set below, on the vehicle's separation system
+            continue
         if fname == "yaw_inertia":          # I_zz: the sample's only if the vehicle gives one
             if getattr(template, group).izz is None:
                 continue
@@ -294,7 +318,24 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
         changes[_reg.get(f"{group}.{fname}").flat] = c[column]
     if model != "exact":
         changes["lower_ixy"] = 0.0          # the product lies in the pitch plane
+    elif template.has_separation_system:
+        changes["separation"] = _sample_separation(template.separation, c)
     return template.replace(**changes, name=f"Monte Carlo sample {int(c['sample'])}")
+
+
+def _sample_separation(sep, c: dict):
+    """The separation system of sample columns ``c``: its springs and thrust tables with the
+    sampled values of the :data:`SEPARATION_SLOTS` columns (issue 16)."""
+    vals = {r.kernel: c[r.column] for r in _SEP_ROWS}
+    springs = tuple(dataclasses.replace(sp, **{f: vals[f"spring{k}_{f}"] for f, _, _ in
+                                               _disp.SPRING_DISPERSED})
+                    for k, sp in enumerate(sep.springs))
+    tables = {}
+    for g in ("lower", "upper"):
+        t = getattr(sep, f"{g}_thrust")
+        tables[f"{g}_thrust"] = None if t is None else dataclasses.replace(
+            t, **{f: vals[f"{g}_thrust_{f}"] for f, _, _ in _disp.THRUST_DISPERSED})
+    return dataclasses.replace(sep, springs=springs, **tables)
 
 
 def _mc_chunk(seed, k0, k1, dispersions, vehicle, model, options):
