@@ -173,7 +173,8 @@ THRUST_DISPERSED = (("level", "", "level"), ("time_shift", "_s", "time shift"),
                     ("offset_y", "_ft", "offset $y$"), ("offset_z", "_ft", "offset $z$"),
                     ("misalignment_y", "_rad", "misalignment $y$"),
                     ("misalignment_z", "_rad", "misalignment $z$"))
-_SEP_ROWS = [(f"spring{k}_{f}", f"spring {k} {what}", u)
+# labels count springs from 1, in the vehicle file's order (slots and columns from 0)
+_SEP_ROWS = [(f"spring{k}_{f}", f"spring {k + 1} {what}", u)
              for k in range(_reg.MAX_SPRINGS) for f, u, what in SPRING_DISPERSED]
 _SEP_ROWS += [(f"{g}_thrust_{f}", f"{g}-stage thrust {what}", u)
               for g in ("lower", "upper") for f, u, what in THRUST_DISPERSED]
@@ -253,6 +254,16 @@ mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction
 # about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter.
 phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
 radius    = { dist = "normal", sigma_pct = 10.0, low = 0.0 }
+
+# [separation]: a vehicle with springs or thrust tables (exact model only; Scanner has none)
+# gets, for each spring k it has and each table it has (SEPARATION_SIGMAS):
+#   spring{k}_force = { dist = "normal", sigma_pct = 3.0, low = 0.0 }   # lb, independent
+#   spring{k}_radius = { dist = "normal", sigma = 0.003, low = 0.0 }    # ft
+#   spring{k}_azimuth = { dist = "normal", sigma = 0.0087 }              # rad (0.5 deg)
+#   lower_thrust_level = { dist = "normal", sigma_pct = 10.0, low = 0.0 }  # also upper_
+#   lower_thrust_time_shift = { dist = "normal", sigma = 0.01 }          # s
+#   lower_thrust_offset_y = { dist = "normal", sigma = 0.003 }           # ft (and _z)
+#   lower_thrust_misalignment_y = { dist = "normal", sigma = 0.0017 }    # rad (0.1 deg; and _z)
 """
 
 #: Scatter of the upper stage's principal-axis tilt behind the default product dispersions, rad.

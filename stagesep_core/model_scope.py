@@ -31,6 +31,9 @@ def model_refusal(vehicles, model: str) -> str:
     if model not in REDUCED_MODELS:
         return ""
     for v in vehicles:
+        if v.has_separation_system:         # one line, not check_reduced's whole list of keys
+            return (f"{v.name} has a separation system (springs or thrust tables), which "
+                    f"Longren's reduced equations ({model}) do not carry")
         try:
             check_reduced(params_from_vehicle(v), model)
         except InputError as exc:

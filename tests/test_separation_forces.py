@@ -64,7 +64,8 @@ def test_a_linear_momentum_constant_on_the_rails():
 
     v = scanner(1, mu=0.0, dx0=5.0).replace(
         separation=SeparationSystem(springs=_ring(scale=(1.0, 1.2, 0.8, 1.0))))
-    m = X.ExactModel(v)
+    from stagesep_core.models.exact_model import ExactModel
+    m = ExactModel(v)
     sol = solve_ivp(m.phase1_rhs, (0.0, 0.3), m.initial_state(), method="DOP853", rtol=1e-11,
                     atol=1e-12, dense_output=True)
     P = m.prm
