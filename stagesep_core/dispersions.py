@@ -3,8 +3,8 @@
 Every sample draws one uniform variate per *slot* of :data:`SLOTS` (always all of
 them, in this fixed order) and a dispersion turns its slot's variate into a value
 by its inverse CDF (:meth:`Dispersion.draw`).  A dispersion TOML file has one
-table per group (``upper``, ``lower``, ``guide``, ``conditions``, ``rates``) and
-one inline table per parameter::
+table per group (``upper``, ``lower``, ``guide``, ``conditions``, ``rates``,
+``separation``) and one inline table per parameter::
 
     [conditions]
     spin = { dist = "normal", sigma_pct = 7.0 }          # mean = nominal

@@ -26,7 +26,8 @@ def test_existing_draws_do_not_change():
     u = mc.uniforms(11, 3, 9)
     assert u.shape == (6, len(disp.SLOTS)) and len(disp.SLOTS) == N_FROZEN + 36
     for i, k in enumerate(range(3, 9)):
-        np.testing.assert_array_equal(u[i, :N_FROZEN], np.random.default_rng([11, k]).random(N_FROZEN))
+        first = np.random.default_rng([11, k]).random(N_FROZEN)
+        np.testing.assert_array_equal(u[i, :N_FROZEN], first)
     assert disp.SEPARATION_SLOTS == disp.SLOTS[N_FROZEN:]
 
 
