@@ -96,3 +96,17 @@ def test_a_dispersions_file_may_name_them(tmp_path, springs):
     force = X[:, mc.INPUT_COLUMNS.index("spring0_force_lb")]
     assert np.std(force) == pytest.approx(0.05 * springs.separation.springs[0].force, rel=0.15)
     assert not np.ptp(X[:, mc.INPUT_COLUMNS.index("spring1_force_lb")])
+
+
+def test_an_si_vehicle_file_gives_them_in_its_units(tmp_path):
+    """A [dispersions.separation] table of an SI vehicle file is in N, m, rad."""
+    text = (EXAMPLES / "kestrel-springs.toml").read_text(encoding="utf-8")
+    path = tmp_path / "ks.toml"
+    path.write_text(text + '\n[dispersions.separation]\n'
+                    'spring0_force = { dist = "normal", sigma = 18.0 }\n'
+                    'spring0_radius = { dist = "normal", sigma = 0.003 }\n'
+                    'spring0_azimuth = { dist = "normal", sigma = 0.01 }\n', encoding="utf-8")
+    d = disp.vehicle_dispersions(None, path)
+    assert d["separation.spring0_force"].sigma == pytest.approx(18.0 / 4.4482216152605)   # lb
+    assert d["separation.spring0_radius"].sigma == pytest.approx(0.003 / 0.3048)          # ft
+    assert d["separation.spring0_azimuth"].sigma == 0.01                                  # rad
