@@ -61,7 +61,7 @@ def test_a_spring_work_is_the_kinetic_energy_gain_and_momenta_are_constant():
 
 def test_a_linear_momentum_constant_on_the_rails():
     from stagesep_core.models import exact as X
-from stagesep_core.models.exact_model import ExactModel
+    from stagesep_core.models.exact_model import ExactModel
 
     v = scanner(1, mu=0.0, dx0=5.0).replace(
         separation=SeparationSystem(springs=_ring(scale=(1.0, 1.2, 0.8, 1.0))))
