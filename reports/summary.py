@@ -247,15 +247,21 @@ def verdict_markdown(f: dict) -> str:
                  f"(upper_pointing_inherited_deg), and the rails and the separation turn it by "
                  f"{sep:.1f} deg from there (upper_pointing_from_separation_deg).")
     items = []
+    groups = {}                          # requirements decided alike and driven alike: one line
     for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
-        more = (f"about {d['samples_to_decide']} samples would likely decide it"
-                if d["more_samples_would_decide"] else "decided" if d["outcome"] == "fail"
-                else "more samples within reach would not decide it")
-        items.append(f"- {d['label']}: {d['outcome']} (P(exceed) in [{d['p_exceed_lower']:.2g}, "
-                     f"{d['p_exceed_upper']:.2g}] at N = {d['samples']}); {more}"
-                     + ("" if d["top_tail_driver"] is None else f"; top tail driver "
-                        f"{d.get('top_tail_driver_label') or d['top_tail_driver']} "
-                        f"({d['top_tail_shift_sigma']:+.2f} sigma)") + ".")
+        driver = d.get("top_tail_driver_label") or d["top_tail_driver"]
+        key = (d["outcome"], bool(d["more_samples_would_decide"]), d["samples_to_decide"], driver)
+        groups.setdefault(key, []).append(d)
+    for (outcome, more, n_decide, driver), ds in groups.items():
+        how = (f"about {n_decide} samples would likely decide {'it' if len(ds) == 1 else 'them'}"
+               if more else f"decided at N = {ds[0]['samples']}" if outcome == "fail"
+               else "more samples within reach would not decide it")
+        shifts = [d["top_tail_shift_sigma"] for d in ds if d["top_tail_shift_sigma"] is not None]
+        span = (f"{min(shifts):+.1f} to {max(shifts):+.1f}" if len(shifts) > 1
+                else f"{shifts[0]:+.2f}" if shifts else "")
+        items.append(f"- {outcome} ({how}): {', '.join(d['label'] for d in ds)}"
+                     + (f"; top tail driver {driver} ({span} sigma in the worst samples)"
+                        if driver is not None else "") + ".")
     return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
             f"{m['model']} model, {m['samples']} samples, {m['failed']} failed, drawn "
             f"sequentially until decided; limits of `{m['requirements']}`"
