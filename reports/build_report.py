@@ -80,6 +80,9 @@ SUBTITLE = ("An analysis workbook after D. R. Longren, \u201cStage Separation Dy
 AUTHOR = "stagesep workbook"
 
 HTML_ONLY = "report-html-only"
+#: Cells about a vehicle's separation system (notebook 06): left out of the report of a
+#: vehicle that has none (its chapter then says so in one line, not in empty sections).
+NEEDS_SEPARATION = "requires-separation-system"
 
 
 # ---------------------------------------------------------------------------
@@ -291,7 +294,8 @@ def _clean_outputs(cell, where: str, findings: dict) -> list:
     return keep
 
 
-def _sections(executed: list, sec: int, toc: list, findings: dict) -> tuple[list, dict, int]:
+def _sections(executed: list, sec: int, toc: list, findings: dict,
+              has_separation: bool = True) -> tuple[list, dict, int]:
     """The notebooks' cells, headings numbered from ``sec + 1``; ``{NN: section number}``."""
     import nbformat
 
@@ -301,6 +305,8 @@ def _sections(executed: list, sec: int, toc: list, findings: dict) -> tuple[list
         sub = 0
         for cell in nb.cells:
             tags = cell.metadata.get("tags", [])
+            if NEEDS_SEPARATION in tags and not has_separation:
+                continue
             if cell.cell_type == "markdown":
 
                 def number(m):
@@ -484,7 +490,8 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
     date = _dt.datetime.fromtimestamp(epoch, tz=_dt.timezone.utc).strftime("%Y-%m-%d")
     title = TITLE_OF.format(name=study.name)
     toc, findings = [("1", f"The {study.name} vehicle", 1)], {}
-    body, secmap, sec = _sections(executed, 1, toc, findings)
+    body, secmap, sec = _sections(executed, 1, toc, findings,
+                                  has_separation=study.base.has_separation_system)
     missing = {"phase1", "phase2", "sensitivity", "physics"} - set(findings)
     if missing:
         raise RuntimeError(f"findings missing from the notebooks: {sorted(missing)}")
