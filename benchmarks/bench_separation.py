@@ -23,8 +23,8 @@ import numpy as np  # noqa: E402
 from stagesep_core import scanner  # noqa: E402
 from stagesep_core.engine import get_engine  # noqa: E402
 from stagesep_core.models.params import params_batch  # noqa: E402
-from stagesep_core.vehicle import SeparationSystem, ThrustTable  # noqa: E402
-from stagesep_core.vehicle_io import load_vehicle  # noqa: E402
+from stagesep_core.inputs.vehicle import SeparationSystem, ThrustTable  # noqa: E402
+from stagesep_core.inputs.vehicle_io import load_vehicle  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

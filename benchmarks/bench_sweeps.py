@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 
 from stagesep_core import engine, scanner, simulate  # noqa: E402
 from stagesep_core.models.headline import HEADLINE_KEYS  # noqa: E402
-from stagesep_core.sweeps import sweep  # noqa: E402
+from stagesep_core.studies.sweeps import sweep  # noqa: E402
 
 
 def _best(fn, repeat):

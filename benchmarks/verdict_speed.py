@@ -17,8 +17,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from stagesep_core import scanner
-from stagesep_core.contributions import sobol_indices
-from stagesep_core.verdict import check
+from stagesep_core.studies.contributions import sobol_indices
+from stagesep_core.studies.verdict import check
 
 ROOT = Path(__file__).resolve().parent.parent
 

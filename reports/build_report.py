@@ -129,7 +129,7 @@ def git_commit() -> str:
 
 def report_name(vehicle=None) -> str:
     """``scanner-study`` or ``<file-stem slug>-study``."""
-    from stagesep_core.study import slug
+    from stagesep_core.studies.study import slug
 
     return "scanner-study" if vehicle is None else f"{slug(str(vehicle))}-study"
 
@@ -381,7 +381,7 @@ def _number_and_resolve(cells: list, secmap: dict) -> dict:
 def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
     """Title (HTML), summary page, vehicle section."""
     from stagesep_core import plots
-    from stagesep_core.textsafe import html_text
+    from stagesep_core.inputs.textsafe import html_text
 
     b = study.base
     travel = study.fmt(b.guide.phase1_travel, "length", ".3g")
@@ -435,7 +435,7 @@ def _used_values(nb) -> dict:
 
 def _shown_value(name: str, text: str) -> str:
     """A parameter value as the appendix shows it (a vehicle path relative to the project)."""
-    from stagesep_core.study import shown_path
+    from stagesep_core.studies.study import shown_path
 
     if name in ("vehicle", "requirements") and text not in ("None", ""):
         import ast
@@ -683,7 +683,7 @@ def main(argv=None) -> int:
     import nbformat
 
     from stagesep_core import InputError
-    from stagesep_core.study import load_study
+    from stagesep_core.studies.study import load_study
 
     args = _parse(argv)
     problem = _check_tools(args)

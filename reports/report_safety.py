@@ -38,7 +38,7 @@ def escape_name(cells: list, name: str) -> None:
     """The vehicle's name (from a file anyone may write) as text, never markup: in
     Markdown and HTML it is escaped (``<script>`` is shown, not run; ``_``, ``$`` do not
     start emphasis or math), wherever a cell or an output writes it."""
-    from stagesep_core.textsafe import html_text, markdown_text
+    from stagesep_core.inputs.textsafe import html_text, markdown_text
 
     md, html = markdown_text(name), html_text(name)
     if md == name and html == name:

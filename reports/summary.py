@@ -1,7 +1,7 @@
 """The report's summary page and conclusions, written from the notebooks' findings.
 
 Every number here comes from the ``findings`` outputs of the executed notebooks
-(:func:`stagesep_core.plots.findings`); this module only chooses words and
+(:func:`stagesep_core.figures.plots.findings`); this module only chooses words and
 formats.  References ``{fig:NAME}``, ``{tab:NAME}``, ``{sec:NN}`` are resolved
 by the build like those of the notebooks.
 """

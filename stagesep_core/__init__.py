@@ -13,7 +13,7 @@ AIAA).  Three models of the same event share one API:
 
 from importlib import metadata as _metadata
 
-from .vehicle import (  # noqa: F401
+from .inputs.vehicle import (  # noqa: F401
     DEFAULT_PHASE1_TRAVEL_FT,
     SCANNER_CASES,
     GuideGeometry,
@@ -24,11 +24,56 @@ from .vehicle import (  # noqa: F401
     eq63_rates,
     scanner,
 )
-from .result import HEADLINE_KEYS, HEADLINE_UNITS, SeparationResult  # noqa: F401
-from .simulate import MODELS, simulate  # noqa: F401
-from .vehicle_io import load_vehicle  # noqa: F401
+from .runs.result import HEADLINE_KEYS, HEADLINE_UNITS, SeparationResult  # noqa: F401
+from .runs.simulate import MODELS, simulate  # noqa: F401
+from .inputs.vehicle_io import load_vehicle  # noqa: F401
 
 try:            # the one version: the package metadata (pyproject.toml)
     __version__ = _metadata.version("stagesep")
 except _metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree not installed
     __version__ = "unknown"
+
+
+#: Modules that keep their old name at the package top (``from stagesep_core import plots``),
+#: imported on first use so that ``import stagesep_core`` stays light.
+_SUBMODULES = {
+    "parameters": ".inputs.parameters",
+    "outputs": ".inputs.outputs",
+    "statuses": ".inputs.statuses",
+    "units": ".inputs.units",
+    "tomlio": ".inputs.tomlio",
+    "textsafe": ".inputs.textsafe",
+    "vehicle": ".inputs.vehicle",
+    "vehicle_io": ".inputs.vehicle_io",
+    "plausibility": ".inputs.plausibility",
+    "simulate": ".runs.simulate",
+    "result": ".runs.result",
+    "model_scope": ".runs.model_scope",
+    "sweeps": ".studies.sweeps",
+    "montecarlo": ".studies.montecarlo",
+    "dispersions": ".studies.dispersions",
+    "requirements": ".studies.requirements",
+    "orderstats": ".studies.orderstats",
+    "verdict": ".studies.verdict",
+    "verdict_text": ".studies.verdict_text",
+    "joint": ".studies.joint",
+    "sequential": ".studies.sequential",
+    "contributions": ".studies.contributions",
+    "design": ".studies.design",
+    "paper": ".studies.paper",
+    "study": ".studies.study",
+    "plots": ".figures.plots",
+    "plots_base": ".figures.plots_base",
+    "plots_scans": ".figures.plots_scans",
+    "plots_margins": ".figures.plots_margins",
+    "plots_notes": ".figures.plots_notes",
+    "plots_separation": ".figures.plots_separation",
+}
+
+
+def __getattr__(name):
+    if name in _SUBMODULES:
+        import importlib
+
+        return importlib.import_module(_SUBMODULES[name], __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

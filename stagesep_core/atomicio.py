@@ -19,7 +19,7 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
-from .parameters import InputError
+from .inputs.parameters import InputError
 
 __all__ = ["OutputError", "check_output_path", "check_distinct", "atomic_open", "json_safe"]
 

@@ -26,9 +26,9 @@ from stagesep_core import montecarlo as mc
 from stagesep_core import scanner, simulate
 from stagesep_core.atomicio import OutputError, atomic_open
 from stagesep_core.cli import main
-from stagesep_core.sweeps import sweep
-from stagesep_core.vehicle import InputError, Stage, Vehicle
-from stagesep_core.vehicle_io import load_vehicle, vehicle_from_dict
+from stagesep_core.studies.sweeps import sweep
+from stagesep_core.inputs.vehicle import InputError, Stage, Vehicle
+from stagesep_core.inputs.vehicle_io import load_vehicle, vehicle_from_dict
 
 DATA = Path(__file__).parent / "data"
 ROOT = Path(__file__).resolve().parents[1]
@@ -386,8 +386,8 @@ def test_upper_stage_product_of_inertia_refused_by_the_reduced_models():
 # 5. Issue 14 (hardening-2): geometry, files, flags, outputs, reports, API
 # ==========================================================================
 from stagesep_core.atomicio import check_distinct  # noqa: E402
-from stagesep_core.plausibility import PlausibilityWarning, plausibility_problems  # noqa: E402
-from stagesep_core.textsafe import html_text, latex_text, markdown_text, terminal_text  # noqa: E402
+from stagesep_core.inputs.plausibility import PlausibilityWarning, plausibility_problems  # noqa: E402
+from stagesep_core.inputs.textsafe import html_text, latex_text, markdown_text, terminal_text  # noqa: E402
 
 KESTREL = (ROOT / "examples" / "kestrel.toml").read_text()
 REQ = ROOT / "examples" / "scanner-requirements.toml"
@@ -451,7 +451,7 @@ def test_inertia_errors_blame_the_key_that_breaks_the_rule(kw, fragment):
 
 
 def test_monte_carlo_rejection_names_the_key_too():
-    from stagesep_core.parameters import check_arrays
+    from stagesep_core.inputs.parameters import check_arrays
 
     ok, why = check_arrays({"upper.ixx": np.array([9.22, 9.22]), "upper.iyy": np.array([193.8] * 2),
                             "upper.izz": np.array([np.nan, 1.0])})
@@ -744,7 +744,7 @@ def test_report_files_replaced_together_or_not_at_all(tmp_path):
 
 
 def test_models_and_scans_say_what_a_vehicle_admits():
-    from stagesep_core.model_scope import admitted_values, model_refusal
+    from stagesep_core.runs.model_scope import admitted_values, model_refusal
 
     exact_only = V.replace(upper_ixz=1.0)
     assert model_refusal([V], "longren") == "" and model_refusal([exact_only], "exact") == ""
@@ -755,15 +755,15 @@ def test_models_and_scans_say_what_a_vehicle_admits():
 
 # --- the Python API: the CLI's InputError, not AttributeError/TypeError deep inside
 def _req():
-    from stagesep_core.requirements import parse_requirements
+    from stagesep_core.studies.requirements import parse_requirements
 
     return parse_requirements({"limits": {"coning_angle_at_rear_release_deg": {"max": 10.0}}})
 
 
 def _api2():
     from stagesep_core import engine
-    from stagesep_core.requirements import Limit, Requirements, parse_requirements
-    from stagesep_core.verdict import evaluate
+    from stagesep_core.studies.requirements import Limit, Requirements, parse_requirements
+    from stagesep_core.studies.verdict import evaluate
 
     return [
         (lambda: parse_requirements([]), "requirements = 'list': must be a dict"),
@@ -836,7 +836,7 @@ def test_report_builder_refuses_an_empty_vehicle(capsys):
 
 
 def test_robust_tuning_with_too_few_samples_is_refused():
-    from stagesep_core.design import robust_spacing
+    from stagesep_core.studies.design import robust_spacing
 
     t = robust_spacing(V, [2.0, 3.0], samples=5, model="corrected", progress=False)
     with pytest.raises(InputError, match=r"samples = 5: gives no bound at any spacing: must be "

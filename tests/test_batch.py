@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from stagesep_core import engine as batch, scanner, simulate
-from stagesep_core.result import HEADLINE_KEYS
-from stagesep_core.simulate import SeparationStalled
-from stagesep_core.vehicle import InputError
+from stagesep_core.runs.result import HEADLINE_KEYS
+from stagesep_core.runs.simulate import SeparationStalled
+from stagesep_core.inputs.vehicle import InputError
 
 # --------------------------------------------------------------------------
 # Analytic test problem (module-level functions: numba compiles them).

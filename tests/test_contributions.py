@@ -10,10 +10,10 @@ import pytest
 
 from stagesep_core import montecarlo as mc
 from stagesep_core import scanner
-from stagesep_core.contributions import (one_at_a_time, one_sigma_values,
+from stagesep_core.studies.contributions import (one_at_a_time, one_sigma_values,
                                          regression_contributions)
-from stagesep_core.sweeps import Table, sweep
-from stagesep_core.vehicle import InputError
+from stagesep_core.studies.sweeps import Table, sweep
+from stagesep_core.inputs.vehicle import InputError
 
 
 def synthetic(n=4000, seed=1, noise=0.5):
@@ -111,8 +111,8 @@ def test_one_at_a_time_matches_direct_sweeps():
     ref = sweep(spin=[p0 - 0.03 * p0, p0, p0 + 0.03 * p0], model="corrected", progress=False)
     # the spin also moves the steady-coning centre (0, 0.0285 p/p0): the rates follow it
     from stagesep_core.models.params import params_batch
-    from stagesep_core.result import HEADLINE_KEYS
-    from stagesep_core.sweeps import sweep_cases
+    from stagesep_core.runs.result import HEADLINE_KEYS
+    from stagesep_core.studies.sweeps import sweep_cases
     vs = [scanner(1, spin=p, r0=0.0285 * p / p0 + (0.078 - 0.0285))
           for p in (p0 - 0.03 * p0, p0 + 0.03 * p0)]
     data = sweep_cases(params_batch(vs), vs, "corrected", progress=False)[0]
@@ -140,7 +140,7 @@ def test_one_at_a_time_matches_direct_sweeps():
 def test_sobol_indices_on_the_corrected_model():
     """mu alone drives the phase-1 friction (first order ~ total ~ its share); u1 does not
     enter the corrected model (Galilean invariance): both its indices ~ 0."""
-    from stagesep_core.contributions import sobol_indices
+    from stagesep_core.studies.contributions import sobol_indices
 
     disp = {"conditions.mu": mc.Dispersion("conditions.mu", "uniform", low=0.05, high=0.15),
             "conditions.u1": mc.Dispersion("conditions.u1", "normal", sigma_pct=10.0),
@@ -160,7 +160,7 @@ def test_tail_drivers_find_the_input_of_the_tail():
     """y = x1 + 0.1 x2 with x1, x2 standard normal: the worst 1 % of y has x1 at about
     +2.6 sigma (the mean of the top 1 % of a normal), x2 at ~0.26; an azimuth enters
     as cos/sin."""
-    from stagesep_core.contributions import tail_drivers
+    from stagesep_core.studies.contributions import tail_drivers
 
     rng = np.random.default_rng(0)
     n = 20000

@@ -1,12 +1,12 @@
-"""Robust tuning of the shoe spacing (stagesep_core.design)."""
+"""Robust tuning of the shoe spacing (stagesep_core.studies.design)."""
 
 import numpy as np
 import pytest
 
 from stagesep_core import montecarlo as mc
 from stagesep_core import orderstats, scanner
-from stagesep_core.design import RATE_KEY, robust_spacing
-from stagesep_core.vehicle import InputError
+from stagesep_core.studies.design import RATE_KEY, robust_spacing
+from stagesep_core.inputs.vehicle import InputError
 
 
 @pytest.fixture(scope="module")

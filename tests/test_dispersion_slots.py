@@ -13,8 +13,8 @@ from stagesep_core import dispersions as disp
 from stagesep_core import montecarlo as mc
 from stagesep_core.cli import main
 from stagesep_core.models.params import PARAM_NAMES, params_from_vehicle
-from stagesep_core.vehicle import InputError, scanner
-from stagesep_core.vehicle_io import check_file, load_vehicle, template
+from stagesep_core.inputs.vehicle import InputError, scanner
+from stagesep_core.inputs.vehicle_io import check_file, load_vehicle, template
 
 #: The slot order that fixes every sample's draws (append-only: a new slot goes last).
 FROZEN_SLOTS = (

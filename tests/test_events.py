@@ -5,7 +5,7 @@ import pytest
 
 from stagesep_core import scanner, simulate
 from stagesep_core.models import reduced as K
-from stagesep_core.simulate import SeparationStalled, build_phases
+from stagesep_core.runs.simulate import SeparationStalled, build_phases
 
 
 @pytest.mark.parametrize("model", ["exact", "longren", "corrected"])
@@ -70,7 +70,7 @@ def test_kernel_events_sign_convention():
 
 
 def test_refined_peak_of_a_sampled_sinusoid():
-    from stagesep_core.result import refined_peak
+    from stagesep_core.runs.result import refined_peak
     t = np.linspace(0.0, 0.2, 201)
     y = 3.0 + np.cos(29.8 * (t - 0.0537))
     assert abs(refined_peak(y) - 4.0) < 1e-6 < abs(y.max() - 4.0)

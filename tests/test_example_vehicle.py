@@ -3,7 +3,7 @@
 Builds reports/kestrel-study.{html,pdf} (``make report VEHICLE=examples/kestrel.toml``
 logic; notebooks reused from the build cache when unchanged) and checks that
 the headline table of the report holds the numbers ``stagesep run --vehicle
-FILE --json`` prints for the same file, converted to SI by stagesep_core.units
+FILE --json`` prints for the same file, converted to SI by stagesep_core.inputs.units
 and printed with the report's formats; that the report is in SI and names the
 vehicle; and that the Scanner-only parts say why they are absent.
 """

@@ -17,7 +17,7 @@ from stagesep_core import HEADLINE_KEYS, engine, scanner, simulate
 from stagesep_core.models import exact as X
 from stagesep_core.models.headline import EXACT_ONLY_KEYS
 from stagesep_core.models.params import DX0, P0, Q0, R0, params_from_vehicle
-from stagesep_core.vehicle import InputError
+from stagesep_core.inputs.vehicle import InputError
 
 TIGHT = dict(rtol=1e-12, atol=1e-12)
 #: Clearance geometry used below: aft end 1.03 ft behind the rear shoe, bore 0.2 ft
@@ -336,7 +336,7 @@ def test_reduced_models_leave_exact_only_outputs_nan():
 
 def test_toml_keys_us_and_si(tmp_path):
     """The new [upper]/[lower] keys, in US units and in SI (m, kg m^2) give the same vehicle."""
-    from stagesep_core.vehicle_io import FT_M, SLUG_KG, load_vehicle
+    from stagesep_core.inputs.vehicle_io import FT_M, SLUG_KG, load_vehicle
 
     base = (Path(__file__).parent / "data" / "scanner_us.toml").read_text()
     base = base.replace("ixz = 0.0", "ixz = -0.2", 1)           # the upper stage's

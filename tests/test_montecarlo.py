@@ -16,8 +16,8 @@ from scipy.integrate import solve_ivp
 from stagesep_core import montecarlo as mc
 from stagesep_core import scanner, simulate
 from stagesep_core.cli import main
-from stagesep_core.result import HEADLINE_KEYS
-from stagesep_core.vehicle import InputError
+from stagesep_core.runs.result import HEADLINE_KEYS
+from stagesep_core.inputs.vehicle import InputError
 
 N_IN = len(mc.INPUT_COLUMNS)
 
@@ -296,7 +296,7 @@ def test_samples_scatter_about_the_vehicles_own_rates():
 
 
 def test_kestrel_amplitude_comes_from_kestrel():
-    from stagesep_core.vehicle_io import load_vehicle
+    from stagesep_core.inputs.vehicle_io import load_vehicle
     from pathlib import Path
 
     k = load_vehicle(Path(__file__).resolve().parent.parent / "examples" / "kestrel.toml")

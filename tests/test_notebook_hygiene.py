@@ -37,7 +37,7 @@ FORBIDDEN = [
     (re.compile(r"solve_ivp|odeint"), "an ODE solver call (belongs in stagesep_core)"),
     (re.compile(r"^\s*[%!]", re.M), "a magic or shell command (breaks papermill/nbval portability)"),
     (re.compile(r"import\s+matplotlib\.pyplot|from\s+matplotlib\s+import\s+pyplot"),
-     "pyplot (use stagesep_core.plots)"),
+     "pyplot (use stagesep_core.figures.plots)"),
 ]
 PARAM_LINE = re.compile(r"^(?P<name>[a-z_][a-z0-9_]*)\s*:\s*(?P<type>[A-Za-z_][\w\[\], |]*)\s*=\s*"
                         r"(?P<value>.+?)\s+#\s*(?P<comment>\S.*)$")
@@ -172,7 +172,7 @@ def test_interactive_cell_is_skipped_in_batch():
 
 def test_every_notebook_takes_a_vehicle_and_checks_its_parameters(nb_path):
     """vehicle, units and the overrides in every notebook; every parameter has a rule in
-    stagesep_core.study.RULES; the cell after the parameters checks them (study.setup)."""
+    stagesep_core.studies.study.RULES; the cell after the parameters checks them (study.setup)."""
     from papermill.translators import PythonTranslator
 
     from stagesep_core import study

@@ -11,7 +11,7 @@ import pytest
 from scipy.stats import norm
 
 from stagesep_core import orderstats as os_
-from stagesep_core.vehicle import InputError
+from stagesep_core.inputs.vehicle import InputError
 
 
 def exact_rank(n: int, p: float, c: float):

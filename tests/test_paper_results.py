@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from stagesep_core import DEFAULT_PHASE1_TRAVEL_FT, scanner, simulate
-from stagesep_core.paper import PAPER_RESULTS, compare, fit_phase1_travel
+from stagesep_core.studies.paper import PAPER_RESULTS, compare, fit_phase1_travel
 
 BY_KEY = {r.key: r for r in PAPER_RESULTS}
 

@@ -14,9 +14,9 @@ import pytest
 from stagesep_core import parameters as reg
 from stagesep_core import montecarlo as mc
 from stagesep_core import scanner
-from stagesep_core.vehicle import (DEFAULT_PHASE1_TRAVEL_FT, GuideGeometry, InputError,
+from stagesep_core.inputs.vehicle import (DEFAULT_PHASE1_TRAVEL_FT, GuideGeometry, InputError,
                                    SeparationConditions, Stage)
-from stagesep_core.vehicle_io import vehicle_from_dict
+from stagesep_core.inputs.vehicle_io import vehicle_from_dict
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
 V = scanner(1)

@@ -6,7 +6,7 @@ import pytest
 
 from stagesep_core import outputs, plots, plots_margins, requirements, units, verdict
 from stagesep_core.models import headline
-from stagesep_core.parameters import InputError
+from stagesep_core.inputs.parameters import InputError
 
 
 def test_every_output_list_derives_from_the_registry():
@@ -208,7 +208,7 @@ def test_no_module_imports_another_modules_private_names():
 def test_a_binary_requirements_file_is_bad_input(tmp_path):
     """Was "internal error", exit 1 (its own TOML reader let UnicodeDecodeError through)."""
     from stagesep_core.cli import main
-    from stagesep_core.requirements import load_requirements
+    from stagesep_core.studies.requirements import load_requirements
 
     path = tmp_path / "req.toml"
     path.write_bytes(b"\xff\xfe\x00binary")

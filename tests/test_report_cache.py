@@ -46,7 +46,7 @@ def _build(root, params=None):
 
 @pytest.mark.parametrize("changed", ["stagesep_core/models/exact.py",
                                      "stagesep_core/engine/solve.py",
-                                     "stagesep_core/outputs.py"])
+                                     "stagesep_core/inputs/outputs.py"])
 def test_a_change_anywhere_in_the_core_re_executes(scratch, changed):
     root, executed = scratch
     n = len(build_report.NOTEBOOKS)

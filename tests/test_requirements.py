@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from stagesep_core.requirements import (KNOWN_OUTPUT_KEYS, Limit,
+from stagesep_core.studies.requirements import (KNOWN_OUTPUT_KEYS, Limit,
                                         load_requirements, parse_requirements)
-from stagesep_core.result import HEADLINE_KEYS
-from stagesep_core.vehicle import InputError
+from stagesep_core.runs.result import HEADLINE_KEYS
+from stagesep_core.inputs.vehicle import InputError
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "scanner-requirements.toml"
 
@@ -129,8 +129,8 @@ def test_the_limits_are_plain_floats(tmp_path):
 def test_si_limits_equal_us_limits_converted():
     """A limit written with an SI key (the CSV column of --units si) is the US limit
     converted; the key as written is kept; the verdict shows either system."""
-    from stagesep_core.units import LBF_N
-    from stagesep_core.verdict import evaluate
+    from stagesep_core.inputs.units import LBF_N
+    from stagesep_core.studies.verdict import evaluate
 
     us = parse_requirements({"limits": {"tipoff_moment_peak_ft_lb": {"max": 800.0},
                                         "friction_peak_phase1_lb": {"max": 100.0}}})

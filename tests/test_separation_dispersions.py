@@ -8,8 +8,8 @@ import pytest
 from stagesep_core import dispersions as disp
 from stagesep_core import montecarlo as mc
 from stagesep_core.models.params import params_from_vehicle
-from stagesep_core.vehicle import InputError, scanner
-from stagesep_core.vehicle_io import load_vehicle
+from stagesep_core.inputs.vehicle import InputError, scanner
+from stagesep_core.inputs.vehicle_io import load_vehicle
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 N_FROZEN = 29          # variates before the separation slots (tests/test_dispersion_slots.py)

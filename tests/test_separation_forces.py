@@ -18,11 +18,11 @@ from scipy.integrate import solve_ivp
 
 from stagesep_core import scanner, simulate
 from stagesep_core.engine import simulate_batch
-from stagesep_core.statuses import RECONTACT as STATUS_RECONTACT
+from stagesep_core.inputs.statuses import RECONTACT as STATUS_RECONTACT
 from stagesep_core.models.headline import HEADLINE_KEYS
-from stagesep_core.simulate import SeparationStalled
-from stagesep_core.vehicle import InputError, SeparationSystem, Spring, ThrustTable
-from stagesep_core.vehicle_io import vehicle_from_dict
+from stagesep_core.runs.simulate import SeparationStalled
+from stagesep_core.inputs.vehicle import InputError, SeparationSystem, Spring, ThrustTable
+from stagesep_core.inputs.vehicle_io import vehicle_from_dict
 
 RING = np.radians([0.0, 90.0, 180.0, 270.0])
 
@@ -332,7 +332,7 @@ def test_batch_agrees_with_one_case_path_with_springs_and_tail_off():
 def test_dispersions_of_the_separation_system():
     from stagesep_core import montecarlo as mc
     from pathlib import Path
-    from stagesep_core.vehicle_io import load_vehicle
+    from stagesep_core.inputs.vehicle_io import load_vehicle
 
     k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel-springs.toml")
     d = mc.default_dispersions("exact", k)
@@ -355,8 +355,8 @@ def test_dispersions_of_the_separation_system():
 
 
 def test_check_counts_a_nominal_recontact_as_an_exceedance():
-    from stagesep_core.requirements import parse_requirements
-    from stagesep_core.verdict import evaluate
+    from stagesep_core.studies.requirements import parse_requirements
+    from stagesep_core.studies.verdict import evaluate
 
     v = _quiet(dx0=20.0).replace(separation=SeparationSystem(lower_thrust=_thrust(40.0)))
     nominal = simulate(v).summary()

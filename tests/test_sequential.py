@@ -9,9 +9,9 @@ import pytest
 from stagesep_core import orderstats, scanner
 from stagesep_core import montecarlo as mc
 from stagesep_core import sequential
-from stagesep_core.requirements import parse_requirements
-from stagesep_core.vehicle import InputError
-from stagesep_core.verdict import check
+from stagesep_core.studies.requirements import parse_requirements
+from stagesep_core.inputs.vehicle import InputError
+from stagesep_core.studies.verdict import check
 
 RATE = "upper_lateral_rate_at_rear_release_deg_s"
 

@@ -1,5 +1,5 @@
-"""stagesep_core.study (checked notebook parameters, the study's vehicle) and
-stagesep_core.units; the vehicle-file reference docs/vehicle-file.md."""
+"""stagesep_core.studies.study (checked notebook parameters, the study's vehicle) and
+stagesep_core.inputs.units; the vehicle-file reference docs/vehicle-file.md."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from stagesep_core import scanner, study, units
-from stagesep_core.vehicle_io import FT_M, load_vehicle
+from stagesep_core.inputs.vehicle_io import FT_M, load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
 KESTREL = ROOT / "examples" / "kestrel.toml"

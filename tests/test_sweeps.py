@@ -11,9 +11,9 @@ import pytest
 
 from stagesep_core import engine as batch, runs, scanner, simulate
 from stagesep_core.cli import main
-from stagesep_core.result import HEADLINE_KEYS
-from stagesep_core.sweeps import INPUT_COLUMNS, parse_values, sweep
-from stagesep_core.vehicle import InputError
+from stagesep_core.runs.result import HEADLINE_KEYS
+from stagesep_core.studies.sweeps import INPUT_COLUMNS, parse_values, sweep
+from stagesep_core.inputs.vehicle import InputError
 
 
 # --------------------------------------------------------------- parsing

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from stagesep_core import InputError, Stage, eq63_rates, load_vehicle, scanner
-from stagesep_core.vehicle_io import FT_M, SLUG_KG, vehicle_from_dict
+from stagesep_core.inputs.vehicle_io import FT_M, SLUG_KG, vehicle_from_dict
 
 DATA = __import__("pathlib").Path(__file__).parent / "data"
 

@@ -11,11 +11,11 @@ import pytest
 
 from stagesep_core import orderstats, scanner, simulate
 from stagesep_core import montecarlo as mc
-from stagesep_core.requirements import Limit, Requirements, parse_requirements
-from stagesep_core.result import HEADLINE_KEYS
-from stagesep_core.sweeps import Table
-from stagesep_core.vehicle import InputError
-from stagesep_core.verdict import (EXIT_FAIL, EXIT_PASS, FAILED_SAMPLE_RULE, check, evaluate,
+from stagesep_core.studies.requirements import Limit, Requirements, parse_requirements
+from stagesep_core.runs.result import HEADLINE_KEYS
+from stagesep_core.studies.sweeps import Table
+from stagesep_core.inputs.vehicle import InputError
+from stagesep_core.studies.verdict import (EXIT_FAIL, EXIT_PASS, FAILED_SAMPLE_RULE, check, evaluate,
                                    label_and_unit)
 
 RATE = "upper_lateral_rate_at_rear_release_deg_s"

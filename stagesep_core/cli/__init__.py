@@ -54,7 +54,7 @@ def main(argv=None) -> int:
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
     """A warning on the terminal as one line: ``stagesep: warning: ...``."""
-    from ..textsafe import terminal_text
+    from ..inputs.textsafe import terminal_text
 
     print(f"stagesep: warning: {terminal_text(' '.join(str(message).split()))}",
           file=sys.stderr, flush=True)

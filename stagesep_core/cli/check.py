@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import json
 
-from ..dispersions import default_dispersions, vehicle_dispersions
-from ..requirements import load_requirements
-from ..verdict import check
+from ..studies.dispersions import default_dispersions, vehicle_dispersions
+from ..studies.requirements import load_requirements
+from ..studies.verdict import check
 from .dispersion_flags import centre_on_flags
 from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
                      check_run_options, executor_for, output_units, vehicle_from_args)
@@ -42,7 +42,7 @@ stagesep check --requirements examples/scanner-requirements.toml --samples auto
 
 def _samples(text: str):
     """``auto`` or a whole number >= 0."""
-    from ..parameters import InputError
+    from ..inputs.parameters import InputError
 
     if text == "auto":
         return "auto"

@@ -19,13 +19,13 @@ import re
 from collections import Counter
 from contextlib import contextmanager
 
-from .. import parameters as reg
-from .. import units as _units
+from ..inputs import parameters as reg
+from ..inputs import units as _units
 from ..atomicio import check_output_path
 from ..signals import reset_in_worker
-from ..simulate import MODELS
-from ..vehicle import InputError, scanner
-from ..vehicle_io import load_vehicle
+from ..runs.simulate import MODELS
+from ..inputs.vehicle import InputError, scanner
+from ..inputs.vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
            "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
@@ -38,7 +38,7 @@ VEHICLE_FLAGS = {
     "--q0": "q0", "--r0": "r0", "--spin": "spin", "--shoe-spacing": "shoe_spacing",
     "--phase1-travel": "phase1_travel", "--mu": "mu", "--dx0": "dx0", "--u1": "u1",
 }
-#: registry name -> quantity of :mod:`stagesep_core.units` (the unit a plain number is read in)
+#: registry name -> quantity of :mod:`stagesep_core.inputs.units` (the unit a plain number is read in)
 FLAG_QUANTITY = {"q0": "spin", "r0": "spin", "spin": "spin", "shoe_spacing": "length",
                  "phase1_travel": "length", "mu": "ratio", "dx0": "speed", "u1": "speed"}
 
@@ -187,7 +187,7 @@ def _flag_grid(flag: str, spec, text: str, system: str):
         (a, fa), (b, fb) = _split(flag, parts[0], system), _split(flag, parts[1], system)
         if fa == fb == 1.0:
             return spec
-        from ..sweeps import parse_values
+        from ..studies.sweeps import parse_values
 
         # the range is spaced in the unit of START (round values in the CSV), then converted
         grid = parse_values(flag, f"{a!r}:{b * fb / fa!r}:{parts[2]}") * fa
@@ -290,8 +290,8 @@ def add_run_options(p) -> None:
 
 def check_run_options(args) -> None:
     """Check --workers, --chunk-size and --rtol before any work (naming the flag)."""
-    from ..parameters import check_tolerances
-    from ..runs import MAX_CHUNK
+    from ..inputs.parameters import check_tolerances
+    from ..runs.runner import MAX_CHUNK
 
     _workers(args.workers)
     check_counts(args)

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import json
 
-from ..contributions import sobol_indices, tail_drivers
-from ..dispersions import vehicle_dispersions
-from ..montecarlo import monte_carlo
+from ..studies.contributions import sobol_indices, tail_drivers
+from ..studies.dispersions import vehicle_dispersions
+from ..studies.montecarlo import monte_carlo
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -29,7 +29,7 @@ stagesep contributions --vehicle examples/kestrel.toml --samples 1024 --json
 
 
 def _cmd_contributions(args) -> int:
-    from ..parameters import InputError
+    from ..inputs.parameters import InputError
 
     check_run_options(args)
     vehicle = vehicle_from_args(args)

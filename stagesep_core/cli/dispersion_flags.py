@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from .. import parameters as reg
-from ..vehicle import InputError
+from ..inputs import parameters as reg
+from ..inputs.vehicle import InputError
 from .common import VEHICLE_FLAGS, flag_value, study_units
 
 __all__ = ["centre_on_flags"]

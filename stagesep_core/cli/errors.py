@@ -24,9 +24,9 @@ import sys
 import traceback
 
 from ..atomicio import OutputError
-from ..parameters import InputError
+from ..inputs.parameters import InputError
 from ..signals import Terminated, exit_code
-from ..simulate import SeparationStalled
+from ..runs.simulate import SeparationStalled
 
 __all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_INPUT", "EXIT_BINDING", "EXIT_REQUIREMENT",
            "EXIT_INTERRUPTED", "NoResult", "guarded"]

@@ -6,10 +6,10 @@ import argparse
 import json
 
 from ..atomicio import atomic_open, check_distinct, json_safe
-from ..dispersions import default_dispersions, vehicle_dispersions
-from ..montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
+from ..studies.dispersions import default_dispersions, vehicle_dispersions
+from ..studies.montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           monte_carlo)
-from ..result import HEADLINE_UNITS
+from ..runs.result import HEADLINE_UNITS
 from .dispersion_flags import centre_on_flags
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
@@ -53,7 +53,7 @@ def _cell(x) -> str:
 
 def format_summary(summ, out, failures="", units: str = "US") -> str:
     """The statistics of :meth:`MonteCarloResult.summary` as text, in ``units``."""
-    from ..units import headline_unit, headline_value
+    from ..inputs.units import headline_unit, headline_value
 
     lines = [f"stagesep montecarlo: {summ['samples']} samples, seed {summ['seed']}, "
              f"model {summ['model']}, {summ['completed']} completed -> {out}"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 
 from ..atomicio import json_safe
-from ..result import HEADLINE_KEYS, HEADLINE_UNITS
-from ..simulate import SeparationStalled, simulate
+from ..runs.result import HEADLINE_KEYS, HEADLINE_UNITS
+from ..runs.simulate import SeparationStalled, simulate
 from .common import add_vehicle_arguments, output_units, units_note, vehicle_from_args
 from .errors import NoResult
 
@@ -33,7 +33,7 @@ def _missing_note(summary: dict, vehicle) -> str:
 def table(summary: dict, vehicle, units: str = "US", note: str = "") -> str:
     """The headline numbers as an aligned text table, in ``units`` ("US" or "SI"); ``note``
     (the flags given and how they were read) under the title."""
-    from ..units import headline_unit, headline_value
+    from ..inputs.units import headline_unit, headline_value
 
     lines = [f"stagesep: {vehicle.name}, model {summary['model']}, {units} units",
              *([f"  {note}"] if note else []), ""]

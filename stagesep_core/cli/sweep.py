@@ -6,9 +6,9 @@ import argparse
 import sys
 
 from ..atomicio import check_distinct
-from ..sweeps import sweep
-from ..vehicle import InputError
-from ..vehicle_io import load_vehicle
+from ..studies.sweeps import sweep
+from ..inputs.vehicle import InputError
+from ..inputs.vehicle_io import load_vehicle
 from .common import (VEHICLE_FLAGS, output_units, add_run_options, add_vehicle_arguments,
                      check_output_path, check_run_options, check_vehicle_flags, executor_for,
                      failure_counts, batch_model_help, flag_values, study_units, units_note)

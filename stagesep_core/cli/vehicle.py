@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 
 from ..atomicio import atomic_open, check_output_path
-from ..vehicle_io import check_file, load_vehicle, template
-from ..parameters import InputError
+from ..inputs.vehicle_io import check_file, load_vehicle, template
+from ..inputs.parameters import InputError
 
 __all__ = ["register"]
 

@@ -1,6 +1,6 @@
 """The batch engine: many separations in compiled code, each with its own steps and events.
 
-The one-case path (:func:`stagesep_core.simulate`) integrates one vehicle with
+The one-case path (:func:`stagesep_core.runs.simulate`) integrates one vehicle with
 ``scipy.integrate.solve_ivp``; its cost is dominated by solve_ivp's per-step
 Python overhead.  This package integrates a whole batch of parameter vectors
 in compiled code, one case after another (chunks of cases run in parallel on
@@ -27,7 +27,7 @@ Default tolerances: ``rtol = 1e-8`` for ``exact``, 1e-7 (:data:`DEFAULT_RTOL`) f
 
 from .build import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_T_MAX, BatchEngine, BatchOutput  # noqa: F401
 from .model import BatchModel  # noqa: F401
-from ..statuses import STALLED  # noqa: F401
-from ..statuses import TEXT as STATUS_TEXT  # noqa: F401
+from ..inputs.statuses import STALLED  # noqa: F401
+from ..inputs.statuses import TEXT as STATUS_TEXT  # noqa: F401
 from .registry import (batch_models, default_model, get_engine, params_for,  # noqa: F401
                        register, simulate_batch)

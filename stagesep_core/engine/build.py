@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
-from ..parameters import InputError
-from ..statuses import RECONTACT
+from ..inputs.parameters import InputError
+from ..inputs.statuses import RECONTACT
 from .model import BatchModel, never_stall, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",

@@ -14,8 +14,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..parameters import InputError
-from ..vehicle import Vehicle
+from ..inputs.parameters import InputError
+from ..inputs.vehicle import Vehicle
 from .build import BatchEngine, BatchOutput
 from .model import BatchModel
 

@@ -4,7 +4,7 @@ solve_ivp phases (:class:`~stagesep_core.models.phases.Phase`)."""
 from __future__ import annotations
 
 from .exact_model import ExactModel
-from ..vehicle import Vehicle
+from ..inputs.vehicle import Vehicle
 from .phases import Phase, event
 
 __all__ = ["ExactPhases"]

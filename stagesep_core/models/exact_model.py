@@ -1,7 +1,7 @@
 """The ``exact`` model's outputs (histories) and its one-case object (split from :mod:`.exact`).
 
 :class:`ExactModel` holds one vehicle's parameter vector and gives the one-case path
-(:mod:`stagesep_core.simulate`) the right-hand sides, hand-offs, events and output columns.
+(:mod:`stagesep_core.runs.simulate`) the right-hand sides, hand-offs, events and output columns.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The headline numbers: their keys, units and the one function that computes them.
 
 The keys, labels and units come from the outputs registry
-(:mod:`stagesep_core.outputs`); this module holds the formulas.  Every path
+(:mod:`stagesep_core.inputs.outputs`); this module holds the formulas.  Every path
 reports the same numbers through :func:`headline_row`: the one-case
 path (:meth:`stagesep_core.SeparationResult.summary`, from the stored histories)
 and the batch engine (each model's adaptor, from the event states and the
@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
-from ..units import DEG, unit
+from ..inputs.outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
+from ..inputs.units import DEG, unit
 from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1, M1, M2, SEP_ON
 from .separation_forces import full_stroke_work
 

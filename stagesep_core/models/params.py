@@ -18,7 +18,7 @@ import operator
 
 import numpy as np
 
-from ..parameters import InputError
+from ..inputs.parameters import InputError
 
 __all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
            "check_reduced"]

@@ -2,7 +2,7 @@
 
 A model's one-case adaptor builds its phases from these (the way a batch
 plug-in fills :class:`stagesep_core.engine.BatchModel`); the driver
-(:func:`stagesep_core.simulate`) integrates them and knows no model.  Events
+(:func:`stagesep_core.runs.simulate`) integrates them and knows no model.  Events
 are small callables with ``terminal`` and ``direction`` attributes, as
 ``scipy.integrate.solve_ivp`` expects.
 """
@@ -33,7 +33,7 @@ class Phase:
     """One flight phase: ``rhs(t, y)``, its events, and ``outputs(t, Y) -> dict``.
 
     ``release`` is the event that ends the phase normally; ``stall`` (optional)
-    ends it with :class:`stagesep_core.simulate.SeparationStalled`.
+    ends it with :class:`stagesep_core.runs.simulate.SeparationStalled`.
     """
 
     number: int

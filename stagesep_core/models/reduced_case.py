@@ -1,7 +1,7 @@
 """The reduced models' one-case adaptor: ``longren`` and ``corrected`` as solve_ivp phases.
 
 The phases (:class:`~stagesep_core.models.phases.Phase`) wrap the compiled kernels of
-:mod:`.reduced` (Eqs. 1-62); :func:`stagesep_core.simulate` integrates them.
+:mod:`.reduced` (Eqs. 1-62); :func:`stagesep_core.runs.simulate` integrates them.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 from . import reduced as K
 from .compiled import kernel
 from .params import check_reduced, params_from_vehicle
-from ..vehicle import Vehicle
+from ..inputs.vehicle import Vehicle
 from .phases import Phase, event
 
 __all__ = ["ReducedPhases"]

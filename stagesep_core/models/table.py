@@ -1,7 +1,7 @@
 """The model table: every model once, with what each path needs of it.
 
 One :class:`ModelEntry` per model: its name, the one-case adaptor that builds
-its solve_ivp phases (:func:`stagesep_core.simulate`), the factory of its
+its solve_ivp phases (:func:`stagesep_core.runs.simulate`), the factory of its
 batch-engine plug-in (None: the model runs case by case), its default
 tolerance on the one-case path, and what it represents (which decides the
 outputs it gives: :func:`available_outputs`, from the outputs registry).
@@ -21,9 +21,9 @@ from functools import partial
 from typing import Callable
 
 from ..engine.registry import register
-from ..outputs import ATTITUDES, HEADLINE_KEYS, check_available, unavailable
-from ..parameters import InputError
-from ..statuses import distrust
+from ..inputs.outputs import ATTITUDES, HEADLINE_KEYS, check_available, unavailable
+from ..inputs.parameters import InputError
+from ..inputs.statuses import distrust
 from .batch_exact import exact_model
 from .batch_reduced import corrected_model
 from .exact_case import ExactPhases
@@ -53,7 +53,7 @@ class ModelEntry:
     rtol : float
         Default relative tolerance of the one-case path (DOP853).
     represents : frozenset of str
-        What it tracks beyond the headline basics (:data:`~stagesep_core.outputs.ATTITUDES`).
+        What it tracks beyond the headline basics (:data:`~stagesep_core.inputs.outputs.ATTITUDES`).
     """
 
     name: str

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .simulate import simulate
-from .vehicle import scanner
+from ..runs.simulate import simulate
+from ..inputs.vehicle import scanner
 
 __all__ = ["PaperResult", "PAPER_RESULTS", "compare", "travel_scan", "fit_phase1_travel"]
 
@@ -59,7 +59,7 @@ def travel_scan(travels, model: str = "longren", cases=(1, 2, 3), **simulate_kw)
     Returns ``{"travel": array, key: array (len(travels), len(cases)), ...}``
     for every key of :data:`PAPER_RESULTS`; NaN where the separation stalls.
     """
-    from .simulate import SeparationStalled
+    from ..runs.simulate import SeparationStalled
 
     travels = np.asarray(travels, dtype=float)
     out = {"travel": travels, "cases": np.asarray(cases)}

@@ -6,9 +6,9 @@ accepts (``spin``), its core unit (US customary: slug, ft, s, rad), its SI
 unit and factor, the allowed range, the default (Scanner, Table 1) and a
 one-line meaning.  Derived from it:
 
-* validation of :class:`~stagesep_core.vehicle.Stage`, ``GuideGeometry``,
+* validation of :class:`~stagesep_core.inputs.vehicle.Stage`, ``GuideGeometry``,
   ``SeparationConditions`` and ``Vehicle`` (:func:`check`, :func:`check_cross`);
-* the TOML reader's keys, units and SI conversion (:mod:`stagesep_core.vehicle_io`);
+* the TOML reader's keys, units and SI conversion (:mod:`stagesep_core.inputs.vehicle_io`);
 * Monte Carlo sample rejection, vectorised (:func:`check_arrays`);
 * the CLI flags' help text (:func:`help_text`);
 * the reference table of ``docs/parameters.md`` (:func:`reference_table`).

@@ -1,7 +1,7 @@
 """Figures and tables of the separation system (notebook 06; issue 16).
 
 No physics: the spring law is :mod:`stagesep_core.models.separation_forces`'s, the runs are
-:func:`stagesep_core.simulate` and the batch engine's.
+:func:`stagesep_core.runs.simulate` and the batch engine's.
 """
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import plots
-from .engine import simulate_batch
-from .models.params import params_from_vehicle
-from .models.separation_forces import spring_force
-from .vehicle import SeparationSystem
+from ..engine import simulate_batch
+from ..models.params import params_from_vehicle
+from ..models.separation_forces import spring_force
+from ..inputs.vehicle import SeparationSystem
 
 __all__ = ["force_against_stroke", "velocity_and_gap", "mismatch_tipoff", "mismatch_figure",
            "tail_off_margin", "quiet_vehicle"]

@@ -11,8 +11,8 @@ Two complementary answers (definitions and limits in ``docs/verdicts.md``):
   linear fit explains.  R² says how much of the scatter a linear model
   explains at all: a small R² means the ranking describes a minor part of it.
 * :func:`one_at_a_time` -- around the nominal vehicle, each dispersion moved
-  by -1σ and +1σ (σ of its definition in :mod:`stagesep_core.montecarlo`) with
-  all others nominal, run through :func:`stagesep_core.sweeps.sweep_cases`.
+  by -1σ and +1σ (σ of its definition in :mod:`stagesep_core.studies.montecarlo`) with
+  all others nominal, run through :func:`stagesep_core.studies.sweeps.sweep_cases`.
   Local and free of sampling noise, but blind to interactions.
 
 * :func:`sobol_indices` -- variance-based first-order and total Sobol indices
@@ -36,11 +36,11 @@ import numpy as np
 
 from . import montecarlo as _mc
 from .dispersions import SLOT_TABLE, check_representable
-from .models.headline import EXACT_ONLY_KEYS
-from .models.params import params_batch
-from .result import HEADLINE_KEYS
-from .runs import sweep_cases
-from .vehicle import InputError, Vehicle, scanner
+from ..models.headline import EXACT_ONLY_KEYS
+from ..models.params import params_batch
+from ..runs.result import HEADLINE_KEYS
+from ..runs.runner import sweep_cases
+from ..inputs.vehicle import InputError, Vehicle, scanner
 
 __all__ = [
     "DERIVED_INPUT_COLUMNS",
@@ -161,7 +161,7 @@ def regression_contributions(samples, outputs=None, inputs=None) -> dict:
     Parameters
     ----------
     samples : Table
-        A :class:`~stagesep_core.montecarlo.MonteCarloResult` (or any table
+        A :class:`~stagesep_core.studies.montecarlo.MonteCarloResult` (or any table
         with ``columns``, ``column(key)`` and ``status``).
     outputs : sequence of str, optional
         Output columns (default: the headline keys present).
@@ -344,13 +344,13 @@ def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None
     vehicle : Vehicle, optional
         Nominal vehicle (default Scanner case 1).
     dispersions : dict, path or None
-        As in :func:`stagesep_core.montecarlo.monte_carlo` (None: defaults).
+        As in :func:`stagesep_core.studies.montecarlo.monte_carlo` (None: defaults).
     outputs : sequence of str, optional
         Headline keys (default all).
     model : str
         Model of the runs (the nominal is run the same way).
     executor, progress
-        As in :func:`stagesep_core.sweeps.sweep_cases`.
+        As in :func:`stagesep_core.studies.sweeps.sweep_cases`.
 
     Returns
     -------
@@ -453,7 +453,7 @@ def sobol_indices(vehicle: Vehicle | None = None, dispersions=None, outputs=None
 
     Each dispersed slot is one input, uniform on (0, 1) in SALib's design and
     mapped to its value by the dispersion's inverse CDF, as in the Monte Carlo
-    (:func:`stagesep_core.montecarlo.inputs_from_uniforms`): the indices are those
+    (:func:`stagesep_core.studies.montecarlo.inputs_from_uniforms`): the indices are those
     of the Monte Carlo's own input distribution.  The imbalance of the default
     exact dispersions is a vector (two Cartesian components), so no azimuth is
     an input there; the rates' phase is a uniform input (variance-based indices

@@ -1,6 +1,6 @@
 """Parameter sweeps: full grids of separations, run in chunks on any executor.
 
->>> from stagesep_core.sweeps import sweep
+>>> from stagesep_core.studies.sweeps import sweep
 >>> res = sweep(spin="20:40:5", shoe_spacing=[2.541, 5.082])          # doctest: +SKIP
 >>> res.grid("coning_angle_at_rear_release_deg").shape                # doctest: +SKIP
 (5, 2)
@@ -13,10 +13,10 @@ points, both ends included).
 
 The ``exact`` (default) and ``corrected`` models go through the compiled batch
 engine (:mod:`stagesep_core.engine`); ``longren`` through the one-case path
-:func:`stagesep_core.simulate`, case by case (slow, but the same API).
+:func:`stagesep_core.runs.simulate`, case by case (slow, but the same API).
 
 Running the cases (executors, chunks, progress, the result table) is
-:mod:`stagesep_core.runs`; this module builds the grid.  Parallelism: pass any :class:`concurrent.futures.Executor` (``ThreadPoolExecutor``
+:mod:`stagesep_core.runs.runner`; this module builds the grid.  Parallelism: pass any :class:`concurrent.futures.Executor` (``ThreadPoolExecutor``
 -- the compiled engine releases the GIL --, ``ProcessPoolExecutor``, or a
 dask ``distributed.Client(...).get_executor()``); the grid is cut into chunks
 that are submitted to it.  Results do not depend on the executor or on the
@@ -30,15 +30,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import params as _kn
-from .models.table import BATCH_MODELS, DEFAULT_MODEL  # longren goes case by case
-from .outputs import HEADLINE_KEYS
-from .parameters import InputError, as_number
-from .parameters import get as _param
-from .runs import (MAX_CHUNK, Table, as_executor, check_chunk_size, check_model,  # noqa: F401
+from ..models import params as _kn
+from ..models.table import BATCH_MODELS, DEFAULT_MODEL  # longren goes case by case
+from ..inputs.outputs import HEADLINE_KEYS
+from ..inputs.parameters import InputError, as_number
+from ..inputs.parameters import get as _param
+from ..runs.runner import (MAX_CHUNK, Table, as_executor, check_chunk_size, check_model,  # noqa: F401
                    integrator_options, plan_work, run_chunks, sweep_cases)
-from .vehicle import SCANNER_CASES, Vehicle, scanner
-from .vehicle_io import load_vehicle
+from ..inputs.vehicle import SCANNER_CASES, Vehicle, scanner
+from ..inputs.vehicle_io import load_vehicle
 
 __all__ = [
     "SWEEP_AXES",
@@ -288,10 +288,10 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
         (N points, both ends included).  ``case`` (1, 2, 3) sets the initial
         rates of Scanner's case (Eq. 63); ``spin`` rad/s; ``shoe_spacing``,
         ``phase1_travel`` ft; ``mu`` friction coefficient.  Values must lie in
-        the ranges of :mod:`stagesep_core.parameters`.
+        the ranges of :mod:`stagesep_core.inputs.parameters`.
     model : {"exact", "corrected", "longren"}
         ``exact`` (default) and ``corrected`` run on the compiled batch engine;
-        ``longren`` through :func:`stagesep_core.simulate`, case by case.
+        ``longren`` through :func:`stagesep_core.runs.simulate`, case by case.
     phase_deg : float, optional
         Initial rates on the Eq. (63) circle at this phase angle (instead of a case).
     q0, r0, dx0, u1 : float, optional
@@ -305,14 +305,14 @@ def sweep(vehicle=None, *, case=None, spin=None, shoe_spacing=None, phase1_trave
         the time of a run expected to last > 10 s (default); False: neither.
     rtol, atol : float, optional
         Integrator tolerances (defaults: the batch engine's, or simulate's);
-        :func:`stagesep_core.parameters.check_tolerances`.
+        :func:`stagesep_core.inputs.parameters.check_tolerances`.
     refine_peaks : bool
         Batch engine: refine phase maxima between steps (default True).
 
     Returns
     -------
     SweepResult
-        Columns :data:`INPUT_COLUMNS` + :data:`~stagesep_core.result.HEADLINE_KEYS`,
+        Columns :data:`INPUT_COLUMNS` + :data:`~stagesep_core.runs.result.HEADLINE_KEYS`,
         rows in grid order (C order over the axes of :data:`SWEEP_AXES`).  Rows
         without numbers have a status and, in :attr:`reasons`, why.
 

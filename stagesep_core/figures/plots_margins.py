@@ -1,9 +1,9 @@
 """Figures and tables of the dispersion and margin study (notebook 05); physics-free.
 
-Inputs are Monte Carlo tables (:class:`~stagesep_core.montecarlo.MonteCarloResult`),
-verdicts (:class:`~stagesep_core.verdict.Verdict`), contribution analyses
-(:mod:`stagesep_core.contributions`) and robust-tuning tables
-(:class:`~stagesep_core.design.RobustTuning`); this module only draws and formats.
+Inputs are Monte Carlo tables (:class:`~stagesep_core.studies.montecarlo.MonteCarloResult`),
+verdicts (:class:`~stagesep_core.studies.verdict.Verdict`), contribution analyses
+(:mod:`stagesep_core.studies.contributions`) and robust-tuning tables
+(:class:`~stagesep_core.studies.design.RobustTuning`); this module only draws and formats.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from .dispersions import SLOT_TABLE
-from .models.headline import HEADLINE_UNITS
-from .outputs import OUTPUTS
+from ..studies.dispersions import SLOT_TABLE
+from ..models.headline import HEADLINE_UNITS
+from ..inputs.outputs import OUTPUTS
 from .plots_base import WIDTH, cv, fmt, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
@@ -29,7 +29,7 @@ INPUT_LABELS = {r.column: r.label for r in SLOT_TABLE}
 
 def short_label(key: str, units: str = "US") -> str:
     """A short label with its unit (in ``units``), for axes."""
-    from .units import HEADLINE_QUANTITY, headline_unit
+    from ..inputs.units import HEADLINE_QUANTITY, headline_unit
 
     label = SHORT.get(key) or HEADLINE_UNITS.get(key, (key, ""))[0]
     unit = (headline_unit(key, units) if key in HEADLINE_QUANTITY
@@ -38,7 +38,7 @@ def short_label(key: str, units: str = "US") -> str:
 
 
 def _factor(key: str, units: str) -> float:
-    from .units import HEADLINE_QUANTITY, factor
+    from ..inputs.units import HEADLINE_QUANTITY, factor
 
     return factor(HEADLINE_QUANTITY[key], units) if key in HEADLINE_QUANTITY else 1.0
 
@@ -131,7 +131,7 @@ def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figu
 def verdict_rows(verdict, units: str = "US") -> list:
     """Rows (formatted strings) of the verdict table in ``units``: requirement, limit,
     nominal, margin, bound, bound margin, result."""
-    from .units import HEADLINE_QUANTITY, headline_unit, headline_value
+    from ..inputs.units import HEADLINE_QUANTITY, headline_unit, headline_value
 
     rows = []
     for r in verdict.rows:

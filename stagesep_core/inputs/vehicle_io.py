@@ -86,7 +86,7 @@ def _section(data: dict, section: str, units: str) -> dict:
 def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
     """Build a :class:`Vehicle` from the parsed TOML structure (see module docs).
 
-    Keys, units and SI factors come from :data:`stagesep_core.parameters.PARAMETERS`.
+    Keys, units and SI factors come from :data:`stagesep_core.inputs.parameters.PARAMETERS`.
     """
     if not isinstance(data, dict):
         raise InputError("vehicle", data, "must be a dict of the vehicle file's tables")

@@ -13,8 +13,8 @@ of a TOML file, None = the paper's Scanner), applies the overrides (``spin``,
 ``shoe_spacing``, ``phase1_travel``, ``mu``, ``q0``, ``r0``, given in the
 study's units) and returns a :class:`Study`.
 
-No physics here: the vehicle comes from :mod:`stagesep_core.vehicle` /
-:mod:`stagesep_core.vehicle_io`, values are only checked and converted.
+No physics here: the vehicle comes from :mod:`stagesep_core.inputs.vehicle` /
+:mod:`stagesep_core.inputs.vehicle_io`, values are only checked and converted.
 """
 
 from __future__ import annotations
@@ -27,10 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import units as _units
-from .simulate import MODELS
-from .vehicle import DEFAULT_PHASE1_TRAVEL_FT, SCANNER_CASES, InputError, Vehicle, scanner
-from .vehicle_io import load_vehicle
+from ..inputs import units as _units
+from ..runs.simulate import MODELS
+from ..inputs.vehicle import DEFAULT_PHASE1_TRAVEL_FT, SCANNER_CASES, InputError, Vehicle, scanner
+from ..inputs.vehicle_io import load_vehicle
 
 __all__ = ["ParameterError", "Study", "setup", "check_parameters", "load_study", "find_file",
            "best_in_scan", "slug", "RULES", "OVERRIDES", "PAPER_RELEASE_INTERVAL_S"]
@@ -162,7 +162,7 @@ def _check_one(name: str, value, typ) -> None:
     rule = RULES.get(name)
     if rule is None:
         raise ParameterError(name, value, "declared in the notebook but has no rule in "
-                             "stagesep_core.study.RULES (add one)")
+                             "stagesep_core.studies.study.RULES (add one)")
     if value is None:
         if not rule.nullable:
             raise ParameterError(name, value, f"must be {rule.allowed}")

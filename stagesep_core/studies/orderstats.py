@@ -43,7 +43,7 @@ import math
 
 import numpy as np
 
-from .vehicle import InputError
+from ..inputs.vehicle import InputError
 
 __all__ = [
     "DEFAULT_PROBABILITY",
@@ -151,7 +151,7 @@ def bound(values, p: float, c: float, side: str = "upper") -> float | None:
     ----------
     values : array_like
         Samples, all finite (failed samples must be handled by the caller,
-        e.g. ranked as the worst values: see :mod:`stagesep_core.verdict`).
+        e.g. ranked as the worst values: see :mod:`stagesep_core.studies.verdict`).
     p, c : float
         Coverage and confidence in (0, 1).
     side : {"upper", "lower"}

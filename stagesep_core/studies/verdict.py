@@ -1,9 +1,9 @@
 """Separation verdicts: outputs against requirements, nominal and statistical.
 
-For each limit of a :class:`~stagesep_core.requirements.Requirements` set the
+For each limit of a :class:`~stagesep_core.studies.requirements.Requirements` set the
 verdict gives the nominal value, its margin and pass/fail, and, with Monte
 Carlo samples, a distribution-free tolerance bound (order statistics,
-:mod:`stagesep_core.orderstats`: by default the 99.865 % coverage bound at
+:mod:`stagesep_core.studies.orderstats`: by default the 99.865 % coverage bound at
 90 % confidence), its margin, and the probability of exceedance with its
 Clopper-Pearson interval.  Definitions in ``docs/verdicts.md``.
 
@@ -25,9 +25,9 @@ Outcome and exit code (for ``stagesep check``)
     decide it).  The verdict is ``pass`` (exit 0) when every row passes,
     ``fail`` when any fails, else ``undetermined``; both exit 4 (a requirement
     not demonstrated is not met).  Bad input raises
-    :class:`~stagesep_core.vehicle.InputError` (exit 2).  With
+    :class:`~stagesep_core.inputs.vehicle.InputError` (exit 2).  With
     ``samples="auto"`` the samples come in the planned looks of
-    :mod:`stagesep_core.sequential`.  Details: ``docs/verdicts.md``.
+    :mod:`stagesep_core.studies.sequential`.  Details: ``docs/verdicts.md``.
 """
 
 from __future__ import annotations
@@ -37,14 +37,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import orderstats, statuses, units
+from . import orderstats
+from ..inputs import statuses, units
 from .joint import joint_exceedance
 from .verdict_text import format_verdict
 from .montecarlo import binomial_interval
 from .requirements import Limit, Requirements, load_requirements
-from .runs import check_model
-from .result import HEADLINE_UNITS
-from .vehicle import InputError, Vehicle
+from ..runs.runner import check_model
+from ..runs.result import HEADLINE_UNITS
+from ..inputs.vehicle import InputError, Vehicle
 
 __all__ = [
     "EXIT_PASS",
@@ -59,9 +60,9 @@ __all__ = [
     "label_and_unit",
 ]
 
-from .exitcodes import EXIT_INPUT as EXIT_BAD_INPUT  # noqa: E402
-from .exitcodes import EXIT_OK as EXIT_PASS  # noqa: E402
-from .exitcodes import EXIT_REQUIREMENT as EXIT_FAIL  # noqa: E402
+from ..exitcodes import EXIT_INPUT as EXIT_BAD_INPUT  # noqa: E402
+from ..exitcodes import EXIT_OK as EXIT_PASS  # noqa: E402
+from ..exitcodes import EXIT_REQUIREMENT as EXIT_FAIL  # noqa: E402
 
 #: The conservative treatment of failed samples, as stated in reports.
 FAILED_SAMPLE_RULE = ("failed or non-finite samples are ranked as the worst value (+inf against "
@@ -119,13 +120,13 @@ class StatisticalCheck:
         is <= 1 - probability).
     outcome : str
         ``"pass"`` (upper bound <= 1 - p), ``"fail"`` (lower bound > 1 - p)
-        or ``"undetermined"`` (:func:`stagesep_core.orderstats.decide`).
+        or ``"undetermined"`` (:func:`stagesep_core.studies.orderstats.decide`).
     samples_to_decide : int or None
         For an undetermined row, the N at which the observed exceedance rate
-        would decide it (:func:`~stagesep_core.orderstats.samples_to_decide`).
+        would decide it (:func:`~stagesep_core.studies.orderstats.samples_to_decide`).
     scatter : tuple
         (low, high) 90 % range of the bound over repeated Monte Carlos of n
-        samples (:func:`~stagesep_core.orderstats.bound_scatter`; None ends
+        samples (:func:`~stagesep_core.studies.orderstats.bound_scatter`; None ends
         lie beyond the samples).
     confidence : float
         Confidence the outcome and the one-sided bounds use (the requirements'
@@ -261,7 +262,7 @@ class Verdict:
         return EXIT_PASS if self.passed else EXIT_FAIL
 
     def in_units(self, system: str) -> "Verdict":
-        """A copy whose values are in ``system`` ("US" or "SI"; :mod:`stagesep_core.units`)."""
+        """A copy whose values are in ``system`` ("US" or "SI"; :mod:`stagesep_core.inputs.units`)."""
         return _in_units(self, system)
 
     def to_json(self, units: str | None = None) -> dict:
@@ -416,7 +417,7 @@ def evaluate(requirements: Requirements, nominal: dict | None, samples=None, *,
         Headline key -> value (e.g. ``SeparationResult.summary()``); None or
         {} when the nominal run failed (every row then fails nominally).
     samples : Table, optional
-        A :class:`~stagesep_core.montecarlo.MonteCarloResult` (or any table
+        A :class:`~stagesep_core.studies.montecarlo.MonteCarloResult` (or any table
         with ``columns``, ``column(key)`` and ``status``).
     vehicle, model : str
         Names for the report (default: from ``nominal``/``samples``).
@@ -491,22 +492,22 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         Limits (a TOML path is read with :func:`load_requirements`).
     samples : int or "auto"
         Monte Carlo samples (0: nominal only); ``"auto"``: sequential, in the
-        planned looks of :mod:`stagesep_core.sequential` until every
+        planned looks of :mod:`stagesep_core.studies.sequential` until every
         requirement is decided or ``max_samples`` is reached.
     seed : int
         Monte Carlo seed.
     dispersions : dict, path or None
-        As in :func:`stagesep_core.montecarlo.monte_carlo` (None: defaults).
+        As in :func:`stagesep_core.studies.montecarlo.monte_carlo` (None: defaults).
     model : str
         Model of both the nominal run and the samples.
     executor, progress, chunk_size
-        As in :func:`~stagesep_core.montecarlo.monte_carlo`.
+        As in :func:`~stagesep_core.studies.montecarlo.monte_carlo`.
     rtol : float, optional
         Integrator relative tolerance of the nominal run and the samples (None: each
         path's default).
     max_samples : int, optional
         Largest N of ``samples="auto"`` (default
-        :data:`~stagesep_core.sequential.DEFAULT_MAX_SAMPLES`).
+        :data:`~stagesep_core.studies.sequential.DEFAULT_MAX_SAMPLES`).
 
     Returns
     -------
@@ -517,10 +518,10 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
     InputError
         Bad vehicle, requirements, dispersions or options (exit code 2).
     """
-    from .simulate import SeparationStalled, simulate
+    from ..runs.simulate import SeparationStalled, simulate
     check_model(model)
     if not isinstance(vehicle, Vehicle):
-        from .vehicle_io import load_vehicle
+        from ..inputs.vehicle_io import load_vehicle
 
         vehicle = load_vehicle(vehicle)
     if not isinstance(requirements, Requirements):
@@ -591,7 +592,7 @@ def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> V
 # ==========================================================================
 def _label_unit(key: str, system: str) -> tuple:
     """(label, unit) of a key in ``system``."""
-    from .units import HEADLINE_QUANTITY, headline_unit
+    from ..inputs.units import HEADLINE_QUANTITY, headline_unit
 
     label, unit = label_and_unit(key)
     if system == "SI" and key in HEADLINE_QUANTITY:
@@ -603,7 +604,7 @@ def _in_units(v: Verdict, system: str) -> Verdict:
     """``v`` with each row's values (limit, nominal, margins, bound, scatter) in ``system``."""
     import dataclasses
 
-    from .units import HEADLINE_QUANTITY, check_system, factor
+    from ..inputs.units import HEADLINE_QUANTITY, check_system, factor
 
     system = check_system(system.upper())
 

@@ -10,8 +10,8 @@ instead of dying on the InputError.
 
 from __future__ import annotations
 
-from .models.params import check_reduced, params_from_vehicle
-from .vehicle import InputError
+from ..models.params import check_reduced, params_from_vehicle
+from ..inputs.vehicle import InputError
 
 __all__ = ["REDUCED_MODELS", "model_refusal", "admitted_values"]
 
@@ -46,7 +46,7 @@ def admitted_values(vehicle, name: str, values) -> tuple:
 
     A scan of, e.g., the shoe spacing moves the rails' end; a vehicle with clearance
     geometry admits only spacings whose rails still end on the lower stage with the
-    aft end in the bore (:class:`~stagesep_core.vehicle.Vehicle` refuses the others).
+    aft end in the bore (:class:`~stagesep_core.inputs.vehicle.Vehicle` refuses the others).
 
     Returns
     -------

@@ -7,7 +7,7 @@ The rule (a group-sequential design with Bonferroni alpha spending)
     requirement, then doubling, the last look at the maximum M.  At each look
     every requirement is tested with the one-sided Clopper-Pearson bounds at
     the per-look confidence ``c_K = 1 - (1 - c) / K``
-    (:func:`stagesep_core.orderstats.decide`): *pass* when the upper bound on
+    (:func:`stagesep_core.studies.orderstats.decide`): *pass* when the upper bound on
     P(exceed) is <= 1 - p, *fail* when the lower bound is > 1 - p.  A decided
     requirement stays decided; sampling stops when all are decided or at M.
 
@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from . import orderstats
-from .vehicle import InputError
+from ..inputs.vehicle import InputError
 
 __all__ = ["DEFAULT_MAX_SAMPLES", "look_schedule", "decide_counts", "concatenate"]
 
@@ -82,7 +82,7 @@ def decide_counts(counts, n: int, p: float, c_look: float) -> list:
 
 
 def concatenate(parts):
-    """One :class:`~stagesep_core.montecarlo.MonteCarloResult` of consecutive runs."""
+    """One :class:`~stagesep_core.studies.montecarlo.MonteCarloResult` of consecutive runs."""
     import dataclasses
 
     first = parts[0]

@@ -20,9 +20,9 @@ Each limit is an inline table with ``max`` and/or ``min`` (finite numbers;
 the limit comes from, or why).  Keys must be known outputs
 (:data:`KNOWN_OUTPUT_KEYS` by default).  ``probability`` is the coverage of
 the statistical bound and ``confidence`` its confidence level
-(:mod:`stagesep_core.orderstats`), each in (0, 1).
+(:mod:`stagesep_core.studies.orderstats`), each in (0, 1).
 
-Bad input raises :class:`stagesep_core.vehicle.InputError` naming the file,
+Bad input raises :class:`stagesep_core.inputs.vehicle.InputError` naming the file,
 the key, the value and what is allowed.
 """
 
@@ -32,9 +32,9 @@ import math
 from dataclasses import dataclass
 
 from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
-from .outputs import HEADLINE_KEYS
-from .tomlio import read_toml
-from .vehicle import InputError
+from ..inputs.outputs import HEADLINE_KEYS
+from ..inputs.tomlio import read_toml
+from ..inputs.vehicle import InputError
 
 __all__ = [
     "KNOWN_OUTPUT_KEYS",
@@ -150,7 +150,7 @@ def _number(where: str, value) -> float:
 def si_aliases(known: tuple) -> dict:
     """``{SI column name: (core key, factor from core to SI)}`` of the keys with a unit
     suffix (``clearance_min_m`` -> ``("clearance_min_ft", 0.3048)``)."""
-    from .units import column
+    from ..inputs.units import column
 
     out = {}
     for k in known:

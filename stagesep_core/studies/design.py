@@ -5,12 +5,12 @@ after Eq. 63): a spacing that makes the rate at rear release small for one spin
 can be poor for the next.  Here each candidate spacing gets a Monte Carlo of the
 scatter the designer cannot control (by default spin and Δẋ0, as issue "design"
 asks), and its figure of merit is the order-statistic upper bound
-(:func:`stagesep_core.orderstats.bound`) of the rate at rear release at the
+(:func:`stagesep_core.studies.orderstats.bound`) of the rate at rear release at the
 study's probability and confidence.  The relative angle at rear release, which
 the same spacing changes, is reported beside it as the price paid.
 
 >>> from stagesep_core import scanner
->>> from stagesep_core.design import robust_spacing
+>>> from stagesep_core.studies.design import robust_spacing
 >>> t = robust_spacing(scanner(1), [1.5, 2.541, 4.0], samples=2000)   # doctest: +SKIP
 >>> t.best_spacing, t.at_boundary                                     # doctest: +SKIP
 """
@@ -23,7 +23,7 @@ import numpy as np
 
 from . import orderstats
 from .montecarlo import default_dispersions, monte_carlo
-from .vehicle import InputError, Vehicle
+from ..inputs.vehicle import InputError, Vehicle
 
 __all__ = ["RobustTuning", "robust_spacing", "DEFAULT_SCATTER"]
 
@@ -113,14 +113,14 @@ def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int
         Monte Carlo size and seed (the same samples k for every spacing: common
         random numbers, so differences between spacings are not sampling noise).
     scatter : sequence of str
-        Slots of :data:`stagesep_core.montecarlo.SLOTS` to disperse (their default
+        Slots of :data:`stagesep_core.studies.montecarlo.SLOTS` to disperse (their default
         dispersions, or those of ``dispersions``).
     dispersions : dict, optional
         ``{slot: Dispersion}`` to take the scatter from (default: the defaults).
     probability, confidence : float
         Coverage and confidence of the bound.
     model, executor, progress
-        As in :func:`stagesep_core.montecarlo.monte_carlo`.
+        As in :func:`stagesep_core.studies.montecarlo.monte_carlo`.
 
     Returns
     -------
@@ -197,8 +197,8 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
     """
     import dataclasses
 
-    from .models.params import params_batch
-    from .runs import sweep_cases
+    from ..models.params import params_batch
+    from ..runs.runner import sweep_cases
 
     if model != "exact":
         raise InputError("model", model, "must be exact (the reduced models do not track the "
@@ -215,7 +215,7 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
             cases.append(vehicle.replace(upper=up, lower=lo))
     data, status, _ = sweep_cases(params_batch(cases), cases, model, executor=executor,
                                   progress=False)
-    from .result import HEADLINE_KEYS
+    from ..runs.result import HEADLINE_KEYS
 
     ok = status == 0
     shape = (depth.size, overhang.size)

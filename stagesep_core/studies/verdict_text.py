@@ -60,7 +60,7 @@ def _row_notes(rows, label_unit) -> list:
 
 
 def format_verdict(v, label_unit) -> str:
-    """Aligned text of a :class:`~stagesep_core.verdict.Verdict`: one line per requirement,
+    """Aligned text of a :class:`~stagesep_core.studies.verdict.Verdict`: one line per requirement,
     the sequential looks, the joint statement, the overall verdict (``label_unit(key,
     system) -> (label, unit)``)."""
     req = v.requirements

@@ -3,7 +3,7 @@
 Every list of outputs in the package derives from :data:`OUTPUTS`: the keys of
 ``summary()`` and of the batch engine's columns (:data:`HEADLINE_KEYS`, in this
 order), their labels in CLI tables, report tables and charts, their physical
-quantity (for US/SI conversion, :mod:`stagesep_core.units`), their display
+quantity (for US/SI conversion, :mod:`stagesep_core.inputs.units`), their display
 format, the keys a requirements file may name, and which models and vehicles
 can give them (:func:`unavailable`, the one availability rule).
 
@@ -53,7 +53,7 @@ class Output:
     table : str
         Label in the report's tables (may hold LaTeX math).
     quantity : str
-        Physical quantity, a key of :data:`stagesep_core.units.QUANTITIES`.
+        Physical quantity, a key of :data:`stagesep_core.inputs.units.QUANTITIES`.
     fmt : str
         Display format of report tables.
     requires : frozenset of str

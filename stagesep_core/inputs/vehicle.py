@@ -1,7 +1,7 @@
 """Vehicle, guide geometry and separation conditions; the Scanner preset.
 
 The core works in one consistent unit system, US customary as in the paper:
-slug, ft, s, lb, rad.  Conversions from SI live in :mod:`stagesep_core.vehicle_io`.
+slug, ft, s, lb, rad.  Conversions from SI live in :mod:`stagesep_core.inputs.vehicle_io`.
 
 Conventions (Longren's Fig. 1, reconstructed in ``docs/models.md``):
 
@@ -481,7 +481,7 @@ class Vehicle:
     def replace(self, **changes) -> "Vehicle":
         """A copy with flat fields changed: ``spin, q0, r0, dx0, u1, mu, l1,
         shoe_spacing, l30, phase1_travel, upper_mass, lower_ixz, ...`` (the
-        flat names of :data:`stagesep_core.parameters.PARAMETERS`), or whole
+        flat names of :data:`stagesep_core.inputs.parameters.PARAMETERS`), or whole
         parts ``upper, lower, guide, conditions, name``."""
         parts = {"upper": self.upper, "lower": self.lower, "guide": self.guide,
                  "conditions": self.conditions, "name": self.name,
@@ -524,7 +524,7 @@ SCANNER_CASES = {1: (0.0, 0.078), 2: (-0.0495, 0.0285), 3: (0.0, -0.021)}
 #: The paper does not say where the rails end.  This default is the travel at
 #: which Longren's printed equations best reproduce the paper's stated results
 #: (peak rate near 30 deg/s, 6 % loss of separation velocity, 0.26 deg relative
-#: angle): ``stagesep_core.paper.fit_phase1_travel()`` finds 5.35 ft; see
+#: angle): ``stagesep_core.studies.paper.fit_phase1_travel()`` finds 5.35 ft; see
 #: tests/test_paper_results.py and docs/models.md.
 DEFAULT_PHASE1_TRAVEL_FT = 5.3
 

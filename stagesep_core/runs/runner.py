@@ -1,6 +1,6 @@
 """Running many cases: executors, chunks, progress, work planning, workers, the result table.
 
-Used by the sweeps (:mod:`stagesep_core.sweeps`, the grid), the Monte Carlo,
+Used by the sweeps (:mod:`stagesep_core.studies.sweeps`, the grid), the Monte Carlo,
 ``check``, contributions and design, through the public names below:
 
 * :class:`Table` -- a labelled result table (one row per case) and its CSV;
@@ -11,7 +11,7 @@ Used by the sweeps (:mod:`stagesep_core.sweeps`, the grid), the Monte Carlo,
 * :func:`as_executor`, :func:`default_chunk`, :func:`chunk_slices`, :func:`check_chunk_size`,
   :func:`check_model`, :func:`integrator_options` -- the rules they share.
 
-Statuses and the trust rule come from :mod:`stagesep_core.statuses` (the batch
+Statuses and the trust rule come from :mod:`stagesep_core.inputs.statuses` (the batch
 engine and ``summary()`` apply it at the source).
 """
 
@@ -28,16 +28,16 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import statuses
-from .atomicio import atomic_open, check_output_path
-from .engine import simulate_batch
-from .models.table import BATCH_MODELS, DEFAULT_MODEL
-from .models.table import check_model as table_check_model
-from .outputs import HEADLINE_KEYS
-from .parameters import InputError, as_number, check_tolerances
+from ..inputs import statuses
+from ..atomicio import atomic_open, check_output_path
+from ..engine import simulate_batch
+from ..models.table import BATCH_MODELS, DEFAULT_MODEL
+from ..models.table import check_model as table_check_model
+from ..inputs.outputs import HEADLINE_KEYS
+from ..inputs.parameters import InputError, as_number, check_tolerances
 from .simulate import SeparationStalled, simulate
-from .units import column
-from .vehicle import Vehicle
+from ..inputs.units import column
+from ..inputs.vehicle import Vehicle
 
 __all__ = ["Table", "MAX_CHUNK", "as_executor", "run_chunks", "plan_work", "sweep_cases",
            "batch_chunk", "simulate_chunk", "one_case", "default_chunk", "chunk_slices",
@@ -63,7 +63,7 @@ class Table:
     data : ndarray, shape (n_rows, n_columns)
         Values (NaN where a case failed or an input is not defined).
     status : ndarray of int, shape (n_rows,)
-        0 = ok; else a code of :data:`stagesep_core.statuses.TEXT`
+        0 = ok; else a code of :data:`stagesep_core.inputs.statuses.TEXT`
         (3/13 = stalled, binding).
     model : str
         Model of the separations.

@@ -13,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .models.phases import Phase
-from .models.table import DEFAULT_MODEL, MODELS, model_entry
-from .parameters import InputError, as_number, check_tolerances
+from ..models.phases import Phase
+from ..models.table import DEFAULT_MODEL, MODELS, model_entry
+from ..inputs.parameters import InputError, as_number, check_tolerances
 from .result import SeparationResult
-from .vehicle import Vehicle
+from ..inputs.vehicle import Vehicle
 
 __all__ = ["simulate", "MODELS", "SeparationStalled", "Phase", "build_phases"]
 

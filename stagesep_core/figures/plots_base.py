@@ -1,6 +1,6 @@
 """Presentation helpers for the workbook notebooks and the report (physics-free).
 
-Everything here takes :class:`~stagesep_core.result.SeparationResult` objects,
+Everything here takes :class:`~stagesep_core.runs.result.SeparationResult` objects,
 vehicles or plain arrays and returns matplotlib figures or Markdown text.  No
 equation of motion, force or derived physical quantity is computed here: the
 histories come from the result objects, and this module only converts units
@@ -30,8 +30,8 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import units as _units
-from .outputs import OUTPUTS
+from ..inputs import units as _units
+from ..inputs.outputs import OUTPUTS
 
 __all__ = [
     "DEG",
@@ -388,7 +388,7 @@ def summary_table(results: Sequence, labels: Sequence[str], caption: str,
                   keys: Sequence[str] | None = None, label: str | None = None) -> None:
     """Numbered table of headline numbers: one row per key, one column per result,
     in the session's units (the unit in every row)."""
-    from .result import HEADLINE_KEYS
+    from ..runs.result import HEADLINE_KEYS
 
     sums = [r.summary() if hasattr(r, "summary") else r for r in results]
     if keys is None:     # every key, less those no result gives (clearance without geometry)

@@ -3,10 +3,10 @@
 Every sample k draws its random numbers from its own generator,
 ``numpy.random.default_rng([seed, k])``: sample k is the same whatever the
 number of samples, the chunking or the executor.  Each generator yields one
-uniform variate per slot of :data:`~stagesep_core.dispersions.SLOTS` (always all
+uniform variate per slot of :data:`~stagesep_core.studies.dispersions.SLOTS` (always all
 of them, in this fixed order): switching one dispersion on or off does not
 change the draws of the others.  The dispersions and their defaults live in
-:mod:`stagesep_core.dispersions`.
+:mod:`stagesep_core.studies.dispersions`.
 
 Product of inertia direction
 ----------------------------
@@ -19,7 +19,7 @@ on a real vehicle.  The reduced models carry the product in the pitch plane and
 integrate each sample in axes rotated by ψ, ``(q', r') = R(−ψ) (q, r)``; every
 part of them is symmetric about the roll axis except friction, Eq. (26),
 ``μ(|f| + |g|)``, so with friction they refuse a dispersed ψ
-(:func:`~stagesep_core.dispersions.check_representable`).
+(:func:`~stagesep_core.studies.dispersions.check_representable`).
 
 Initial rates
 -------------
@@ -49,17 +49,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import dispersions as _disp
-from . import parameters as _reg
-from .models.table import BATCH_MODELS, DEFAULT_MODEL
-from .runs import (Table, as_executor as _as_executor, batch_chunk as _batch_chunk,
+from ..inputs import parameters as _reg
+from ..models.table import BATCH_MODELS, DEFAULT_MODEL
+from ..runs.runner import (Table, as_executor as _as_executor, batch_chunk as _batch_chunk,
                    check_chunk_size as _check_chunk_size, check_model as _check_model,
                    chunk_slices as _chunk_slices, default_chunk as _default_chunk,
                    integrator_options, plan_work, run_chunks, simulate_chunk as _simulate_chunk)
 from .dispersions import (DEFAULT_DISPERSIONS_TOML, SEPARATION_SLOTS, SLOT_TABLE, SLOTS,
                           VECTOR_SLOTS, Dispersion, default_dispersions, load_dispersions,
                           separation_dispersions)
-from .result import HEADLINE_KEYS
-from .vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
+from ..runs.result import HEADLINE_KEYS
+from ..inputs.vehicle import EQ63_CENTER_R, EQ63_RADIUS, InputError, Vehicle, scanner
 
 __all__ = [
     "SLOTS",
@@ -160,7 +160,7 @@ _SEP_ROWS = tuple(r for r in SLOT_TABLE if r.slot in SEPARATION_SLOTS)
 def _separation_nominals(vehicle: Vehicle) -> dict:
     """Nominals of the separation slots: the vehicle's parameter vector (0 where it has no
     such spring or thrust table, as the kernel reads it)."""
-    from .models.params import index, params_from_vehicle
+    from ..models.params import index, params_from_vehicle
 
     P = params_from_vehicle(vehicle)
     return {r.slot: float(P[index(r.kernel)]) for r in _SEP_ROWS}
@@ -250,7 +250,7 @@ _COLUMN_PARAM = {r.column: r.check for r in SLOT_TABLE if r.check}
 def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
     """(status 0 or 90, {row: reason}) per sample row of :func:`sample_inputs`:
     a sample is rejected exactly when :class:`Vehicle` would reject it (the
-    registry's ranges and cross rules, :func:`stagesep_core.parameters.check_arrays`)."""
+    registry's ranges and cross rules, :func:`stagesep_core.inputs.parameters.check_arrays`)."""
     # (the lower stage's product is checked as |I_xz2| in the pitch plane: the same
     # principal moments as its body-axis products at any direction psi)
     cols = {name: X[:, INPUT_COLUMNS.index(col)] for col, name in _COLUMN_PARAM.items()}
@@ -278,7 +278,7 @@ def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.
     """Kernel parameter array (n_params, n) of sample rows (slots the dispersions do not
     reach keep the template's values; I_zz is the sample's: I_yy, or the template's
     I_zz scaled with I_yy)."""
-    from .models.params import PARAM_NAMES, params_from_vehicle
+    from ..models.params import PARAM_NAMES, params_from_vehicle
 
     c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
     exact = model == "exact"
@@ -302,7 +302,7 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
     """The vehicle that sample ``row`` integrates: for ``exact`` the body-axis products
     and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates (the
     columns :func:`_params` reads, set on the vehicle attributes of ``PARAM_SOURCES``)."""
-    from .models.params import PARAM_SOURCES
+    from ..models.params import PARAM_SOURCES
 
     c = dict(zip(INPUT_COLUMNS, row.tolist()))
     attrs = dict(PARAM_SOURCES)
@@ -450,7 +450,7 @@ class MonteCarloResult(Table):
         """Probability that ``key`` exceeds ``limit_deg``, with a confidence interval.
 
         Over all samples: a sample that failed or gave no finite value counts as an
-        exceedance (the verdict's rule, :data:`stagesep_core.verdict.FAILED_SAMPLE_RULE`);
+        exceedance (the verdict's rule, :data:`stagesep_core.studies.verdict.FAILED_SAMPLE_RULE`);
         ``n_failed`` says how many.
         """
         limit_deg = check_limit(limit_deg, key, label="limit_deg")
@@ -493,7 +493,7 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
     model : {"exact", "corrected", "longren"}
         ``exact`` (default) and ``corrected`` on the batch engine, ``longren`` case by case.
     executor, chunk_size, progress
-        As in :func:`stagesep_core.sweeps.sweep`.
+        As in :func:`stagesep_core.studies.sweeps.sweep`.
     rtol, atol : float, optional
         Integrator tolerances.
     first_sample : int

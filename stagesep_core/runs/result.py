@@ -7,12 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .models import headline as _hl
-from .models.headline import HEADLINE_KEYS, HEADLINE_UNITS
-from .units import DEG
-from .models.params import params_from_vehicle
-from .statuses import untrusted_row
-from .vehicle import Vehicle
+from ..models import headline as _hl
+from ..models.headline import HEADLINE_KEYS, HEADLINE_UNITS
+from ..inputs.units import DEG
+from ..models.params import params_from_vehicle
+from ..inputs.statuses import untrusted_row
+from ..inputs.vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
 
@@ -198,7 +198,7 @@ class SeparationResult:
     # --- headline numbers --------------------------------------------------
     def trust(self) -> tuple:
         """``(0, "")`` if the headline numbers are trusted, else ``(status code, reason)``:
-        the one trust rule (:func:`stagesep_core.statuses.untrusted_row`)."""
+        the one trust rule (:func:`stagesep_core.inputs.statuses.untrusted_row`)."""
         return untrusted_row(self._headline_row())
 
     def summary(self, trusted_only: bool = True) -> dict:

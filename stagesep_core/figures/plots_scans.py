@@ -2,8 +2,8 @@
 over a scanned parameter, heat maps, the Eq. (63) circle, stacked and reference panels,
 conservation drifts, scatter plots and the JupyterLab explorer.
 
-Split from :mod:`stagesep_core.plots` (which re-exports every name here, so notebooks call
-``plots.heatmap``); the session's units, styles and :func:`~stagesep_core.plots.show` are
+Split from :mod:`stagesep_core.figures.plots` (which re-exports every name here, so notebooks call
+``plots.heatmap``); the session's units, styles and :func:`~stagesep_core.figures.plots.show` are
 that module's.
 """
 
@@ -15,7 +15,7 @@ from typing import Mapping, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import units as _units
+from ..inputs import units as _units
 from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
                     mark_release_times, mark_x, session_units, show, style_of, unit)
 

@@ -36,8 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import parameters as _reg
-from .vehicle import InputError, Vehicle, scanner
+from ..inputs import parameters as _reg
+from ..inputs.vehicle import InputError, Vehicle, scanner
 
 __all__ = [
     "SLOT_TABLE", "SlotRow", "slot_row", "SLOTS", "VECTOR_SLOTS", "EXACT_ONLY_SLOTS",
@@ -70,7 +70,7 @@ class SlotRow:
     models : {"all", "exact", "reduced"}
         Models whose kernel reads the column.
     check : str or None
-        Registry parameter (:mod:`stagesep_core.parameters`) the column's values
+        Registry parameter (:mod:`stagesep_core.inputs.parameters`) the column's values
         must satisfy (else the sample is rejected, status 90).
     nominal : bool
         The slot's nominal is the vehicle attribute ``slot`` (else computed).
@@ -369,7 +369,7 @@ def _check_support(name, dist, vals):
     """A dispersion of a registry parameter must be able to give values it allows.
 
     ``mean``, ``value`` and a uniform's ``low``/``high`` must lie in the
-    parameter's range (:mod:`stagesep_core.parameters`); a normal's truncation
+    parameter's range (:mod:`stagesep_core.inputs.parameters`); a normal's truncation
     interval must overlap it.  Samples that still fall outside are rejected
     one by one (status 90, with the reason).
     """
@@ -454,7 +454,7 @@ SEPARATION_SIGMAS = {"force": ("sigma_pct", 3.0), "radius": ("sigma", 0.003),
 
 
 def separation_check(slot: str) -> str:
-    """Separation-registry entry (:func:`stagesep_core.parameters.separation_parameter`) the
+    """Separation-registry entry (:func:`stagesep_core.inputs.parameters.separation_parameter`) the
     values of a :data:`SEPARATION_SLOTS` slot must satisfy (``springs.force``)."""
     name = slot.split(".", 1)[1]
     if name.startswith("spring"):
@@ -501,7 +501,7 @@ def dispersions_beside(vehicle_path) -> Path | None:
 def _to_core(doc: dict, units: str) -> dict:
     """A dispersions table written in ``units`` ("US" or "SI") in the core's units: each
     slot's numbers (not ``sigma_pct``) divided by the SI factor of its column's unit."""
-    from .units import column
+    from ..inputs.units import column
 
     if units != "SI":
         return doc
@@ -532,7 +532,7 @@ def vehicle_dispersions(given=None, vehicle_path=None) -> dict | None:
     if given is not None:
         return load_dispersions(given)
     if vehicle_path is not None and Path(vehicle_path).is_file():
-        from .vehicle_io import read_toml
+        from ..inputs.vehicle_io import read_toml
 
         data = read_toml(vehicle_path, "--vehicle")
         if "dispersions" in data:
@@ -592,7 +592,7 @@ def _is_zero_or_nominal(d: Dispersion) -> bool:
 
 def load_dispersions(path) -> dict:
     """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
-    from .vehicle_io import read_toml
+    from ..inputs.vehicle_io import read_toml
 
     return _parse_dispersions(read_toml(path, "--dispersions"), str(path))
 

@@ -1,0 +1,1 @@
+"""Figures and tables for the notebooks and the report (no physics)."""

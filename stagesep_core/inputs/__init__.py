@@ -1,0 +1,1 @@
+"""Inputs and the registries every layer reads: parameters, outputs, statuses, units, vehicles and their TOML files (the bottom layer)."""

@@ -1,0 +1,1 @@
+"""Runs: one case (solve_ivp phases, SeparationResult) and many cases (executors, chunks, tables)."""

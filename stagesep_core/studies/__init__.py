@@ -1,0 +1,1 @@
+"""Studies: sweeps, Monte Carlo, requirements, order statistics, verdicts, contributions, design, the paper."""
