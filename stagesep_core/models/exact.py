@@ -35,8 +35,6 @@ import numpy as np
 
 from .._jit import njit
 
-__all__ = ["ExactModel"]
-
 from .params import (  # the one parameter layout
     AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, IXX1, IXX2, IXY1, IXY2, IXZ1,
     IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, M1, M2, MU, N_SPRINGS, P0, Q0, R0,
