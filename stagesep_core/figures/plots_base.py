@@ -353,6 +353,8 @@ def fmt(value, spec: str) -> str:
     except TypeError:
         return str(value)
     text = format(value, spec)
+    if "e+" in text and abs(value) < 1e7:   # "1.32e+03" in a numeric column: 1320
+        text = format(float(text), ("+" if spec.startswith("+") else "") + ".0f")
     if text.startswith("-") and float(text) == 0.0:
         text = text[1:]  # no "-0.00"
     return text

@@ -35,7 +35,7 @@ from ..inputs.vehicle_io import load_vehicle
 __all__ = ["ParameterError", "Study", "setup", "check_parameters", "load_study", "find_file",
            "best_in_scan", "slug", "RULES", "OVERRIDES", "PAPER_RELEASE_INTERVAL_S"]
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]   # the repository (stagesep_core/studies/study.py)
 
 #: The paper: "the rear shoes come free in only 0.13 sec" after the front ones;
 #: stated to two decimals, so +- 0.005 s (value, tolerance).
@@ -407,7 +407,7 @@ def requirements_path(study: Study, given=None, root=None):
     ``<vehicle stem>-requirements.toml`` beside the vehicle file; None if there is none."""
     if given:
         return find_file(given)
-    root = Path(root) if root else Path(__file__).resolve().parent.parent
+    root = Path(root) if root else ROOT
     if study.is_scanner:
         p = root / "examples" / "scanner-requirements.toml"
     else:
