@@ -244,8 +244,8 @@ def verdict_markdown(f: dict) -> str:
         # issue 15: the split, each part by its name (a release at t = 0 with no rails)
         tail += ("." if inh is None or sep is None else
                  f": {inh:.1f} deg would be inherited by a release at staging with no guidance "
-                 f"(upper_pointing_inherited_deg), and the rails and the separation turn it by "
-                 f"{sep:.1f} deg from there (upper_pointing_from_separation_deg).")
+                 f"(*pointing inherited*), and the rails and the separation turn it by "
+                 f"{sep:.1f} deg from there (*pointing from the separation*).")
     items = []
     groups = {}                          # requirements decided alike and driven alike: one line
     for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide

@@ -131,8 +131,8 @@ def test_the_report_summary_names_each_part():
     text = summary.verdict_markdown({"margins": m})
     assert "points 12.9 deg from the vehicle's at staging (nominal; bound 20.0 deg)" in text
     assert "the total pointing error at upper-stage ignition" in text
-    assert "8.0 deg would be inherited" in text and "(upper_pointing_inherited_deg)" in text
-    assert "by 5.9 deg from there (upper_pointing_from_separation_deg)" in text
+    assert "8.0 deg would be inherited" in text and "(*pointing inherited*)" in text
+    assert "by 5.9 deg from there (*pointing from the separation*)" in text
     # without the parts (an older notebook 05 or a model without them): the sentence ends
     text = summary.verdict_markdown({"margins": dict(m, pointing_inherited=None)})
     assert "before staging." in text and "inherited_deg" not in text

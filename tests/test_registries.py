@@ -66,7 +66,8 @@ def test_availability_rule_names_the_key_and_why():
 
 # --------------------------------------------------------------------------- statuses
 def test_status_codes_are_disjoint_and_each_has_one_text():
-    from stagesep_core import engine, runs, statuses
+    from stagesep_core import engine, statuses
+    from stagesep_core.runs import runner as runs
 
     assert engine.STATUS_TEXT is statuses.TEXT
     runner = {statuses.INVALID, statuses.SPIN_REVERSED, statuses.NONFINITE,
@@ -245,9 +246,9 @@ def test_worked_example_add_an_output_is_one_record(tmp_path):
     root = Path(__file__).resolve().parents[1]
     pkg = tmp_path / "stagesep_core"
     shutil.copytree(root / "stagesep_core", pkg, ignore=shutil.ignore_patterns("__pycache__"))
-    src = (pkg / "outputs.py").read_text()
+    src = (pkg / "inputs" / "outputs.py").read_text()
     record = '    Output("gap_at_rear_release_ft", "gap at rear release", "gap at rear release", "length", ".4f"),\n)'
-    (pkg / "outputs.py").write_text(src.replace("\n)\n\n#: ``{key: Output}``.",
+    (pkg / "inputs" / "outputs.py").write_text(src.replace("\n)\n\n#: ``{key: Output}``.",
                                                 "\n" + record + "\n\n#: ``{key: Output}``.", 1))
     code = """
 import math

@@ -9,7 +9,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from stagesep_core import engine as batch, runs, scanner, simulate
+from stagesep_core import engine as batch, scanner, simulate
+from stagesep_core.runs import runner as runs
 from stagesep_core.cli import main
 from stagesep_core.runs.result import HEADLINE_KEYS
 from stagesep_core.studies.sweeps import INPUT_COLUMNS, parse_values, sweep
