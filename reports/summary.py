@@ -235,17 +235,14 @@ def verdict_markdown(f: dict) -> str:
     tail = ""
     if m.get("pointing_nominal") is not None:
         pb = m.get("pointing_bound")
-        tail += (f" The upper stage's angular momentum after separation points "
-                 f"{m['pointing_nominal']:.1f} deg from the vehicle's at staging (nominal"
-                 + (f"; bound {pb:.1f} deg" if pb is not None else "")
-                 + "): the total pointing error at upper-stage ignition, much of it inherited "
-                 "from the vehicle's coning before staging")
         inh, sep = m.get("pointing_inherited"), m.get("pointing_from_separation")
-        # issue 15: the split, each part by its name (a release at t = 0 with no rails)
-        tail += ("." if inh is None or sep is None else
-                 f": {inh:.1f} deg would be inherited by a release at staging with no guidance "
-                 f"(*pointing inherited*), and the rails and the separation turn it by "
-                 f"{sep:.1f} deg from there (*pointing from the separation*).")
+        # the split, each part by its name (a release at t = 0 with no rails)
+        tail += (f" Total pointing error at upper-stage ignition (the upper stage's angular "
+                 f"momentum against the vehicle's at staging): {m['pointing_nominal']:.1f} deg"
+                 + (f" (bound {pb:.1f} deg)" if pb is not None else "")
+                 + ("." if inh is None or sep is None else
+                    f"; *pointing inherited* (a release at staging with no guidance) "
+                    f"{inh:.1f} deg, *pointing from the separation* {sep:.1f} deg."))
     items = []
     groups = {}                          # requirements decided alike and driven alike: one line
     for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
@@ -260,8 +257,9 @@ def verdict_markdown(f: dict) -> str:
         span = (f"{min(shifts):+.1f} to {max(shifts):+.1f}" if len(shifts) > 1
                 else f"{shifts[0]:+.2f}" if shifts else "")
         items.append(f"- {outcome} ({how}): {', '.join(d['label'] for d in ds)}"
-                     + (f"; top tail driver {driver} ({span} sigma in the worst samples)"
-                        if driver is not None else "") + ".")
+                     + (f"; top tail driver {driver} ({span} sigma in the worst samples): "
+                        "narrowing its scatter, or a nominal farther from the limit, changes "
+                        "it (Section {sec:05})" if driver is not None else "") + ".")
     return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
             f"{m['model']} model, {m['samples']} samples, {m['failed']} failed, drawn "
             f"sequentially until decided; limits of `{m['requirements']}`"
@@ -270,8 +268,8 @@ def verdict_markdown(f: dict) -> str:
             f"{100 * m['probability']:g} % of separations stay within at "
             f"{100 * m['confidence']:g} % confidence (order statistics), is inside the limit; "
             f"the nominal margin alone does not decide.{tail}\n\n"
-            + "\n".join([head, rule, *rows]) + "\n\n" + _why_not_passed(m)
-            + ("\n" + "\n".join(items) + "\n" if items else ""))
+            + "\n".join([head, rule, *rows]) + "\n\n"
+            + ("\n".join(items) + "\n" if items else _why_not_passed(m)))
 
 
 def _case_statement(f: dict, x: dict) -> str:

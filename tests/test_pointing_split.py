@@ -129,10 +129,10 @@ def test_the_report_summary_names_each_part():
          "pointing_nominal": 12.8637, "pointing_bound": 20.04, "pointing_inherited": 7.974,
          "pointing_from_separation": 5.864, "rows": []}
     text = summary.verdict_markdown({"margins": m})
-    assert "points 12.9 deg from the vehicle's at staging (nominal; bound 20.0 deg)" in text
-    assert "the total pointing error at upper-stage ignition" in text
-    assert "8.0 deg would be inherited" in text and "(*pointing inherited*)" in text
-    assert "by 5.9 deg from there (*pointing from the separation*)" in text
+    assert "Total pointing error at upper-stage ignition" in text
+    assert "at staging): 12.9 deg (bound 20.0 deg); " in text
+    assert "*pointing inherited* (a release at staging with no guidance) 8.0 deg" in text
+    assert "*pointing from the separation* 5.9 deg" in text
     # without the parts (an older notebook 05 or a model without them): the sentence ends
     text = summary.verdict_markdown({"margins": dict(m, pointing_inherited=None)})
-    assert "before staging." in text and "inherited_deg" not in text
+    assert "12.9 deg (bound 20.0 deg)." in text and "inherited" not in text
