@@ -258,16 +258,15 @@ def verdict_markdown(f: dict) -> str:
                 else f"{shifts[0]:+.2f}" if shifts else "")
         items.append(f"- {outcome} ({how}): {', '.join(d['label'] for d in ds)}"
                      + (f"; top tail driver {driver} ({span} sigma in the worst samples): "
-                        "narrowing its scatter, or a nominal farther from the limit, changes "
-                        "it (Section {sec:05})" if driver is not None else "") + ".")
+                        "narrow its scatter or move the nominal away from the limit "
+                        "(Section {sec:05})" if driver is not None else "") + ".")
     return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
             f"{m['model']} model, {m['samples']} samples, {m['failed']} failed, drawn "
             f"sequentially until decided; limits of `{m['requirements']}`"
             + (", illustrative" if m.get("illustrative") else "")
-            + f"). A requirement passes only if its **bound**, the value "
-            f"{100 * m['probability']:g} % of separations stay within at "
-            f"{100 * m['confidence']:g} % confidence (order statistics), is inside the limit; "
-            f"the nominal margin alone does not decide.{tail}\n\n"
+            + f"). A requirement passes only if its **bound** ({100 * m['probability']:g} % of "
+            f"separations within it, at {100 * m['confidence']:g} % confidence) is inside the "
+            f"limit; the nominal margin alone does not decide.{tail}\n\n"
             + "\n".join([head, rule, *rows]) + "\n\n"
             + ("\n".join(items) + "\n" if items else _why_not_passed(m)))
 
