@@ -192,7 +192,11 @@ def advice(x: dict, f: dict | None = None, short: bool = False) -> list[str]:
     circle = s.get("circle")
     spread = (f" (over the Eq. (63) circle the rate at rear release spans "
               f"{circle['rate_min'][0]:.2f}-{circle['rate_max'][0]:.2f} deg/s)" if circle else "")
-    out.append(f"Fix the rail length in the design data{'' if short else spread}.")
+    rail = f"Fix the rail length in the design data{'' if short else spread}."
+    if short:                     # page 1: one line less, the first bullet has room for it
+        out[0] += " " + rail
+    else:
+        out.append(rail)
     return out
 
 
