@@ -466,18 +466,13 @@ def _appendix(executed, sec: int, commit: str, date: str, study) -> str:
            "or build the whole study of another vehicle with "
            "`make report VEHICLE=examples/kestrel.toml` (and its limits with "
            "`REQUIREMENTS=FILE.toml`).\n"]
-    # one table (it runs on across pages; one table per notebook left half-empty pages)
-    rows = []
     for k, nb in enumerate(executed):
         used = _used_values(nb)
-        rows += [(NOTEBOOKS[k][:2] if i == 0 else "", f"`{n}`", t,
-                  f"`{_shown_value(n, used.get(n, d))}`", _escape_angles(h))
-                 for i, (n, t, d, h) in enumerate(_parameters_of(nb))]
-    app.append(plots.table_markdown(["notebook", "parameter", "type", "value used", "meaning"],
-                                    rows, "Parameters of every notebook (01: "
-                                    f"`{NOTEBOOKS[0]}` ... {NOTEBOOKS[-1][:2]}: "
-                                    f"`{NOTEBOOKS[-1]}`, in section order).", align="lllll",
-                                    number=0))
+        rows = [(f"`{n}`", t, f"`{_shown_value(n, used.get(n, d))}`", _escape_angles(h))
+                for n, t, d, h in _parameters_of(nb)]
+        app.append(plots.table_markdown(["parameter", "type", "value used", "meaning"], rows,
+                                        f"Parameters of `{NOTEBOOKS[k]}`.", align="llll",
+                                        number=0))
     app.append(f"Built from commit `{commit}` of {date} (the date is the commit's); "
                "numbers and figures are reproducible byte for byte from the same commit.\n")
     return "\n".join(app)
