@@ -842,3 +842,18 @@ def test_robust_tuning_with_too_few_samples_is_refused():
     with pytest.raises(InputError, match=r"samples = 5: gives no bound at any spacing: must be "
                                          r">= 1705 for 99.865 % at 90 % confidence"):
         t.best_spacing
+
+
+def test_a_limit_on_an_output_never_computed_is_bad_input(tmp_path, capsys):
+    """Issue 14: a limit on clearance without geometry, or on pointing with a reduced model,
+    was a FAIL (exit 4) of a number never computed; it is bad input naming the key and why."""
+    req = tmp_path / "r.toml"
+    req.write_text('[limits]\nclearance_min_ft = { min = 0.01 }\n')
+    assert main(["check", "--requirements", str(req), "--samples", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "clearance_min_ft" in err and "clearance geometry" in err
+    req.write_text('[limits]\nupper_momentum_pointing_deg = { max = 20 }\n')
+    assert main(["check", "--requirements", str(req), "--samples", "0",
+                 "--model", "corrected"]) == 2
+    err = capsys.readouterr().err
+    assert "upper_momentum_pointing_deg" in err and "exact" in err

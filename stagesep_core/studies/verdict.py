@@ -526,6 +526,11 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         vehicle = load_vehicle(vehicle)
     if not isinstance(requirements, Requirements):
         requirements = load_requirements(requirements)
+    # the availability rule: a limit on an output this model or vehicle cannot give is bad
+    # input (naming the key and why), never a FAIL of a number that was never computed
+    from ..models.table import check_outputs
+
+    check_outputs([lim.key for lim in requirements.limits], model, vehicle, what="requirement")
     auto = samples == "auto"
     if not auto and (isinstance(samples, bool) or not isinstance(samples, (int, np.integer))
                      or samples < 0):
