@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import json
 
-from ..studies.dispersions import default_dispersions, vehicle_dispersions
 from ..studies.requirements import load_requirements
 from ..studies.verdict import check
-from .dispersion_flags import centre_on_flags
+from ..studies.dispersions import vehicle_dispersions
+from .dispersion_flags import dispersions_of
 from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
                      check_run_options, executor_for, output_units, vehicle_from_args)
 
@@ -61,13 +61,11 @@ def _cmd_check(args) -> int:
     vehicle = vehicle_from_args(args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
-    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml
-    # (read and checked even with --samples 0), else the defaults; flags centre them
-    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
-    dispersions = None
     if samples:
-        dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
-                                      if own is None else own, own is None)
+        dispersions = dispersions_of(args, vehicle)
+    else:                          # nominal only: the dispersions are read and checked, unused
+        vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+        dispersions = None
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,
                         dispersions=dispersions, model=args.model, executor=ex,

@@ -14,9 +14,20 @@ import dataclasses
 
 from ..inputs import parameters as reg
 from ..inputs.vehicle import InputError
+from ..studies.dispersions import default_dispersions, vehicle_dispersions
 from .common import VEHICLE_FLAGS, flag_value, study_units
 
-__all__ = ["centre_on_flags"]
+__all__ = ["centre_on_flags", "dispersions_of"]
+
+
+def dispersions_of(args, vehicle) -> dict:
+    """The dispersions a command runs: ``--dispersions``, else the vehicle file's
+    ``[dispersions]``, else ``<stem>-dispersions.toml`` beside it, else the defaults of
+    ``args.model`` for ``vehicle``; the vehicle flags then centre them
+    (:func:`centre_on_flags`)."""
+    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+    return centre_on_flags(args, default_dispersions(args.model, vehicle) if own is None
+                           else own, own is None)
 
 
 def _absolute(d) -> bool:

@@ -6,11 +6,10 @@ import argparse
 import json
 
 from ..atomicio import atomic_open, check_distinct, json_safe
-from ..studies.dispersions import default_dispersions, vehicle_dispersions
 from ..studies.montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           monte_carlo)
 from ..runs.result import HEADLINE_UNITS
-from .dispersion_flags import centre_on_flags
+from .dispersion_flags import dispersions_of
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
                      vehicle_from_args)
@@ -28,11 +27,7 @@ def _cmd_montecarlo(args) -> int:
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    # --dispersions, else the vehicle file's [dispersions], else <stem>-dispersions.toml,
-    # else the defaults; vehicle flags centre them (cli.dispersion_flags)
-    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
-    dispersions = centre_on_flags(args, default_dispersions(args.model, vehicle)
-                                  if own is None else own, own is None)
+    dispersions = dispersions_of(args, vehicle)
     with executor_for(args) as ex:
         res = monte_carlo(args.samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                           model=args.model, executor=ex, chunk_size=args.chunk_size,
