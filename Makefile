@@ -28,10 +28,14 @@ $(STAMP): requirements.lock pyproject.toml
 
 # make test: the fast suite (under 2.5 min warm); STAGESEP_SLOW_TESTS=1 adds the report builds,
 # notebook runs and extra numba compiles (.ci/run sets it; tests/conftest.py decides).
+# TEST_WORKERS processes share the tests (pytest-xdist; a test module stays on one worker,
+# the report builders on one) and the notebooks (one kernel per notebook); 1: no xdist.
+TEST_WORKERS ?= 2
+XDIST = $(if $(filter 1,$(TEST_WORKERS)),,-n $(TEST_WORKERS))
 test: $(STAMP)
 	@mkdir -p .build/jupyter/config .build/jupyter/data .build/jupyter/runtime .build/ipython .build/mpl
-	$(BIN)/python -m pytest -q tests
-	$(BIN)/python -m pytest -q -p no:cacheprovider --nbval-lax --nbval-current-env notebooks/
+	$(BIN)/python -m pytest -q $(XDIST) $(if $(XDIST),--dist loadgroup) tests
+	$(BIN)/python -m pytest -q -p no:cacheprovider $(XDIST) $(if $(XDIST),--dist loadfile) --nbval-lax --nbval-current-env notebooks/
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py

@@ -686,10 +686,6 @@ def main(argv=None) -> int:
     from stagesep_core.studies.study import load_study
 
     args = _parse(argv)
-    problem = _check_tools(args)
-    if problem:
-        print(f"error: {problem}", file=sys.stderr)
-        return 2
     name = report_name(args.vehicle)
     build_dir = BUILD_DIR / name
     params = dict(REPORT_PARAMETERS)
@@ -707,6 +703,11 @@ def main(argv=None) -> int:
         study = load_study(params.get("vehicle"), units=args.units)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    # the tools after the inputs: a wrong file name is said even where no toolchain is set up
+    problem = _check_tools(args)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return 2
     info_path = build_dir / "build-info.json"
     t0 = time.perf_counter()

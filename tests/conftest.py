@@ -18,7 +18,7 @@ import pytest  # noqa: E402
 #: Run the slow tests too (``.ci/run`` sets it).
 SLOW = os.environ.get("STAGESEP_SLOW_TESTS") == "1"
 #: Modules every test of which builds a report (papermill, xelatex: 1-3 min each).
-SLOW_MODULES = ("test_report.py", "test_example_vehicle.py")
+SLOW_MODULES = ("test_report.py", "test_example_vehicle.py", "test_report_reading.py")
 
 from stagesep_core import scanner, simulate  # noqa: E402
 
@@ -36,9 +36,20 @@ def sim():
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: runs only with STAGESEP_SLOW_TESTS=1 (CI)")
+    config.addinivalue_line("markers", "xdist_group(name): tests one xdist worker runs together")
+
+
+#: Modules that build the reports (reports/*-study.*, .build/report/): one xdist worker runs
+#: them one after another, so two builds never write the same files at once.
+REPORT_MODULES = SLOW_MODULES
 
 
 def pytest_collection_modifyitems(config, items):
+    # ``make test`` runs on two xdist workers with ``--dist loadgroup``: a module's tests stay
+    # together (its module fixtures are built once), the report builders share one group.
+    for item in items:
+        group = "reports" if item.path.name in REPORT_MODULES else item.path.name
+        item.add_marker(pytest.mark.xdist_group(group))
     if SLOW:
         return
     skip = pytest.mark.skip(reason="slow (a report build, a notebook run or a numba compile); "

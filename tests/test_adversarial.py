@@ -129,8 +129,9 @@ SUBPROCESS_CASES = [
 
 SLOW = pytest.mark.skipif(not os.environ.get("STAGESEP_SLOW_TESTS"),
                           reason="~1 s of interpreter start each; set STAGESEP_SLOW_TESTS=1")
-#: Cases also run as a subprocess by default (one of each kind); CI runs them all.
-QUICK = {0, 9, 12, 18, 20, 24, 28, 31, 36}
+#: Cases also run as a subprocess in the fast suite: one per command (run, sweep, montecarlo),
+#: the console boundary; every case runs in-process above it, and CI runs them all.
+QUICK = {9, 20, 24}
 _IDS = [" ".join(a)[:60] for a, _ in SUBPROCESS_CASES]
 
 
@@ -167,12 +168,14 @@ def test_unreadable_file_is_one_line(files):
     assert proc.returncode == 2 and "cannot be read" in proc.stderr
 
 
+@pytest.mark.slow          # a subprocess: CI
 def test_debug_shows_the_traceback(files):
     proc = _cli(RUN + ["--vehicle", "binary.toml", "--debug"], files)
     assert proc.returncode == 2 and "Traceback" in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("stagesep: error: vehicle")
 
 
+@pytest.mark.slow          # a subprocess: CI
 def test_full_disk_is_one_line_and_no_file(files):
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
@@ -520,10 +523,10 @@ def test_report_escapes_the_vehicle_name():
 
 
 def test_check_rtol_is_honoured(capsys):
-    assert main(["check", "--requirements", str(REQ), "--model", "corrected", "--json"]) in (0, 4)
+    nominal = ["check", "--requirements", str(REQ), "--model", "corrected", "--json", "--samples", "0"]
+    assert main(nominal) in (0, 4)
     fine = json.loads(capsys.readouterr().out)
-    assert main(["check", "--requirements", str(REQ), "--model", "corrected", "--json",
-                 "--rtol", "1e-3"]) in (0, 4)
+    assert main(nominal + ["--rtol", "1e-3"]) in (0, 4)
     coarse = json.loads(capsys.readouterr().out)
     assert json.dumps(fine) != json.dumps(coarse)      # the flag changes the nominal numbers
 
@@ -582,6 +585,7 @@ def test_dispersion_truncated_outside_its_mass_is_refused(files2):
                        model="corrected", progress=False)
 
 
+@pytest.mark.slow          # a subprocess: CI
 def test_full_stdout_is_one_line():
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
@@ -628,6 +632,7 @@ def _sweep_then_signal(tmp_path, sig):
     return proc.returncode, (seen + err), out
 
 
+@pytest.mark.slow          # two subprocesses: CI (Ctrl-C above runs in the fast suite)
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143),
                                        pytest.param(signal.SIGHUP, 129, marks=SLOW)])
 def test_sigterm_and_sighup_are_handled_like_ctrl_c(tmp_path, warm_engine, sig, code):
@@ -647,6 +652,7 @@ def _children(pid: int) -> set:
 
 
 @SLOW
+@pytest.mark.slow          # a subprocess: CI
 def test_sigterm_ends_process_executor_workers(tmp_path, warm_engine):
     if not Path(f"/proc/{os.getpid()}/task/{os.getpid()}/children").exists():
         pytest.skip("no /proc children list")

@@ -52,10 +52,11 @@ def test_vehicle_file(capsys):
 
 @pytest.mark.parametrize("argv, fragment", [
     (["--mu", "-0.5"], "mu = -0.5: must be >= 0"),
-    (["--spin", "0"], "spin = 0.0: must be > 0 rad/s"),
-    (["--case", "4"], "case = 4: must be 1, 2 or 3"),
-    (["--shoe-spacing", "-1"], "shoe_spacing = -1.0: must be > 0 ft"),
-    (["--vehicle", "nope.toml"], "vehicle = 'nope.toml': file not found"),
+    pytest.param(["--spin", "0"], "spin = 0.0: must be > 0 rad/s", marks=pytest.mark.slow),
+    pytest.param(["--case", "4"], "case = 4: must be 1, 2 or 3", marks=pytest.mark.slow),
+    pytest.param(["--shoe-spacing", "-1"], "shoe_spacing = -1.0: must be > 0 ft", marks=pytest.mark.slow),
+    pytest.param(["--vehicle", "nope.toml"], "vehicle = 'nope.toml': file not found",
+                 marks=pytest.mark.slow),
     (["--model", "magic"], "invalid choice: 'magic'"),
 ])
 def test_bad_input_one_line_no_traceback(argv, fragment):

@@ -64,6 +64,7 @@ def test_command_runs(command, tmp_path):
     assert "Traceback" not in proc.stderr and "Warning" not in proc.stderr, proc.stderr[-1500:]
 
 
+@pytest.mark.slow          # four notebook kernels (about 20 s): CI
 def test_bad_notebook_parameters_stop_with_one_line(tmp_path):
     nb = "notebooks/02_phase2_hinging.ipynb"
     for args, name in [(["-p", "vehicl", "x.toml"], "vehicl"), (["-p", "spin", "-5"], "spin"),

@@ -46,7 +46,10 @@ def test_check_and_sweep_on_a_cluster(cluster, capsys, tmp_path):
     assert (tmp_path / "s1.csv").read_text() == (tmp_path / "s2.csv").read_text()
 
 
-def test_no_scheduler_there_is_bad_input(capsys, tmp_path):
+def test_no_scheduler_there_is_bad_input(capsys, tmp_path, monkeypatch):
+    from stagesep_core.cli import common
+
+    monkeypatch.setattr(common, "SCHEDULER_TIMEOUT_S", 1)     # nothing listens there: no need to wait 10 s
     rc = main(["montecarlo", "--model", "corrected", "--samples", "5", "--seed", "1", "--out",
                str(tmp_path / "x.csv"), "--scheduler", "tcp://127.0.0.1:9", "--no-progress"])
     assert rc == 2 and "--scheduler" in capsys.readouterr().err

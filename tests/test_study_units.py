@@ -112,6 +112,7 @@ def test_sweep_montecarlo_check_agree(capsys, tmp_path, api):
     assert rate["nominal"] == pytest.approx(api[KEYS[1]], rel=1e-6)
 
 
+@pytest.mark.slow          # a notebook kernel (about 8 s): CI
 def test_notebook_reads_the_same_override(tmp_path, api):
     """Notebook 02 with the README's root-relative vehicle path and the same 0.3 (m)."""
     out = tmp_path / "02.ipynb"

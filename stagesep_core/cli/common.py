@@ -361,6 +361,10 @@ def executor_for(args):
         ex.shutdown()
 
 
+#: Seconds to wait for a dask scheduler to answer before ``--scheduler`` is bad input.
+SCHEDULER_TIMEOUT_S = 10
+
+
 @contextmanager
 def _cluster(address: str):
     """A dask ``distributed.Client`` of ``--scheduler`` as an Executor."""
@@ -370,7 +374,7 @@ def _cluster(address: str):
         raise InputError("--scheduler", address, "needs dask distributed: pip install "
                          "'stagesep[dask]'") from None
     try:
-        client = Client(address, timeout=10)
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
     except (OSError, TimeoutError) as exc:
         raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
     try:
