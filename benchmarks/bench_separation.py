@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def vehicles():
-    k = load_vehicle(ROOT / "examples" / "kestrel-springs.toml")
+    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
     sep = k.separation
     ignition = ThrustTable(time=(0.15, 0.17, 1.0), force=(0.0, 20.0, 20.0))   # lb
     two = k.replace(separation=SeparationSystem(springs=sep.springs,

@@ -393,6 +393,8 @@ from stagesep_core.inputs.plausibility import PlausibilityWarning, plausibility_
 from stagesep_core.inputs.textsafe import html_text, latex_text, markdown_text, terminal_text  # noqa: E402
 
 KESTREL = (ROOT / "examples" / "kestrel.toml").read_text()
+#: Kestrel without its separation system: its [lower] table is the last before [guide].
+KESTREL_DX0 = (ROOT / "tests" / "data" / "kestrel_dx0.toml").read_text()
 REQ = ROOT / "examples" / "scanner-requirements.toml"
 #: A valid clearance geometry for Scanner: rail end 17.47 ft, aft end 3.5 ft behind the c.g.
 GEOM = dict(upper_aft_end=3.5, upper_aft_radius=0.5, lower_forward_end=18.0, lower_bore_radius=0.6)
@@ -805,7 +807,7 @@ def test_api_edges_raise_input_error(i):
 def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
     import tomllib
 
-    geo = (KESTREL.replace("[lower]", "aft_end = 1.0\naft_radius = 0.2\n[lower]", 1)
+    geo = (KESTREL_DX0.replace("[lower]", "aft_end = 1.0\naft_radius = 0.2\n[lower]", 1)
            .replace("[guide]", "forward_end = 3.0\nbore_radius = 0.25\n[guide]", 1))
     assert vehicle_from_dict(tomllib.loads(geo)).has_clearance_geometry
     with pytest.raises(InputError) as info:

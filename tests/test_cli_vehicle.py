@@ -54,7 +54,7 @@ def test_units_follow_the_vehicle_file(tmp_path, capsys):
     import csv
     from pathlib import Path
 
-    kestrel = Path(__file__).resolve().parent.parent / "examples" / "kestrel.toml"
+    kestrel = Path(__file__).resolve().parent / "data" / "kestrel_dx0.toml"   # reduced models: no springs
     assert main(["run", "--vehicle", str(kestrel), "--model", "corrected"]) == 0
     si = capsys.readouterr().out
     assert "SI units" in si and " N m" in si and " lb" not in si

@@ -60,7 +60,11 @@ def test_report_numbers_equal_the_cli(report):
     rows = _headline_table(report)
     header = rows.pop("quantity")
     models = [h.split(", ")[-1] for h in header[1:]]
-    assert models == ["longren", "exact"], header
+    # Kestrel has springs and a tail-off: the reduced models cannot carry them, and the
+    # report says so instead of showing their columns
+    assert models == ["exact"], header
+    assert "The comparison with model longren is left out: Kestrel has a separation system" in \
+        re.sub(r"\s+", " ", re.sub(r"<[^>]+>", "", report)), "the left-out comparison is not explained"
     sums = {model: _cli(model) for model in models}
     for j, model in enumerate(models):
         s = sums[model]

@@ -17,7 +17,7 @@ N_FROZEN = 29          # variates before the separation slots (tests/test_disper
 
 @pytest.fixture(scope="module")
 def springs():
-    return load_vehicle(EXAMPLES / "kestrel-springs.toml")
+    return load_vehicle(EXAMPLES / "kestrel.toml")
 
 
 def test_existing_draws_do_not_change():
@@ -100,7 +100,7 @@ def test_a_dispersions_file_may_name_them(tmp_path, springs):
 
 def test_an_si_vehicle_file_gives_them_in_its_units(tmp_path):
     """A [dispersions.separation] table of an SI vehicle file is in N, m, rad."""
-    text = (EXAMPLES / "kestrel-springs.toml").read_text(encoding="utf-8")
+    text = (EXAMPLES / "kestrel.toml").read_text(encoding="utf-8")
     path = tmp_path / "ks.toml"
     path.write_text(text + '\n[dispersions.separation]\n'
                     'spring0_force = { dist = "normal", sigma = 18.0 }\n'

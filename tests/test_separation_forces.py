@@ -334,7 +334,7 @@ def test_dispersions_of_the_separation_system():
     from pathlib import Path
     from stagesep_core.inputs.vehicle_io import load_vehicle
 
-    k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel-springs.toml")
+    k = load_vehicle(Path(__file__).resolve().parents[1] / "examples" / "kestrel.toml")
     d = mc.default_dispersions("exact", k)
     for name in ("separation.spring3_force", "separation.spring0_azimuth",
                  "separation.lower_thrust_level", "separation.lower_thrust_time_shift"):

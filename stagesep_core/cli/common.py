@@ -51,6 +51,9 @@ FLAG_UNITS = {
              "deg/s": math.pi / 180.0},
     "ratio": {},
 }
+#: Units that are a fraction of a study unit: divided (correctly rounded), then converted as
+#: that unit is, so "30cm", "0.3m" and an SI study's plain 0.3 are one float.
+_FRACTION_OF = {"cm": ("m", 100.0), "mm": ("m", 1000.0), "in": ("ft", 12.0)}
 _NUMBER = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan))"
                      r"\s*([A-Za-z/]*)\s*$")
 
@@ -145,7 +148,26 @@ def flag_value(flag: str, text, system: str) -> tuple[float, bool]:
     the flag's :data:`FLAG_UNITS` (``"0.3m"``, ``"4rev/s"``).
     """
     x, f = _split(flag, text, system)
-    return (x * f if f != 1.0 else x), f != 1.0
+    return _core(flag, text, x, f, system), f != 1.0
+
+
+def _core(flag: str, text, x: float, f: float, system: str) -> float:
+    """``x`` (as written, ``f`` core units per unit written) in core units.  A plain number
+    in the study's units is converted as the vehicle file's and the API's numbers are
+    (``units.from_display``), so that ``--shoe-spacing 0.3`` and ``shoe_spacing=0.3`` are the
+    same float: an ulp apart, two runs differ at the integrator's tolerance."""
+    if f == 1.0:
+        return x
+    quantity, suffix = FLAG_QUANTITY[VEHICLE_FLAGS[flag]], _NUMBER.match(str(text)).group(2)
+    if not suffix:
+        return _units.from_display(x, quantity, system)
+    if suffix in _FRACTION_OF:                          # "30cm" is 0.3 m as if typed so
+        suffix, x = _FRACTION_OF[suffix][0], x / _FRACTION_OF[suffix][1]
+    if suffix == _units.unit(quantity, "SI"):          # "0.3m" is the SI study's plain 0.3
+        return _units.from_display(x, quantity, "SI")
+    if suffix == _units.unit(quantity, "US"):
+        return x
+    return x * f
 
 
 def _value_rule(quantity: str, system: str) -> str:
@@ -192,10 +214,12 @@ def _flag_grid(flag: str, spec, text: str, system: str):
         # the range is spaced in the unit of START (round values in the CSV), then converted
         grid = parse_values(flag, f"{a!r}:{b * fb / fa!r}:{parts[2]}") * fa
     elif ":" not in text and all(x.strip() for x in text.split(",")):
-        pairs = [_split(flag, x, system) for x in text.split(",")]
+        items = text.split(",")
+        pairs = [_split(flag, x, system) for x in items]
         if all(f == 1.0 for _, f in pairs):
             return spec
-        grid = np.array([x * f for x, f in pairs], dtype=float)
+        grid = np.array([_core(flag, t, x, f, system) for t, (x, f) in zip(items, pairs)],
+                        dtype=float)
     else:
         return spec                       # malformed: the sweep's own parser says what is wrong
     _check_range(flag, spec, grid, system)

@@ -20,7 +20,8 @@ REDUCED_MODELS = ("longren", "corrected")
 
 
 def model_refusal(vehicles, model: str) -> str:
-    """Why ``model`` cannot take one of ``vehicles`` ('' when it takes them all).
+    """Why ``model`` cannot take one of ``vehicles`` ('' when it takes them all), as a
+    sentence (it ends with a full stop).
 
     Parameters
     ----------
@@ -32,12 +33,13 @@ def model_refusal(vehicles, model: str) -> str:
         return ""
     for v in vehicles:
         if v.has_separation_system:         # one line, not check_reduced's whole list of keys
-            return (f"{v.name} has a separation system (springs or thrust tables), which "
-                    f"Longren's reduced equations ({model}) do not carry")
+            return (f"{v.name} has a separation system (springs or thrust tables), which the "
+                    f"reduced model {model} does not carry (in Longren's equations the shoes "
+                    "are the only forces between the stages).")
         try:
             check_reduced(params_from_vehicle(v), model)
         except InputError as exc:
-            return f"{v.name}: {exc}"
+            return f"{v.name}: {str(exc).rstrip('.')}."
     return ""
 
 
