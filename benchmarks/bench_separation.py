@@ -5,7 +5,8 @@ Prints the engine's warm cost per case, one thread, for the Kestrel example (fou
 the booster's tail-off) with an upper-stage thrust table added (two tables in all), for
 Kestrel without its separation system (dx0 = 3 m/s), and for Scanner case 1; the spin is
 varied over the cases so that no two are alike.  Target: <= 1 ms a case with four springs
-and two thrust tables.
+and two thrust tables.  The machine may be shared: Scanner case 1 is the load reference
+(0.44 ms a case quiet), and the load average is printed.
 """
 
 from __future__ import annotations
@@ -58,7 +59,9 @@ def bench(v, n, repeats=5):
 
 def main() -> None:
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 200
-    print(f"exact model, batch engine, one thread, {n} cases each")
+    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"exact model, batch engine, one thread, {n} cases each; load average {load} "
+          f"on {os.cpu_count()} cores")
     print(f"{'vehicle':<40} {'median ms/case':>15} {'best ms/case':>13} {'steps/case':>11} ok")
     for name, v in vehicles().items():
         med, best, out = bench(v, n)

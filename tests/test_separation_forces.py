@@ -6,24 +6,31 @@ angular momentum constant, friction off); (b) on-axis springs: no lateral motion
 x(t) = Δẋ0 t − ½ (T/m2) t², closed-form release and recontact times, binding as a status;
 (d) one offset spring on a slowly spinning vehicle against a second formulation (two
 Newton-Euler bodies with Lagrange multipliers for the rails, written here in numpy).
+The batch engine at the springs' ends of stroke (jumps): the restart is where the
+one-case path's event function is 0, four springs alike restart once, the steps fell.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 from stagesep_core import scanner, simulate
-from stagesep_core.engine import simulate_batch
+from stagesep_core.engine import get_engine, simulate_batch
+from stagesep_core.engine.build import namespace
 from stagesep_core.inputs.statuses import RECONTACT as STATUS_RECONTACT
 from stagesep_core.models.headline import HEADLINE_KEYS
 from stagesep_core.runs.simulate import SeparationStalled
 from stagesep_core.inputs.vehicle import InputError, SeparationSystem, Spring, ThrustTable
-from stagesep_core.inputs.vehicle_io import vehicle_from_dict
+from stagesep_core.inputs.vehicle_io import load_vehicle, vehicle_from_dict
+from stagesep_core.models.exact_model import ExactModel
+from stagesep_core.models.params import PARAM_NAMES, params_batch
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 RING = np.radians([0.0, 90.0, 180.0, 270.0])
 
 
@@ -306,7 +313,7 @@ def test_new_keys_are_headline_columns_and_zero_without_a_system():
     assert {"separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s"} <= set(HEADLINE_KEYS)
 
 
-def test_batch_agrees_with_one_case_path_with_springs_and_tail_off():
+def _scanner_springs_and_tail_off():
     sep = SeparationSystem(springs=_ring(scale=(1.0, 1.1, 0.9, 1.0)),
                            lower_thrust=ThrustTable(time=(0.0, 0.2, 0.5), force=(60.0, 20.0, 0.0),
                                                     offset_y=0.05, misalignment_z=0.01),
@@ -314,7 +321,35 @@ def test_batch_agrees_with_one_case_path_with_springs_and_tail_off():
                                                     force=(0.0, 30.0, 30.0)))
     # dx0 8 ft/s: slow separations (dx0 = 6 ft/s without springs) already differ by ~6e-5
     # at the engine's default rtol
-    v = scanner(2, dx0=8.0).replace(separation=sep)
+    return scanner(2, dx0=8.0).replace(separation=sep)
+
+
+def _kestrel_springs():
+    return load_vehicle(EXAMPLES / "kestrel-springs.toml")
+
+
+def _long_stroke():
+    """The Kestrel springs with a stroke past the front-shoe release (0.35 m of 0.25 m
+    travel) and a softer rate (1000 N/m), so that each still pushes at its end: a jump
+    in phase 2 (the stages turned: the four end one after another)."""
+    v = _kestrel_springs()
+    springs = tuple(Spring(station=s.station, radius=s.radius, azimuth=s.azimuth, force=s.force,
+                           rate=1000.0 * 0.3048 / 4.4482216152605, stroke=0.35 / 0.3048)
+                    for s in v.separation.springs)
+    return v.replace(separation=SeparationSystem(springs=springs,
+                                                 lower_thrust=v.separation.lower_thrust))
+
+
+#: Peaks of a few microseconds (in phase 2 the springs end one after another, and while
+#: some still push their moment loads the shoes): the one-case path takes its peaks from
+#: uniform samples, which miss them; the batch engine steps onto each end of stroke.
+_SPIKES = ("friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb")
+
+
+@pytest.mark.parametrize("make, spikes", [(_scanner_springs_and_tail_off, ()),
+                                          (_long_stroke, _SPIKES)])
+def test_batch_agrees_with_one_case_path_with_springs_and_tail_off(make, spikes):
+    v = make()
     s = simulate(v, rtol=1e-12, atol=1e-14).summary()
     # the engine at its default rtol (the documented < 1e-4), and tighter (same physics)
     for rtol, atol, rel in ((None, 1e-12, 1e-4), (1e-10, 1e-14, 5e-7)):
@@ -324,6 +359,8 @@ def test_batch_agrees_with_one_case_path_with_springs_and_tail_off():
         for k in HEADLINE_KEYS:
             if math.isnan(s[k]):
                 assert math.isnan(row[k]), k
+            elif k in spikes:
+                assert row[k] >= s[k] * (1.0 - 1e-9), k     # a sup is >= any sample
             else:
                 assert row[k] == pytest.approx(s[k], rel=rel, abs=1e-9), (k, rtol)
 
@@ -365,3 +402,67 @@ def test_check_counts_a_nominal_recontact_as_an_exceedance():
     verdict = evaluate(req, nominal)
     assert not verdict.passed and "recontact" in verdict.rows[0].note
     assert verdict.rows[0].margin > 0.0          # the limit itself is met: the recontact fails it
+
+
+# ------------------------------------------------------------------ the engine at the jumps
+# A spring's end of stroke with its force still above 0 is a jump of the right-hand side:
+# the engine integrates each step on one side's smooth branch, locates the crossing on the
+# step's dense output and restarts there (stagesep_core.engine.jumps).
+def _restarts(v):
+    """Run one case on the plain-Python engine, recording every restart at a jump:
+    (phase, t, y, the sides before, the sides after)."""
+    g, _ = namespace(get_engine("exact").model, compiled=False)
+    inner = g["restart_at_jump"]
+    seen = []
+
+    def spy(phase, t, y, f, gv, t_new, y_new, f_new, P, *rest):
+        before = P[len(PARAM_NAMES):].copy()
+        t_end, jumped = inner(phase, t, y, f, gv, t_new, y_new, f_new, P, *rest)
+        if jumped:
+            seen.append((phase, t_end, y_new.copy(), before, P[len(PARAM_NAMES):].copy()))
+        return t_end, jumped
+
+    g["restart_at_jump"] = spy
+    P = params_batch([v])
+    out = np.empty((1, len(HEADLINE_KEYS)))
+    status = np.zeros(1, np.int64)
+    steps = np.zeros(1, np.int64)
+    g["solve_cases"](P, 1e-8, 1e-12, 60.0, True, out, status, steps)
+    assert status[0] == 0
+    return seen
+
+
+# the plain-Python engine warns where numba does not: -inf observables (no clearance
+# geometry) in the peak parabola
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+@pytest.mark.parametrize("make, phase, n_restarts", [
+    (_kestrel_springs, 1, 1),                           # on the rails: the four end together
+    (_long_stroke, 2, 4)])  # stages turned: each its own end
+def test_the_restart_is_at_the_end_of_stroke(make, phase, n_restarts):
+    v = make()
+    seen = _restarts(v)
+    n = len(v.separation.springs)
+    assert len(seen) == n_restarts, [(s[0], s[1]) for s in seen]
+    assert np.all(seen[0][3][:n] == 1.0) and np.all(seen[-1][4][:n] == -1.0)
+    events = ExactModel(v).kink_functions(phase)[:n]      # the one-case path's (e* - e, ft)
+    for ph, t_e, y_e, before, after in seen:
+        assert ph == phase
+        flipped = np.flatnonzero(before[:n] != after[:n])
+        assert flipped.size == n // n_restarts
+        for k in flipped:
+            # scipy-style: each flipped spring's event function is 0 at the restart
+            assert abs(events[k](t_e, y_e)) < 1e-10, (k, events[k](t_e, y_e))
+    # ... and the springs still pushed there: their ends are jumps
+    s0 = v.separation.springs[0]
+    assert s0.force - s0.rate * s0.stroke > 0.0
+
+
+def test_the_steps_a_case_takes_fell():
+    # Kestrel's four springs + tail-off took 44 accepted steps a case when every step
+    # across the end of stroke was rejected and shrunk (before the jump restart); the
+    # same vehicle without a separation system takes 14
+    v = _kestrel_springs()
+    spins = v.conditions.spin * np.linspace(0.8, 1.2, 8)
+    out = get_engine("exact").solve(params_batch([v.replace(spin=float(s)) for s in spins]))
+    assert np.all(out.status == 0)
+    assert np.max(out.n_steps) <= 30, out.n_steps

@@ -10,6 +10,8 @@ an executor: the compiled code releases the GIL).  Its parts, one module each:
 * :mod:`.step` -- one Runge-Kutta step, the error norm, the initial step;
 * :mod:`.dense` -- the step's 7th-order dense output;
 * :mod:`.events` -- event location on the dense output, kink aiming;
+* :mod:`.jumps` -- jumps of the right-hand side (a spring's end of stroke): each step
+  on one smooth branch, the step cut and restarted where a jump is crossed;
 * :mod:`.control` -- step-size control (one accepted step);
 * :mod:`.peaks` -- maxima of observables of the continuous solution;
 * :mod:`.phase` -- the phase loop; :mod:`.solve` -- the case loop (phases 1, 2 and an

@@ -1,6 +1,6 @@
 """Building an engine for one model: bind, compile, cache.
 
-The engine functions (:mod:`.step`, :mod:`.dense`, :mod:`.events`, :mod:`.peaks`,
+The engine functions (:mod:`.step`, :mod:`.dense`, :mod:`.events`, :mod:`.jumps`, :mod:`.peaks`,
 :mod:`.control`, :mod:`.phase`, :mod:`.solve` and the dispatchers of
 :mod:`.plugin`) are templates: for each model, copies of them are made whose
 globals are one shared namespace in which the plug-in slots name that model's
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
+from . import control, dense, events, jumps, peaks, phase, plugin, solve, step, tableau
 from ..inputs.parameters import InputError
 from ..inputs.statuses import RECONTACT
 from .model import BatchModel, never_stall, noop_handoff, noop_obs
@@ -38,7 +38,7 @@ __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFA
            "DEFAULT_T_MAX"]
 
 #: Modules whose functions make up the engine (in dependency order).
-ENGINE_MODULES = (plugin, step, dense, events, peaks, control, phase, solve)
+ENGINE_MODULES = (plugin, step, dense, events, jumps, peaks, control, phase, solve)
 
 #: Default relative tolerance of the batch integrator (DOP853 error norm).
 DEFAULT_RTOL = 1e-7
@@ -103,7 +103,7 @@ def fingerprint(model: BatchModel) -> str:
     h.update(repr((model.n_phase1, model.n_phase2, model.n_obs1, model.n_obs2,
                    model.n_switch1, model.n_switch2, model.first_step,
                    tuple(model.columns), model.n_phase3, model.n_obs3,
-                   model.n_switch3)).encode())
+                   model.n_switch3, model.n_jump)).encode())
     return h.hexdigest()[:12]
 
 
@@ -150,6 +150,7 @@ def namespace(model: BatchModel, compiled: bool = True) -> tuple[dict, str]:
         N_OBS1=int(model.n_obs1 if model.obs1 is not None else 0),
         N_OBS2=int(model.n_obs2 if model.obs2 is not None else 0),
         N_OBS3=int(model.n_obs3 if model.obs3 is not None else 0),
+        N_JUMP=int(model.n_jump),
         N_OUT=len(model.columns),
         FIRST_STEP=float(model.first_step or 0.0),
     )

@@ -23,7 +23,9 @@ def accepted_step(phase, t, y, f, h_abs, t_max, P, rtol, atol, K, ytmp, y_new, f
     """Take one accepted step from (t, y) with derivative f.
 
     Fills y_new, f_new (and the stages K).  Returns (t_new, h_abs for the next
-    step, status): status 0, or 2 when the step size underflows.
+    step, status): status 0, or 2 when the step size underflows.  ``nsw``: the
+    number of kink switches (the first ones; the jumps after them, :mod:`.jumps`,
+    are not aimed at: the right-hand side is smooth across them within a step).
     """
     min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
     if h_abs < min_step:

@@ -1,8 +1,9 @@
 """Event location on the dense output, and aiming a rejected step at a kink.
 
-Events: a sign change of ``event(t, y)`` over an accepted step is located on
-the step's dense output (Illinois regula falsi to 4 eps in the step fraction),
-as ``solve_ivp`` does with brentq.  Kinks: Eq. (26)'s |f| has a kink where a
+Events: a sign change of ``event(t, y)`` (or of a jump's switch function,
+:mod:`.jumps`) over an accepted step is located on the step's dense output
+(Illinois regula falsi to 4 eps in the step fraction), as ``solve_ivp`` does
+with brentq.  Kinks: Eq. (26)'s |f| has a kink where a
 shoe force changes sign; the root of a parabola through the switch values
 aims the next attempt at it.
 """
@@ -12,13 +13,16 @@ from __future__ import annotations
 import math
 
 from .dense import dense_eval
-from .plugin import model_event
+from .plugin import model_event, model_switch
 from .tableau import EVENT_XTOL
 
 
-def locate_event(phase, t, y, h, g0, g1, P, F, y_out):
+def locate_event(phase, which, t, y, h, g0, g1, P, F, y_out, buf):
     """Event time in (t, t+h] on the dense output F of the step; leaves
-    y(t_e) (interpolated, as solve_ivp does) in y_out."""
+    y(t_e) (interpolated, as solve_ivp does) in y_out.
+
+    ``which`` < 0: the phase's event; else the root of switch function ``which``
+    (``buf``: scratch for the switch values)."""
     a = 0.0
     ga = g0
     b = 1.0
@@ -31,7 +35,11 @@ def locate_event(phase, t, y, h, g0, g1, P, F, y_out):
         if not (a < th < b):
             th = 0.5 * (a + b)
         dense_eval(F, y, th, y_out)
-        gt = model_event(phase, t + th * h, y_out, P)
+        if which < 0:
+            gt = model_event(phase, t + th * h, y_out, P)
+        else:
+            model_switch(phase, t + th * h, y_out, P, buf)
+            gt = buf[which]
         if gt == 0.0 or abs(th - th_prev) <= EVENT_XTOL or (b - a) <= EVENT_XTOL:
             break
         th_prev = th

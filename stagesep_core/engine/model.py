@@ -43,6 +43,12 @@ class BatchModel:
         ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
         changes are kinks of the right-hand side (the shoe forces inside
         Eq. 26's |f|); used to aim a rejected step at the kink.
+    n_jump : int
+        The last ``n_jump`` switch functions of every phase (the same ones in each)
+        are jumps of the right-hand side, not kinks: the engine keeps the side each
+        step started on in ``P[n_params + k]`` (the right-hand side follows that
+        side's smooth branch) and restarts the step where one crosses
+        (:mod:`stagesep_core.engine.jumps`).
     default_rtol : float or None
         Relative tolerance when the caller gives none (None: the engine's
         :data:`~stagesep_core.engine.DEFAULT_RTOL`); chosen per model so that
@@ -113,6 +119,7 @@ class BatchModel:
     stall3: Callable | None = None
     switch3: Callable | None = None
     n_switch3: int = 0
+    n_jump: int = 0
     check_params: Callable | None = None
     trust: Callable | None = None
 

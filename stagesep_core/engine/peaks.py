@@ -10,11 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from .dense import dense_eval, step_dense
-from .plugin import model_obs
+from .jumps import copy_sides, set_sides
+from .plugin import N_JUMP, model_obs
 from .tableau import GOLD, PEAK_BOTH, PEAK_EDGE, PEAK_XTOL, SQRT_EPS
 
 # Bracket of each observable's best peak candidate: columns of ``brt`` (times,
-# values) and rows of ``bry`` (the states and derivatives the steps start from).
+# values), rows of ``bry`` (the states and derivatives the steps start from) and of
+# ``brs`` (the jumps' sides the steps were taken with, :mod:`.jumps`: a step is re-taken
+# on its own branch).
 BR_BEST, BR_LO, BR_MID, BR_HI, BR_TS, BR_G, BR_SMAX = range(7)
 N_BRT = 7
 BY_YLO, BY_FLO, BY_YMID, BY_FMID = range(4)
@@ -136,18 +139,28 @@ def refine_max(phase, j, t0, y0, F, t1, t_end, edge, g_edge, P, yv, ov):
 
 
 def new_brackets(nobs, n, ob):
-    """Empty brackets (nobs × N_BRT, nobs × 4 × n); the phase's first sample ``ob`` as maxima."""
+    """Empty brackets (nobs × N_BRT, nobs × 4 × n, nobs × 2 × N_JUMP); the phase's first
+    sample ``ob`` as maxima."""
     brt = np.zeros((max(nobs, 1), N_BRT))
     bry = np.zeros((max(nobs, 1), 4, n))
+    brs = np.zeros((max(nobs, 1), 2, max(N_JUMP, 1)))
     for j in range(nobs):
         brt[j, BR_BEST] = -np.inf
         brt[j, BR_SMAX] = ob[j]
-    return brt, bry
+    return brt, bry, brs
 
 
-def track_peaks(nobs, have_a, ta, ya, fa, oa, t, y, f, ob, t_new, oc, brt, bry):
+def keep_sides(brs, j, sda, sdb):
+    """Store the sides of a bracket's two steps (from a, from b) in row j of ``brs``."""
+    for k in range(N_JUMP):
+        brs[j, 0, k] = sda[k]
+        brs[j, 1, k] = sdb[k]
+
+
+def track_peaks(nobs, have_a, ta, ya, fa, oa, t, y, f, ob, t_new, oc, brt, bry, sda, sdb, brs):
     """After an accepted step to (t_new, oc): keep, per observable, the sample pair
-    whose parabola through (a, b, c) has the highest vertex (its bracket [a, b, c])."""
+    whose parabola through (a, b, c) has the highest vertex (its bracket [a, b, c];
+    ``sda``, ``sdb``: the jumps' sides of the steps from a and from b)."""
     n = y.shape[0]
     for j in range(nobs):
         if oc[j] > brt[j, BR_SMAX]:
@@ -163,6 +176,7 @@ def track_peaks(nobs, have_a, ta, ya, fa, oa, t, y, f, ob, t_new, oc, brt, bry):
             brt[j, BR_G] = ob[j]
             brt[j, BR_MID] = t
             brt[j, BR_HI] = t_new
+            keep_sides(brs, j, sda if have_a else sdb, sdb)
             for i in range(n):
                 bry[j, BY_YMID, i] = y[i]
                 bry[j, BY_FMID, i] = f[i]
@@ -178,8 +192,9 @@ def track_peaks(nobs, have_a, ta, ya, fa, oa, t, y, f, ob, t_new, oc, brt, bry):
                     bry[j, BY_FLO, i] = f[i]
 
 
-def close_brackets(nobs, have_a, ta, ya, fa, t, y, f, ob, brt, bry):
-    """The last sample (the event point) as a boundary candidate, bracket [a, b]."""
+def close_brackets(nobs, have_a, ta, ya, fa, t, y, f, ob, brt, bry, sda, brs):
+    """The last sample (the event point) as a boundary candidate, bracket [a, b]
+    (``sda``: the jumps' sides of the last step)."""
     n = y.shape[0]
     for j in range(nobs):
         if have_a and ob[j] > brt[j, BR_BEST]:
@@ -189,6 +204,7 @@ def close_brackets(nobs, have_a, ta, ya, fa, t, y, f, ob, brt, bry):
             brt[j, BR_LO] = ta
             brt[j, BR_MID] = t
             brt[j, BR_HI] = t
+            keep_sides(brs, j, sda, sda)
             for i in range(n):
                 bry[j, BY_YLO, i] = ya[i]
                 bry[j, BY_FLO, i] = fa[i]
@@ -196,14 +212,15 @@ def close_brackets(nobs, have_a, ta, ya, fa, t, y, f, ob, brt, bry):
                 bry[j, BY_FMID, i] = f[i]
 
 
-def refine_peaks(phase, nobs, refine, brt, bry, ev_t0, ev_t1, t_end, y_ev0, F_ev, P, K,
+def refine_peaks(phase, nobs, refine, brt, bry, brs, ev_t0, ev_t1, t_end, y_ev0, F_ev, P, K,
                  ytmp, yv, fv, ov, peaks):
     """Each maximum refined on the step(s) of its bracket [lo, mid, hi] that hold the
     parabola's vertex (both when it is near mid); fills ``peaks``.
 
     The event step [ev_t0, ev_t1] (cut at t_end, starting from y_ev0) has its dense
     output F_ev already; other steps are re-taken, and two dense outputs are cached
-    because observables often peak in the same step.
+    because observables often peak in the same step.  Each step is re-taken with the
+    jumps' sides it was taken with (``brs``); P's own are restored at the end.
     """
     n = ytmp.shape[0]
     F = np.empty((7, n))
@@ -213,6 +230,8 @@ def refine_peaks(phase, nobs, refine, brt, bry, ev_t0, ev_t1, t_end, y_ev0, F_ev
     cb0 = np.nan
     cb1 = np.nan
     use_a = True
+    final = np.empty(max(N_JUMP, 1))
+    copy_sides(P, final)
     for j in range(nobs):
         pk = brt[j, BR_SMAX]
         if refine:
@@ -230,6 +249,7 @@ def refine_peaks(phase, nobs, refine, brt, bry, ev_t0, ev_t1, t_end, y_ev0, F_ev
                     if not (hi > mid and ts > mid - near):
                         continue
                     s0, s1, edge, row_y, row_f = mid, hi, 1 if lo == mid else 0, BY_YMID, BY_FMID
+                set_sides(P, brs[j, half])
                 if s0 == ev_t0 and s1 == t_end:        # the event step: its dense output exists
                     v = refine_max(phase, j, s0, y_ev0, F_ev, ev_t1, s1, edge, brt[j, BR_G],
                                    P, yv, ov)
@@ -254,3 +274,4 @@ def refine_peaks(phase, nobs, refine, brt, bry, ev_t0, ev_t1, t_end, y_ev0, F_ev
                 if v > pk:
                     pk = v
         peaks[j] = pk
+    set_sides(P, final)

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from .phase import PHASE_OK, run_phase
-from .plugin import N_OBS1, N_OBS2, N_OBS3, N_PHASE1, N_PHASE2, N_PHASE3, headline, init1, to2, to3
+from .plugin import N_JUMP, N_OBS1, N_OBS2, N_OBS3, N_PHASE1, N_PHASE2, N_PHASE3, headline, \
+    init1, to2, to3
 
 
 def solve_cases(P2d, rtol, atol, t_max, refine, out, status, n_steps):
@@ -23,7 +24,7 @@ def solve_cases(P2d, rtol, atol, t_max, refine, out, status, n_steps):
     """
     n_cases = P2d.shape[1]
     n_par = P2d.shape[0]
-    P = np.empty(n_par)
+    P = np.empty(n_par + N_JUMP)      # + the jumps' sides (.jumps), 0 until phase 1 sets them
     y1 = np.empty(N_PHASE1)
     y1e = np.empty(N_PHASE1)
     pk1 = np.empty(max(N_OBS1, 1))
@@ -37,6 +38,8 @@ def solve_cases(P2d, rtol, atol, t_max, refine, out, status, n_steps):
     for c in range(n_cases):
         for k in range(n_par):
             P[k] = P2d[k, c]
+        for k in range(N_JUMP):
+            P[n_par + k] = 0.0
         row = out[c]
         init1(P, y1)
         t1 = 0.0

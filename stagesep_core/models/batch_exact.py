@@ -61,9 +61,12 @@ def _upper_body_rates(wk):
     return p1, q1, r1
 
 
-#: Switch functions of the separation system (issue 16): one per spring (its end of
-#: stroke: e* − e) and one per thrust table (its knots), after the shoe forces' own.
-N_SEP_SWITCH = 8 + 2
+#: Switch functions of the separation system (issue 16), after the shoe forces' own: one
+#: per thrust table (its knots: kinks), then one per spring (its end of stroke, e* − e:
+#: a jump when the force is still above 0 there, so the last N_SPRING_JUMP switches of
+#: every phase are the engine's jumps, :mod:`stagesep_core.engine.jumps`).
+N_SPRING_JUMP = 8
+N_SEP_SWITCH = 2 + N_SPRING_JUMP
 
 
 def init1(P, y):
@@ -71,18 +74,16 @@ def init1(P, y):
 
 
 def _sep_switches(t, P, axials, out, o):
-    # spring k stops pushing at e = e*; a thrust table kinks (or ends) at its knots; +1
-    # (never a sign change) for what is not given
-    for k in range(8):
+    # a thrust table kinks (or ends) at its knots; spring k stops pushing at e = e*;
+    # +1 (never a sign change) for what is not given
+    for k in range(N_SEP_SWITCH):
         out[o + k] = 1.0
     if P[SEP_ON] == 0.0:
-        out[o + 8] = 1.0
-        out[o + 9] = 1.0
         return
+    out[o] = thrust_knot_switch(P, LOWER_THRUST0, t)
+    out[o + 1] = thrust_knot_switch(P, UPPER_THRUST0, t)
     for k in range(int(P[N_SPRINGS])):
-        out[o + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
-    out[o + 8] = thrust_knot_switch(P, LOWER_THRUST0, t)
-    out[o + 9] = thrust_knot_switch(P, UPPER_THRUST0, t)
+        out[o + 2 + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
 
 
 def switch1(t, y, P, out):
@@ -230,7 +231,7 @@ def exact_model():
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
         n_obs1=1, n_obs2=5, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
-        n_switch3=N_SEP_SWITCH,
+        n_switch3=N_SEP_SWITCH, n_jump=N_SPRING_JUMP,
         n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,

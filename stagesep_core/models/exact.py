@@ -289,7 +289,8 @@ def _applied(t, wk, nr, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P):
     their generalized forces join the right-hand sides in the scratch, their resultant moves
     the system c.g., and the shoes carry m1 a1 less what is applied to the upper stage.
     Returns −F_tot/m_t (3: subtracted, so that 0 leaves a −0.0 alone) and the force and
-    moment applied to the upper stage (fy, fz, my, mz)."""
+    moment applied to the upper stage (fy, fz, my, mz).  On the batch engine a spring's
+    force follows the side of its end of stroke the step started on (engine.jumps)."""
     if P[SEP_ON] == 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     rail_forces(t, wk, W_C, rx, ry, rz, hx, hy, hz, nx, nz, s, m1, mt, P, wk[W_SEP:])

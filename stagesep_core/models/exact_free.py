@@ -105,7 +105,7 @@ def free_forces(t, z, P, fo):
         d = rotate_t(z, 10, z[20] + a[0], z[21] + a[1], z[22] + a[2])
         axial = d[0] - P[L30]
         fo[12 + k] = axial
-        f = spring_force(P, k, spring_extension(P, k, axial))
+        f = spring_force(P, k, spring_extension(P, k, axial))   # on the batch engine: its side
         fx, fy, fz = f * xu[0], f * xu[1], f * xu[2]
         m = cross3(px, py, pz, fx, fy, fz)
         fo[0] += fx

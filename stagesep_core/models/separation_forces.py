@@ -23,8 +23,13 @@ from __future__ import annotations
 import math
 
 from .._jit import njit
-from .params import (EY1, EY2, EZ1, EZ2, L1, LOWER_THRUST0, N_SPRINGS, SPRING0, SPRING_STRIDE,
-                     THRUST_F, THRUST_T, UPPER_THRUST0)
+from .params import (EY1, EY2, EZ1, EZ2, L1, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SPRING0,
+                     SPRING_STRIDE, THRUST_F, THRUST_T, UPPER_THRUST0)
+
+#: On the batch engine, P carries after the parameters the side of each spring's end of
+#: stroke on which the current step started (+1 before it, -1 past it; the engine's jumps,
+#: :mod:`stagesep_core.engine.jumps`); a plain parameter vector has no such slots.
+SPRING_SIDE0 = len(PARAM_NAMES)
 
 __all__ = ["spring_force", "spring_point", "spring_end", "spring_potential", "spring_extension",
            "thrust_magnitude", "thrust_direction", "thrust_point", "thrust_knot_switch",
@@ -51,8 +56,19 @@ def spring_end(P, k):
 
 @njit
 def spring_force(P, k, e):
-    """Force of spring k at extension e, lb: max(0, force − rate e) for e < stroke, else 0."""
+    """Force of spring k at extension e, lb: max(0, force − rate e) for e < stroke, else 0.
+
+    With the batch engine's side slots (:data:`SPRING_SIDE0`) the side decides instead of
+    e: before the end of stroke force − rate e (continued smoothly past it, so that a
+    step is smooth up to where the engine restarts it), past it 0; the two agree with
+    the formula above wherever e is on the side's own side of e*.
+    """
     b = SPRING0 + SPRING_STRIDE * k
+    if P.shape[0] > SPRING_SIDE0 + k:
+        if P[SPRING_SIDE0 + k] > 0.0:
+            return P[b + 3] - P[b + 4] * e
+        if P[SPRING_SIDE0 + k] < 0.0:
+            return 0.0
     if e >= P[b + 5]:
         return 0.0
     return max(0.0, P[b + 3] - P[b + 4] * e)
