@@ -32,7 +32,7 @@ import numpy as np
 from . import control, dense, events, jumps, peaks, phase, plugin, solve, step, tableau
 from ..inputs.parameters import InputError
 from ..inputs.statuses import RECONTACT
-from .model import BatchModel, never_stall, noop_handoff, noop_obs
+from .model import BatchModel, never_stall, no_break, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
            "DEFAULT_T_MAX"]
@@ -142,6 +142,7 @@ def namespace(model: BatchModel, compiled: bool = True) -> tuple[dict, str]:
         to3=bind(model.to3, noop_handoff), rhs3=bind(model.rhs3, noop_obs),
         event3=bind(model.event3, never_stall), obs3=bind(model.obs3, noop_obs),
         stall3=bind(model.stall3, never_stall), switch3=bind(model.switch3, noop_obs),
+        next_break=bind(model.next_break, no_break),
         N_SWITCH1=int(model.n_switch1 if model.switch1 is not None else 0),
         N_SWITCH2=int(model.n_switch2 if model.switch2 is not None else 0),
         N_SWITCH3=int(model.n_switch3 if model.switch3 is not None else 0),

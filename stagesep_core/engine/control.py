@@ -5,7 +5,9 @@ the friction of Eq. (26), μ(|f1| + |f2| + |g1| + |g2|), has a kink wherever a
 shoe force changes sign; a step rejected across one is re-aimed at the kink
 (root of a parabola through the switch values) instead of being shrunk
 blindly -- a step that ends at a kink is smooth, so it passes, and the one
-after it starts past the kink.  That saves about a third of the steps.
+after it starts past the kink.  That saves about a third of the steps.  A kink
+at a time known in advance (a thrust table's knot: the model's ``next_break``)
+is not aimed at but landed on: a step never crosses it.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .events import kink_root
-from .plugin import model_switch
+from .plugin import model_switch, next_break
 from .step import error_norm, rk_step
 from .tableau import ERR_EXP, KINK_AIMS, KINK_MIN, KINK_OVERSHOOT, MAX_FACTOR, MIN_FACTOR, SAFETY
 
@@ -30,6 +32,9 @@ def accepted_step(phase, t, y, f, h_abs, t_max, P, rtol, atol, K, ytmp, y_new, f
     min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
     if h_abs < min_step:
         h_abs = min_step
+    t_break = next_break(t, P)          # a kink at a fixed time: the step lands on it
+    if t_break - t <= min_step:
+        t_break = np.inf
     rejected = False
     kink_try = False
     n_aims = 0
@@ -44,6 +49,14 @@ def accepted_step(phase, t, y, f, h_abs, t_max, P, rtol, atol, K, ytmp, y_new, f
             t_new = t_max
             h = t_new - t
             h_abs = abs(h)
+        if t_new > t_break:
+            # land on it; the step after it resumes with the step size wanted before
+            t_new = t_break
+            h = t_new - t
+            if h_resume == 0.0:
+                h_resume = h_abs
+            h_abs = abs(h)
+            kink_try = True
         rk_step(phase, t, y, f, h, P, K, ytmp, y_new, f_new)
         en = error_norm(K, h, y, y_new, rtol, atol, yv, fv)
         if en < 1.0:

@@ -8,6 +8,7 @@ The built-in models' adaptors live in :mod:`stagesep_core.models`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -43,6 +44,10 @@ class BatchModel:
         ``switch(t, y, P, out)`` fills ``n_switch`` functions whose sign
         changes are kinks of the right-hand side (the shoe forces inside
         Eq. 26's |f|); used to aim a rejected step at the kink.
+    next_break : callable or None
+        ``next_break(t, P) -> float``: the first time after t at which the right-hand
+        side kinks at a time known in advance (a thrust table's knot; inf: none); every
+        phase's steps land on it instead of crossing it (None: no such times).
     n_jump : int
         The last ``n_jump`` switch functions of every phase (the same ones in each)
         are jumps of the right-hand side, not kinks: the engine keeps the side each
@@ -120,6 +125,7 @@ class BatchModel:
     switch3: Callable | None = None
     n_switch3: int = 0
     n_jump: int = 0
+    next_break: Callable | None = None
     check_params: Callable | None = None
     trust: Callable | None = None
 
@@ -130,6 +136,11 @@ def noop_obs(t, y, P, out):
 
 def noop_handoff(t, y_from, P, y_to):
     """Default of an unused hand-off slot (``to3``)."""
+
+
+def no_break(t, P):
+    """Default of the ``next_break`` slot: no kink at a time known in advance."""
+    return math.inf
 
 
 def never_stall(t, y, P):

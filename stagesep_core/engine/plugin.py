@@ -9,7 +9,7 @@ the phase number a run-time integer, so each engine function is compiled once.
 Signatures (all arrays 1-D float64; ``P`` is the case's parameter vector; k = 1, 2, 3):
 ``init1(P, y)``, ``rhsk(t, y, P, dy)``, ``eventk(t, y, P) -> float``,
 ``to2(t, y1, P, y2)``, ``to3(t, y2, P, y3)``, ``stallk(t, y, P) -> float``,
-``switchk(t, y, P, out)``, ``obsk(t, y, P, out)``,
+``switchk(t, y, P, out)``, ``obsk(t, y, P, out)``, ``next_break(t, P) -> float``,
 ``headline(t1, y1_end, y2_start, t2, y2_end, t3, y3_end, peaks1, peaks2, peaks3, P, out)``.
 With ``N_JUMP > 0`` the engine's ``P`` has ``N_JUMP`` slots after the parameters: the side
 (+1 / -1) of each jump on which the current step started (:mod:`.jumps`).
@@ -27,6 +27,7 @@ def _unbound(*args):
 
 init1 = rhs1 = event1 = to2 = rhs2 = event2 = to3 = rhs3 = event3 = headline = _unbound
 obs1 = obs2 = obs3 = stall1 = stall2 = stall3 = switch1 = switch2 = switch3 = _unbound
+next_break = _unbound
 N_PHASE1 = N_PHASE2 = N_PHASE3 = N_OBS1 = N_OBS2 = N_OBS3 = 0
 N_SWITCH1 = N_SWITCH2 = N_SWITCH3 = N_OUT = 0
 N_JUMP = 0       # the last N_JUMP switch functions of every phase are jumps (.jumps)

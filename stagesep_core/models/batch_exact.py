@@ -32,7 +32,7 @@ from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W
                     rear_release, spring_work_free, spring_work_rails, stall)
 from .exact_free import rotate as _rotate
 from .exact_free import upper_initial_momentum
-from .separation_forces import spring_end, spring_extension, thrust_knot_switch
+from .separation_forces import next_knot, spring_end, spring_extension
 from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
                        EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_POINTING_INHERITED,
                        EV_POINTING_SEPARATION, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
@@ -62,11 +62,11 @@ def _upper_body_rates(wk):
 
 
 #: Switch functions of the separation system (issue 16), after the shoe forces' own: one
-#: per thrust table (its knots: kinks), then one per spring (its end of stroke, e* − e:
-#: a jump when the force is still above 0 there, so the last N_SPRING_JUMP switches of
-#: every phase are the engine's jumps, :mod:`stagesep_core.engine.jumps`).
+#: per spring (its end of stroke, e* − e: a jump when the force is still above 0 there),
+#: the engine's jumps (:mod:`stagesep_core.engine.jumps`).  The thrust tables' knots are
+#: kinks at known times: :func:`next_break`.
 N_SPRING_JUMP = 8
-N_SEP_SWITCH = 2 + N_SPRING_JUMP
+N_SEP_SWITCH = N_SPRING_JUMP
 
 
 def init1(P, y):
@@ -74,16 +74,20 @@ def init1(P, y):
 
 
 def _sep_switches(t, P, axials, out, o):
-    # a thrust table kinks (or ends) at its knots; spring k stops pushing at e = e*;
-    # +1 (never a sign change) for what is not given
+    # spring k stops pushing at e = e*; +1 (never a sign change) for what is not given
     for k in range(N_SEP_SWITCH):
         out[o + k] = 1.0
     if P[SEP_ON] == 0.0:
         return
-    out[o] = thrust_knot_switch(P, LOWER_THRUST0, t)
-    out[o + 1] = thrust_knot_switch(P, UPPER_THRUST0, t)
     for k in range(int(P[N_SPRINGS])):
-        out[o + 2 + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
+        out[o + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
+
+
+def next_break(t, P):
+    # the thrust tables' knots (kinks, or the end): the engine's steps land on them
+    if P[SEP_ON] == 0.0:
+        return np.inf
+    return min(next_knot(P, LOWER_THRUST0, t), next_knot(P, UPPER_THRUST0, t))
 
 
 def switch1(t, y, P, out):
@@ -208,7 +212,7 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
 
 
 _ADAPTORS = ("_upper_body_rates", "_pointing", "_sep_switches", "init1", "switch1", "switch2",
-             "switch3", "obs1", "obs2", "to3", "obs3", "headline")
+             "switch3", "obs1", "obs2", "to3", "obs3", "headline", "next_break")
 
 
 def exact_model():

@@ -32,7 +32,7 @@ from .params import (EY1, EY2, EZ1, EZ2, L1, LOWER_THRUST0, N_SPRINGS, PARAM_NAM
 SPRING_SIDE0 = len(PARAM_NAMES)
 
 __all__ = ["spring_force", "spring_point", "spring_end", "spring_potential", "spring_extension",
-           "thrust_magnitude", "thrust_direction", "thrust_point", "thrust_knot_switch",
+           "thrust_magnitude", "thrust_direction", "thrust_point", "next_knot",
            "springs_work", "rail_forces", "full_stroke_work"]
 
 
@@ -143,22 +143,14 @@ def thrust_point(P, base, ey, ez):
 
 
 @njit
-def thrust_knot_switch(P, base, t):
-    """A continuous function of t that changes sign at every knot of the table (the
-    thrust's kinks and its end): ± the distance to the nearest knot; +1 without a table."""
-    n = int(P[base])
-    if n == 0:
-        return 1.0
-    u = t - P[base + 2]
-    T = base + THRUST_T
-    if u < P[T]:
-        return P[T] - u
-    for j in range(n - 1):
-        if u < P[T + j + 1]:
-            d = min(u - P[T + j], P[T + j + 1] - u)
-            return -d if j % 2 == 0 else d
-    d = u - P[T + n - 1]
-    return -d if (n - 1) % 2 == 0 else d
+def next_knot(P, base, t):
+    """The first knot of the table at slot ``base`` after time t (its time shift
+    included: where the thrust kinks or ends), s; inf without a table or past its last."""
+    for j in range(int(P[base])):
+        tk = P[base + THRUST_T + j] + P[base + 2]
+        if tk > t:
+            return tk
+    return math.inf
 
 
 @njit
