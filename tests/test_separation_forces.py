@@ -328,13 +328,13 @@ def _kestrel_springs():
     return load_vehicle(EXAMPLES / "kestrel-springs.toml")
 
 
-def _long_stroke():
-    """The Kestrel springs with a stroke past the front-shoe release (0.35 m of 0.25 m
-    travel) and a softer rate (1000 N/m), so that each still pushes at its end: a jump
-    in phase 2 (the stages turned: the four end one after another)."""
+def _long_stroke(stroke=0.35, rate=1000.0):
+    """The Kestrel springs with a stroke (m) past the front-shoe release (0.25 m travel;
+    the rear shoes leave at 0.55 m) and a softer rate (N/m), so that each still pushes at
+    its end: a jump in phase 2 (the stages turned: the four end one after another)."""
     v = _kestrel_springs()
     springs = tuple(Spring(station=s.station, radius=s.radius, azimuth=s.azimuth, force=s.force,
-                           rate=1000.0 * 0.3048 / 4.4482216152605, stroke=0.35 / 0.3048)
+                           rate=rate * 0.3048 / 4.4482216152605, stroke=stroke / 0.3048)
                     for s in v.separation.springs)
     return v.replace(separation=SeparationSystem(springs=springs,
                                                  lower_thrust=v.separation.lower_thrust))
@@ -346,8 +346,10 @@ def _long_stroke():
 _SPIKES = ("friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb")
 
 
-@pytest.mark.parametrize("make, spikes", [(_scanner_springs_and_tail_off, ()),
-                                          (_long_stroke, _SPIKES)])
+@pytest.mark.parametrize("make, spikes", [
+    (_scanner_springs_and_tail_off, ()),
+    (_long_stroke, _SPIKES),                               # the springs end in phase 2
+    (lambda: _long_stroke(0.7, 500.0), ())])               # ... in free flight
 def test_batch_agrees_with_one_case_path_with_springs_and_tail_off(make, spikes):
     v = make()
     s = simulate(v, rtol=1e-12, atol=1e-14).summary()
@@ -410,10 +412,17 @@ def test_check_counts_a_nominal_recontact_as_an_exceedance():
 # step's dense output and restarts there (stagesep_core.engine.jumps).
 def _restarts(v):
     """Run one case on the plain-Python engine, recording every restart at a jump:
-    (phase, t, y, the sides before, the sides after)."""
+    (phase, t, y, the sides before, the sides after); and the accepted steps' ends."""
     g, _ = namespace(get_engine("exact").model, compiled=False)
     inner = g["restart_at_jump"]
     seen = []
+    ends = []
+    step = g["accepted_step"]
+
+    def spy_step(*args):
+        res = step(*args)
+        ends.append(res[0])
+        return res
 
     def spy(phase, t, y, f, gv, t_new, y_new, f_new, P, *rest):
         before = P[len(PARAM_NAMES):].copy()
@@ -423,13 +432,14 @@ def _restarts(v):
         return t_end, jumped
 
     g["restart_at_jump"] = spy
+    g["accepted_step"] = spy_step
     P = params_batch([v])
     out = np.empty((1, len(HEADLINE_KEYS)))
     status = np.zeros(1, np.int64)
     steps = np.zeros(1, np.int64)
     g["solve_cases"](P, 1e-8, 1e-12, 60.0, True, out, status, steps)
     assert status[0] == 0
-    return seen
+    return seen, np.array(ends), out[0, HEADLINE_KEYS.index("t_rear_release_s")]
 
 
 # the plain-Python engine warns where numba does not: -inf observables (no clearance
@@ -440,7 +450,7 @@ def _restarts(v):
     (_long_stroke, 2, 4)])  # stages turned: each its own end
 def test_the_restart_is_at_the_end_of_stroke(make, phase, n_restarts):
     v = make()
-    seen = _restarts(v)
+    seen, ends, t_rear = _restarts(v)
     n = len(v.separation.springs)
     assert len(seen) == n_restarts, [(s[0], s[1]) for s in seen]
     assert np.all(seen[0][3][:n] == 1.0) and np.all(seen[-1][4][:n] == -1.0)
@@ -455,6 +465,11 @@ def test_the_restart_is_at_the_end_of_stroke(make, phase, n_restarts):
     # ... and the springs still pushed there: their ends are jumps
     s0 = v.separation.springs[0]
     assert s0.force - s0.rate * s0.stroke > 0.0
+    # the tail-off's knots (0.1 s, 0.3 s: kinks at known times) are landed on exactly
+    knots = np.array(v.separation.lower_thrust.time[1:])
+    assert t_rear > knots[0]
+    for tk in knots[knots < t_rear]:
+        assert np.any(ends == tk), (tk, ends[np.argmin(np.abs(ends - tk))])
 
 
 def test_the_steps_a_case_takes_fell():
