@@ -1,6 +1,6 @@
 """Building an engine for one model: bind, compile, cache.
 
-The engine functions (:mod:`.step`, :mod:`.dense`, :mod:`.events`, :mod:`.peaks`,
+The engine functions (:mod:`.step`, :mod:`.dense`, :mod:`.events`, :mod:`.jumps`, :mod:`.peaks`,
 :mod:`.control`, :mod:`.phase`, :mod:`.solve` and the dispatchers of
 :mod:`.plugin`) are templates: for each model, copies of them are made whose
 globals are one shared namespace in which the plug-in slots name that model's
@@ -29,16 +29,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import control, dense, events, peaks, phase, plugin, solve, step, tableau
+from . import control, dense, events, jumps, peaks, phase, plugin, solve, step, tableau
 from ..inputs.parameters import InputError
 from ..inputs.statuses import RECONTACT
-from .model import BatchModel, never_stall, noop_handoff, noop_obs
+from .model import BatchModel, never_stall, no_break, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
            "DEFAULT_T_MAX"]
 
 #: Modules whose functions make up the engine (in dependency order).
-ENGINE_MODULES = (plugin, step, dense, events, peaks, control, phase, solve)
+ENGINE_MODULES = (plugin, step, dense, events, jumps, peaks, control, phase, solve)
 
 #: Default relative tolerance of the batch integrator (DOP853 error norm).
 DEFAULT_RTOL = 1e-7
@@ -103,7 +103,7 @@ def fingerprint(model: BatchModel) -> str:
     h.update(repr((model.n_phase1, model.n_phase2, model.n_obs1, model.n_obs2,
                    model.n_switch1, model.n_switch2, model.first_step,
                    tuple(model.columns), model.n_phase3, model.n_obs3,
-                   model.n_switch3)).encode())
+                   model.n_switch3, model.n_jump)).encode())
     return h.hexdigest()[:12]
 
 
@@ -142,6 +142,7 @@ def namespace(model: BatchModel, compiled: bool = True) -> tuple[dict, str]:
         to3=bind(model.to3, noop_handoff), rhs3=bind(model.rhs3, noop_obs),
         event3=bind(model.event3, never_stall), obs3=bind(model.obs3, noop_obs),
         stall3=bind(model.stall3, never_stall), switch3=bind(model.switch3, noop_obs),
+        next_break=bind(model.next_break, no_break),
         N_SWITCH1=int(model.n_switch1 if model.switch1 is not None else 0),
         N_SWITCH2=int(model.n_switch2 if model.switch2 is not None else 0),
         N_SWITCH3=int(model.n_switch3 if model.switch3 is not None else 0),
@@ -150,6 +151,7 @@ def namespace(model: BatchModel, compiled: bool = True) -> tuple[dict, str]:
         N_OBS1=int(model.n_obs1 if model.obs1 is not None else 0),
         N_OBS2=int(model.n_obs2 if model.obs2 is not None else 0),
         N_OBS3=int(model.n_obs3 if model.obs3 is not None else 0),
+        N_JUMP=int(model.n_jump),
         N_OUT=len(model.columns),
         FIRST_STEP=float(model.first_step or 0.0),
     )

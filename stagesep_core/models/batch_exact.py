@@ -32,7 +32,7 @@ from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W
                     rear_release, spring_work_free, spring_work_rails, stall)
 from .exact_free import rotate as _rotate
 from .exact_free import upper_initial_momentum
-from .separation_forces import spring_end, spring_extension, thrust_knot_switch
+from .separation_forces import next_knot, spring_end, spring_extension
 from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
                        EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_POINTING_INHERITED,
                        EV_POINTING_SEPARATION, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
@@ -61,9 +61,12 @@ def _upper_body_rates(wk):
     return p1, q1, r1
 
 
-#: Switch functions of the separation system (issue 16): one per spring (its end of
-#: stroke: e* − e) and one per thrust table (its knots), after the shoe forces' own.
-N_SEP_SWITCH = 8 + 2
+#: Switch functions of the separation system (issue 16), after the shoe forces' own: one
+#: per spring (its end of stroke, e* − e: a jump when the force is still above 0 there),
+#: the engine's jumps (:mod:`stagesep_core.engine.jumps`).  The thrust tables' knots are
+#: kinks at known times: :func:`next_break`.
+N_SPRING_JUMP = 8
+N_SEP_SWITCH = N_SPRING_JUMP
 
 
 def init1(P, y):
@@ -71,18 +74,20 @@ def init1(P, y):
 
 
 def _sep_switches(t, P, axials, out, o):
-    # spring k stops pushing at e = e*; a thrust table kinks (or ends) at its knots; +1
-    # (never a sign change) for what is not given
-    for k in range(8):
+    # spring k stops pushing at e = e*; +1 (never a sign change) for what is not given
+    for k in range(N_SEP_SWITCH):
         out[o + k] = 1.0
     if P[SEP_ON] == 0.0:
-        out[o + 8] = 1.0
-        out[o + 9] = 1.0
         return
     for k in range(int(P[N_SPRINGS])):
         out[o + k] = spring_end(P, k) - spring_extension(P, k, axials[k])
-    out[o + 8] = thrust_knot_switch(P, LOWER_THRUST0, t)
-    out[o + 9] = thrust_knot_switch(P, UPPER_THRUST0, t)
+
+
+def next_break(t, P):
+    # the thrust tables' knots (kinks, or the end): the engine's steps land on them
+    if P[SEP_ON] == 0.0:
+        return np.inf
+    return min(next_knot(P, LOWER_THRUST0, t), next_knot(P, UPPER_THRUST0, t))
 
 
 def switch1(t, y, P, out):
@@ -207,7 +212,7 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
 
 
 _ADAPTORS = ("_upper_body_rates", "_pointing", "_sep_switches", "init1", "switch1", "switch2",
-             "switch3", "obs1", "obs2", "to3", "obs3", "headline")
+             "switch3", "obs1", "obs2", "to3", "obs3", "headline", "next_break")
 
 
 def exact_model():
@@ -230,7 +235,7 @@ def exact_model():
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
         n_obs1=1, n_obs2=5, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
-        n_switch3=N_SEP_SWITCH,
+        n_switch3=N_SEP_SWITCH, n_jump=N_SPRING_JUMP,
         n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
