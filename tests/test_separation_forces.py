@@ -325,7 +325,7 @@ def _scanner_springs_and_tail_off():
 
 
 def _kestrel_springs():
-    return load_vehicle(EXAMPLES / "kestrel-springs.toml")
+    return load_vehicle(EXAMPLES / "kestrel.toml")
 
 
 def _long_stroke(stroke=0.35, rate=1000.0):
