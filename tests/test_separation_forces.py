@@ -341,8 +341,10 @@ def _long_stroke(stroke=0.35, rate=1000.0):
 
 
 #: Peaks of a few microseconds (in phase 2 the springs end one after another, and while
-#: some still push their moment loads the shoes): the one-case path takes its peaks from
-#: uniform samples, which miss them; the batch engine steps onto each end of stroke.
+#: some still push their moment loads the shoes): the one-case path samples each side of
+#: each restart (before: uniform samples only, which missed them: 0.380 lb against 0.436);
+#: the batch engine takes the value just before each jump at its located end of stroke,
+#: which agrees to 1e-5 at rtol 1e-10 (1e-9 at the default): these columns to 1e-4.
 _SPIKES = ("friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb")
 
 
@@ -362,7 +364,7 @@ def test_batch_agrees_with_one_case_path_with_springs_and_tail_off(make, spikes)
             if math.isnan(s[k]):
                 assert math.isnan(row[k]), k
             elif k in spikes:
-                assert row[k] >= s[k] * (1.0 - 1e-9), k     # a sup is >= any sample
+                assert row[k] == pytest.approx(s[k], rel=1e-4), (k, rtol)
             else:
                 assert row[k] == pytest.approx(s[k], rel=rel, abs=1e-9), (k, rtol)
 

@@ -16,12 +16,18 @@ from ..inputs.vehicle import Vehicle
 
 __all__ = ["SeparationResult", "HEADLINE_KEYS", "HEADLINE_UNITS", "refined_peak"]
 
-def refined_peak(values: np.ndarray) -> float:
+def refined_peak(values: np.ndarray, t: np.ndarray | None = None) -> float:
     """Maximum of uniformly sampled ``values``, refined by a parabola through the
     largest sample and its neighbours (the sampling error of a sinusoid's peak
-    drops from O(h²) to O(h⁴)); an end sample is returned as it is."""
+    drops from O(h²) to O(h⁴)); an end sample is returned as it is, and so is a
+    sample whose neighbours are not evenly spaced in the times ``t`` (if given: the
+    samples each side of a restart, where a force may jump)."""
     values = np.asarray(values, dtype=float)
     i = int(np.argmax(values))
+    if t is not None and 0 < i < len(values) - 1:
+        h0, h1 = t[i] - t[i - 1], t[i + 1] - t[i]
+        if abs(h0 - h1) > 1e-6 * max(h0, h1):
+            return float(values[i])
     if 0 < i < len(values) - 1:
         y0, y1, y2 = values[i - 1], values[i], values[i + 1]
         curv = y0 - 2.0 * y1 + y2
@@ -227,15 +233,16 @@ class SeparationResult:
         ev[_hl.EV_T_FRONT], ev[_hl.EV_T_REAR] = self.t_front_release, self.t_rear_release
         ev[_hl.EV_ROLL_FRONT], ev[_hl.EV_ROLL_REAR] = self.roll[first2], self.roll[last2]
         ev[_hl.EV_Q1_FRONT], ev[_hl.EV_R1_FRONT] = self.q1[first2], self.r1[first2]
-        ev[_hl.EV_LAT_PEAK] = refined_peak(self.upper_lateral_rate[p2m])
+        t1, t2 = self.t[p1m], self.t[p2m]
+        ev[_hl.EV_LAT_PEAK] = refined_peak(self.upper_lateral_rate[p2m], t2)
         ev[_hl.EV_P1_REAR], ev[_hl.EV_Q1_REAR] = self.p1[last2], self.q1[last2]
         ev[_hl.EV_R1_REAR] = self.r1[last2]
         ev[_hl.EV_Q2_REAR], ev[_hl.EV_R2_REAR] = self.q2[last2], self.r2[last2]
         ev[_hl.EV_REL_REAR] = self.relative_angle[last2]
         ev[_hl.EV_DX_REAR] = self.dx[last2]
-        ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m])
-        ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m])
-        ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m])
+        ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m], t1)
+        ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m], t2)
+        ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m], t2)
         if self.upper_angular_momentum is not None:
             h1, h0 = self.upper_angular_momentum[last2], self.angular_momentum[0]
             # a release at t = 0 with no guidance: the upper stage is then free, its H1
@@ -248,8 +255,8 @@ class SeparationResult:
             # over [0, t_exit], phase by phase (the release samples appear twice)
             window = [self.in_phase(k) & (self.t <= self.t_aft_end_exit) for k in (1, 2, 3)]
             window = [w for w in window if w.any()]
-            ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w]) for w in window)
-            ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w]) for w in window)
+            ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w], self.t[w]) for w in window)
+            ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w], self.t[w]) for w in window)
             ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
         if self.spring_work is not None and self.vehicle.has_separation_system:
             # issue 16: the springs' work at the end of the window (the last sample there)

@@ -47,7 +47,8 @@ def build_phases(vehicle: Vehicle, model: str):
 
 def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
     """solve_ivp restarted at each kink of ``phase.kinks`` (each fires once): the
-    pieces' dense outputs joined into one callable, and the last piece's solution."""
+    pieces' dense outputs joined into one callable, the last piece's solution, and the
+    restart times (the pieces' joints)."""
     kinks = list(phase.kinks)
     pieces = []
     while True:
@@ -61,7 +62,7 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
         t0, y0 = sol.t[-1], sol.y[:, -1]
         kinks = [k for k in kinks if k not in fired]
     if len(pieces) == 1:
-        return sol, sol.sol
+        return sol, sol.sol, np.empty(0)
     ends = np.array([p.t[-1] for p in pieces])
     fns = [p.sol for p in pieces]
 
@@ -69,13 +70,14 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
         ts = np.atleast_1d(ts)
         which = np.minimum(np.searchsorted(ends, ts), len(fns) - 1)
         return np.column_stack([fns[w](t) for w, t in zip(which, ts)])
-    return sol, dense
+    return sol, dense, ends[:-1]
 
 
 def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     events = [e for e in (phase.release, phase.stall) if e is not None]
+    joints = np.empty(0)
     if phase.kinks:
-        sol, dense = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
+        sol, dense, joints = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
         sol.sol = dense
         sol.t_events = sol.t_events[:len(events)]
     else:
@@ -94,6 +96,12 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
         raise RuntimeError(f"phase {phase.number} did not end by t = {t_end:g} s")
     n = max(2, int(np.ceil((t1 - t0) / max_output_step)) + 1)
     ts = np.linspace(t0, t1, n)
+    joints = joints[(joints > t0) & (joints < t1)]
+    if joints.size:     # a sample on each side of a restart: a force that jumps there (a
+        # spring's end of stroke) shows both values, and a peak of a few microseconds
+        # between two restarts is not stepped over by the uniform samples
+        ts = np.union1d(ts, np.concatenate([np.nextafter(joints, -np.inf),
+                                            np.nextafter(joints, np.inf)]))
     Y = sol.sol(ts)
     Y[:, 0], Y[:, -1] = y0, y1
     return ts, Y, t1, y1
