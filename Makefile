@@ -38,7 +38,8 @@ bench: $(STAMP)
 
 # --- workbook: notebooks, report, JupyterLab ---------------------------------------
 # make report   execute the notebooks (papermill) -> reports/scanner-study.{html,pdf}
-#               VEHICLE=FILE.toml: the study of that vehicle -> reports/STEM-study.*
+#               VEHICLE=FILE.toml: the study of that vehicle -> reports/STEM-study.* (a file
+#               in examples/), else reports/STEM-HASH8-study.* (HASH8 of its path)
 #               REQUIREMENTS=FILE.toml: its verdict against that file
 # make lab      JupyterLab on the project's kernel (the venv's python3), notebooks/ as its folder;
 #               headless (no browser; open the printed URL): make lab LAB_ARGS="--no-browser --port 8888"
@@ -50,8 +51,9 @@ APT_PACKAGES := pandoc texlive-xetex texlive-fonts-recommended texlive-plain-gen
 SYSTEM_TOOLS := pandoc xelatex pdftotext pdftoppm
 NPM_DIR := .build/npm
 MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
-# make report VEHICLE=examples/kestrel.toml -> reports/kestrel-study.{html,pdf}
-# (the slug is the file stem, as reports/build_report.py names it)
+# make report VEHICLE=examples/kestrel.toml -> reports/kestrel-study.{html,pdf}; a file
+# outside examples/ -> reports/STEM-HASH8-study.* (HASH8: of its path; one definition,
+# reports/build_report.py report_slug, standard library only: run before the venv exists)
 # A path with spaces is one argument: VEHICLE is only ever used quoted, never as a make
 # word list; which file (path and content) a report is of is kept in $(VEHICLE_STAMP).
 VEHICLE ?=
@@ -59,7 +61,7 @@ ifeq ($(strip $(VEHICLE)),)
 REPORT_SLUG := scanner
 REPORT_ARGS :=
 else
-REPORT_SLUG := $(shell basename -- '$(VEHICLE)' .toml | tr 'A-Z' 'a-z' | sed -e 's/[^a-z0-9]\{1,\}/-/g' -e 's/^-//' -e 's/-$$//')
+REPORT_SLUG := $(shell $(PY) reports/build_report.py --print-slug '$(VEHICLE)')
 REPORT_ARGS := --vehicle '$(VEHICLE)'
 endif
 # make report REQUIREMENTS=FILE.toml: the verdict against that file (docs/verdicts.md)

@@ -2,7 +2,9 @@
 """Build the study report: reports/<vehicle>-study.html and .pdf (default: Scanner).
 
 ``--vehicle FILE`` builds the study of a vehicle TOML file instead of the
-paper's Scanner: reports/<file-stem>-study.{html,pdf}, in the file's units.
+paper's Scanner: reports/<slug>-study.{html,pdf}, in the file's units; the slug is
+the file stem for a file in examples/, else the stem and a short hash of its path
+(:func:`report_slug`; ``--print-slug FILE`` prints it).
 
 Steps (one Python process):
 
@@ -127,11 +129,40 @@ def git_commit() -> str:
         return "unknown"
 
 
-def report_name(vehicle=None) -> str:
-    """``scanner-study`` or ``<file-stem slug>-study``."""
-    from stagesep_core.studies.study import slug
+def report_slug(vehicle=None) -> str:
+    """The report's name before ``-study``: unique per vehicle file path, deterministic.
 
-    return "scanner-study" if vehicle is None else f"{slug(str(vehicle))}-study"
+    ``scanner`` without a file; the file stem slugged (lower case, runs of other
+    characters as one dash: ``examples/Kestrel 2.toml`` -> ``kestrel-2``) for a file
+    directly in the repository's ``examples/``; otherwise the stem plus the first 8 hex
+    digits of the SHA-256 of its resolved path (relative to the repository when inside
+    it, so a clone elsewhere names it alike): ``other/kestrel.toml`` ->
+    ``kestrel-3f1c9a0b``, never ``kestrel`` of ``examples/kestrel.toml``.  Standard
+    library only: the Makefile calls it (``--print-slug FILE``) before the venv exists.
+    """
+    if vehicle is None:
+        return "scanner"
+    path = Path(os.path.abspath(vehicle)).resolve()
+    stem = re.sub(r"[^a-z0-9]+", "-", path.stem.lower()).strip("-") or "vehicle"
+    if path.parent == ROOT / "examples" and stem != "scanner":   # scanner: the default's
+        return stem
+    shown = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else path.as_posix()
+    return f"{stem}-{hashlib.sha256(shown.encode('utf-8')).hexdigest()[:8]}"
+
+
+def report_name(vehicle=None) -> str:
+    """``scanner-study`` or ``<report_slug(vehicle)>-study``."""
+    return f"{report_slug(vehicle)}-study"
+
+
+def _print_slug(argv) -> int:
+    """``build_report.py --print-slug FILE``: print :func:`report_slug` (for the Makefile)."""
+    if len(argv) != 1 or not argv[0].strip():
+        print(f"error: --print-slug = {' '.join(argv)!r}: needs one vehicle file name",
+              file=sys.stderr)
+        return 2
+    print(report_slug(argv[0]))
+    return 0
 
 
 def _log(msg: str) -> None:
@@ -780,4 +811,6 @@ def _main_guarded(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--print-slug"]:   # before any import outside the standard library
+        sys.exit(_print_slug(sys.argv[2:]))
     sys.exit(_main_guarded())

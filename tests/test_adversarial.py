@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -544,11 +546,38 @@ def test_flag_and_relative_dispersion_centre_on_the_flag(files2, tmp_path):
     assert all(abs(float(r["mu"]) - 0.5) < 0.05 for r in csv.DictReader(out.open()))
 
 
+def test_contributions_centres_the_dispersions_on_the_flags(tmp_path, capsys, monkeypatch):
+    """contributions reads the dispersions as check and montecarlo do, flags included:
+    before, ``--mu 0.5`` ran the tail-driver Monte Carlo and the Sobol design on the
+    default mu of 0.05-0.15."""
+    from stagesep_core.cli import contributions as cmd
+
+    seen = {}
+
+    def spy(name, real):
+        def call(*a, **kw):
+            seen[name] = out = real(*a, **kw)
+            return out
+        return call
+
+    monkeypatch.setattr(cmd, "monte_carlo", spy("mc", cmd.monte_carlo))
+    monkeypatch.setattr(cmd, "sobol_indices", lambda v, d, **kw: seen.setdefault("sobol", d) and {})
+    assert main(["contributions", "--model", "corrected", "--mu", "0.5", "--samples", "8",
+                 "--tail-samples", "20", "--json", "--no-progress", "--workers", "1"]) == 0
+    mu = seen["mc"].column("mu")
+    assert np.all((mu >= 0.45) & (mu <= 0.55)), mu          # sampled about the flag
+    d = seen["sobol"]["conditions.mu"]
+    assert (d.low, d.high) == pytest.approx((0.45, 0.55))   # the Sobol design too
+    capsys.readouterr()
+
+
 HARDENING_CLI_CASES = [
     (["montecarlo", "--samples", "5", "--seed", "1", "--mu", "1.5", "--dispersions",
       "disp_mu_abs.toml", "--out", "m.csv"], "--mu = 1.5: conflicts with the dispersion conditions.mu"),
     (["check", "--requirements", str(REQ), "--mu", "0.5", "--samples", "5", "--dispersions",
       "disp_mu_abs.toml"], "--mu = 0.5: conflicts with the dispersion conditions.mu"),
+    (["contributions", "--mu", "0.5", "--samples", "8", "--dispersions", "disp_mu_abs.toml"],
+     "--mu = 0.5: conflicts with the dispersion conditions.mu"),
     (["montecarlo", "--samples", "5", "--seed", "1", "--out", "m.csv", "--summary", "m.csv"],
      "--summary = 'm.csv': is the same file as --out"),
     (["montecarlo", "--samples", "5", "--seed", "1", "--out", "ok.toml", "--vehicle", "ok.toml"],
@@ -824,6 +853,46 @@ def test_notebooks_take_exact_only_vehicles_and_say_what_is_left_out(tmp_path, n
     assert proc.returncode == 0, proc.stderr
     text = out.read_text()
     assert "left out" in text and "upper.ixy = 0.5: must be 0 for model" in text
+
+
+def test_report_name_is_unique_per_vehicle_path(tmp_path):
+    """Issue 14 item 6: other/kestrel.toml was reports/kestrel-study.* like
+    examples/kestrel.toml; the examples keep their names (CI and README use them)."""
+    from build_report import report_name
+
+    assert report_name() == "scanner-study"
+    assert report_name(ROOT / "examples" / "kestrel.toml") == "kestrel-study"
+    assert report_name("examples/../examples/kestrel-springs.toml") == "kestrel-springs-study"
+    one, two = tmp_path / "one" / "Kestrel.toml", tmp_path / "two" / "kestrel.toml"
+    for f in (one, two):
+        f.parent.mkdir()
+        f.write_text(KESTREL)                                  # same stem, same content
+    names = {report_name(one), report_name(two), report_name(ROOT / "examples" / "kestrel.toml")}
+    assert len(names) == 3 and all(re.fullmatch(r"kestrel-[0-9a-f]{8}-study", n)
+                                   for n in names - {"kestrel-study"}), names
+    assert report_name(str(one)) == report_name(tmp_path / "two" / ".." / "one" / "Kestrel.toml")
+    # a file in the checkout is named by its path in it: the same in any clone
+    assert report_name(DATA / "scanner_us.toml") == "scanner-us-" + hashlib.sha256(
+        b"tests/data/scanner_us.toml").hexdigest()[:8] + "-study"
+    assert report_name(tmp_path / "scanner.toml").startswith("scanner-")   # not Scanner's own
+
+
+def test_make_and_the_builder_name_a_report_alike(tmp_path):
+    """The Makefile takes the name from build_report.py --print-slug, run by the system
+    Python in isolated mode (standard library only: before the venv exists)."""
+    from build_report import report_slug
+
+    v = tmp_path / "a dir" / "kestrel.toml"
+    v.parent.mkdir()
+    v.write_text(KESTREL)
+    proc = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile", "-f", "-",
+                           "print-slug", f"VEHICLE={v}"], input="print-slug:\n\t@echo $(REPORT_SLUG)\n",
+                          capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == report_slug(v), proc.stderr
+    iso = subprocess.run([sys.executable, "-I", "-S", str(ROOT / "reports" / "build_report.py"),
+                          "--print-slug", "examples/kestrel.toml"], capture_output=True, text=True,
+                         cwd=ROOT, timeout=60)
+    assert (iso.returncode, iso.stdout) == (0, "kestrel\n"), iso.stderr
 
 
 def test_report_builder_refuses_an_empty_vehicle(capsys):

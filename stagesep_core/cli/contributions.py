@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 
 from ..studies.contributions import sobol_indices, tail_drivers
-from ..studies.dispersions import vehicle_dispersions
 from ..studies.montecarlo import monte_carlo
+from .dispersion_flags import dispersions_of
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -33,7 +33,7 @@ def _cmd_contributions(args) -> int:
 
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+    dispersions = dispersions_of(args, vehicle)        # as check and montecarlo: flags centre them
     if args.tail_samples < 1:
         raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
     with executor_for(args) as ex:
