@@ -460,6 +460,31 @@ def test_monte_carlo_rejection_names_the_key_too():
     assert list(ok) == [True, False] and why[1].startswith("upper.izz = 1: breaks the triangle")
 
 
+def test_monte_carlo_rejections_of_an_si_study_are_in_si(tmp_path):
+    """Rejected samples' reasons in an SI CSV were in slug, slug ft^2 (and their ranges);
+    now in the study's units, worded as a vehicle file in SI is answered."""
+    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
+    d = {"upper.iyy": mc.Dispersion("upper.iyy", "uniform", low=0.05, high=0.2),   # slug ft^2
+         "upper.mass": mc.Dispersion("upper.mass", "normal", sigma_pct=150.0)}
+    res = mc.monte_carlo(12, 3, dispersions=d, vehicle=k, model="corrected", progress=False)
+    for units, unit, other in (("SI", "kg m^2", "slug"), ("US", "slug ft^2", "kg")):
+        res.to_csv(tmp_path / "m.csv", units=units)
+        why = [r["status"] for r in csv.DictReader((tmp_path / "m.csv").open()) if r["status"] != "ok"]
+        tri = [w for w in why if "triangle" in w]
+        mass = [w for w in why if w.startswith("invalid input: upper.mass")]
+        assert tri and mass and all(unit in w and other not in w for w in tri), why
+        assert all(other not in w for w in mass), mass
+    assert tri[0].startswith("invalid input: upper.ixx = 0.309776:")             # US: slug ft^2
+    res.to_csv(tmp_path / "m.csv", units="SI")
+    rows = [r for r in csv.DictReader((tmp_path / "m.csv").open()) if "triangle" in r["status"]]
+    iyy = float(rows[0]["upper_iyy_kg_m2"])
+    assert rows[0]["status"].startswith("invalid input: upper.ixx = 0.42: breaks the triangle")
+    assert f"(0.42 kg m^2 > {2 * iyy:.4g}" in rows[0]["status"], rows[0]["status"]
+    assert "allowed [0.0145939, 1.45939e+07] kg" in [r["status"] for r in csv.DictReader(
+        (tmp_path / "m.csv").open()) if "upper.mass" in r["status"]][0]
+    assert str(res.reasons[min(res.reasons)]) == res.status_text(min(res.reasons))   # API: core
+
+
 @pytest.mark.parametrize("old, new, fragment", [
     ("mass = 28.53", "mass = -1.0", "upper.mass = -1.0: must be > 0 kg (allowed [0.0145939, 1.45939e+07] kg)"),
     ("l1 = 2.966", "l1 = 500.0", "guide.l1 = 500.0: must be <= 304.8 m (allowed [0.0003048, 304.8] m)"),

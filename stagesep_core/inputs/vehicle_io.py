@@ -49,7 +49,7 @@ from .tomlio import MAX_TOML_BYTES, read_toml  # noqa: F401 - re-exported (the o
 from .vehicle import (GuideGeometry, InputError, SeparationConditions, SeparationSystem, Spring,
                       Stage, ThrustTable, Vehicle)
 
-__all__ = ["load_vehicle", "vehicle_from_dict", "read_toml", "SLUG_KG", "FT_M"]
+__all__ = ["load_vehicle", "vehicle_from_dict", "read_toml", "in_si", "SLUG_KG", "FT_M"]
 
 
 
@@ -218,6 +218,12 @@ def _in_si(exc: InputError) -> InputError:
     for us, si, _ in _SI_TEXT:          # unit names left without a number ("..., slug ft^2")
         text = re.sub(rf"(?<![\w/]){re.escape(us)}(?![\w/^])", si, text)
     return InputError(exc.parameter, value, text)
+
+
+def in_si(exc: InputError) -> InputError:
+    """``exc`` (checked in core units) with its value and numbers in SI, as a file in SI
+    is answered (Monte Carlo rejections of an SI study use it too)."""
+    return _in_si(exc)
 
 
 def load_vehicle(path: str | Path) -> Vehicle:

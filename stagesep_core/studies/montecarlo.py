@@ -265,13 +265,47 @@ def _validity(X: np.ndarray, vehicle: Vehicle) -> tuple:
         dx0 = cols["conditions.dx0"]
         cols["conditions.dx0"] = np.where(dx0 == 0.0, 1.0, dx0)
     ok, why = _reg.check_arrays(cols)
+    why_si = {}
     for r in _SEP_ROWS if vehicle.has_separation_system else ():    # its springs' ranges
         p = _reg.separation_parameter(_disp.separation_check(r.slot))
         x = X[:, INPUT_COLUMNS.index(r.column)]
         for i in np.flatnonzero(ok & ~p.contains(x)):
             ok[i], why[i] = False, f"{r.slot} = {x[i]:.6g}: {p.violation(x[i])}"
-    reasons = {int(i): f"invalid input: {why[i]}" for i in np.flatnonzero(~ok)}
+            si = x[i] * p.si_factor
+            why_si[i] = f"{r.slot} = {si:.6g}: {p.violation(si, si=True)}"
+    reasons = {int(i): Reason(f"invalid input: {why[i]}",
+                              f"invalid input: {why_si.get(i) or _text_in_si(why[i], cols, i)}")
+               for i in np.flatnonzero(~ok)}
     return np.where(ok, 0, 90).astype(np.int64), reasons
+
+
+class Reason(str):
+    """Why a sample was rejected, in core (US) units as :class:`InputError` words it;
+    :attr:`si`: the same in SI (an SI study's CSV, :meth:`MonteCarloResult.to_csv`)."""
+
+    def __new__(cls, text: str, si: str):
+        self = super().__new__(cls, text)
+        self.si = si
+        return self
+
+    def __reduce__(self):              # through process and dask executors
+        return Reason, (str(self), self.si)
+
+
+def _text_in_si(text: str, cols: dict, i: int) -> str:
+    """Reason ``text`` of sample ``i`` (``check_arrays``: ``"upper.ixx = 9.22: ..."``) in SI,
+    as a vehicle file in SI is answered: a range from the registry in SI, a rule between
+    values (triangle, definiteness) converted by ``vehicle_io.in_si``."""
+    from ..inputs.vehicle_io import in_si
+
+    name, rest = text.split(" = ", 1)
+    p, x = _reg.get(name), cols[name][i]
+    if not (p.contains(x) or (p.nullable and np.isnan(x))):     # ranges are checked first
+        si = x * p.si_factor
+        return f"{name} = {si:.6g}: {p.violation(si, si=True)}"
+    value, allowed = rest.split(": ", 1)
+    exc = in_si(InputError(name, float(value), allowed))
+    return f"{exc.parameter} = {float(exc.value):.6g}: {exc.allowed}"
 
 
 def _params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> np.ndarray:
@@ -433,6 +467,13 @@ class MonteCarloResult(Table):
 
     seed: int = 0
     dispersions: dict = field(default_factory=dict)
+
+    def to_csv(self, path_or_file, units: str = "US") -> None:
+        """:meth:`Table.to_csv`; with ``units="SI"`` a rejected sample's reason is in SI too
+        (``upper.ixx = 0.02: ... kg m^2``), as the columns."""
+        shown = self if units != "SI" else dataclasses.replace(
+            self, reasons={k: getattr(v, "si", v) for k, v in self.reasons.items()})
+        Table.to_csv(shown, path_or_file, units)
 
     def percentiles(self, q=(1, 5, 50, 95, 99), keys=HEADLINE_KEYS) -> dict:
         """``{key: {q: value}}`` over the completed samples (NaN if none)."""
