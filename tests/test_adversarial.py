@@ -596,6 +596,34 @@ def test_contributions_centres_the_dispersions_on_the_flags(tmp_path, capsys, mo
     capsys.readouterr()
 
 
+def test_dispersions_file_of_an_si_study_says_its_units(tmp_path, capsys):
+    """A --dispersions file was read in US units whatever the study's: for Kestrel (SI)
+    dx0 uniform 2.5-3.5 meant ft/s (0.76-1.07 m/s), silently.  Now the file says its
+    units, or an SI study refuses the numbers that have one."""
+    kestrel = str(ROOT / "examples" / "kestrel.toml")
+    out = tmp_path / "m.csv"
+    mc3 = ["montecarlo", "--vehicle", kestrel, "--samples", "3", "--seed", "1", "--out", str(out),
+           "--model", "corrected", "--no-progress", "--workers", "1", "--dispersions"]
+    f = tmp_path / "d.toml"
+    f.write_text('[conditions]\ndx0 = { dist = "uniform", low = 2.5, high = 3.5 }\n')
+    assert main(mc3 + [str(f)]) == 2
+    _check_one_line(2, capsys.readouterr().err, f"--dispersions = '{f}': gives conditions.dx0.low "
+                    'with a unit but no units = "US" or "SI"; the study is in SI')
+    assert not out.exists()
+    f.write_text('units = "SI"\n' + f.read_text())
+    assert main(mc3 + [str(f)]) == 0
+    dx0 = [float(r["dx0_m_s"]) for r in csv.DictReader(out.open())]
+    assert all(2.5 <= x <= 3.5 for x in dx0), dx0               # m/s, as written
+    f.write_text('units = "US"\n[conditions]\ndx0 = { dist = "uniform", low = 2.5, high = 3.5 }\n')
+    assert main(mc3 + [str(f)]) == 0
+    assert all(0.76 <= float(r["dx0_m_s"]) <= 1.07 for r in csv.DictReader(out.open()))
+    f.write_text('[conditions]\nmu = { dist = "uniform", low = 0.1, high = 0.2 }\n')
+    assert main(mc3 + [str(f)]) == 0                            # no unit: nothing to misread
+    f.write_text('units = "si"\n')
+    assert main(mc3 + [str(f)]) == 2
+    assert "units = 'si': must be \"US\" (slug, ft, lb) or \"SI\"" in capsys.readouterr().err
+
+
 HARDENING_CLI_CASES = [
     (["montecarlo", "--samples", "5", "--seed", "1", "--mu", "1.5", "--dispersions",
       "disp_mu_abs.toml", "--out", "m.csv"], "--mu = 1.5: conflicts with the dispersion conditions.mu"),

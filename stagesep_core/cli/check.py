@@ -64,7 +64,7 @@ def _cmd_check(args) -> int:
     if samples:
         dispersions = dispersions_of(args, vehicle)
     else:                          # nominal only: the dispersions are read and checked, unused
-        vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+        vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None), output_units(args))
         dispersions = None
     with executor_for(args) as ex:
         verdict = check(vehicle, requirements, samples=samples, seed=args.seed,

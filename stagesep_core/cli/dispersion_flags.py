@@ -25,7 +25,7 @@ def dispersions_of(args, vehicle) -> dict:
     ``[dispersions]``, else ``<stem>-dispersions.toml`` beside it, else the defaults of
     ``args.model`` for ``vehicle``; the vehicle flags then centre them
     (:func:`centre_on_flags`)."""
-    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+    own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None), study_units(args))
     return centre_on_flags(args, default_dispersions(args.model, vehicle) if own is None
                            else own, own is None)
 

@@ -18,8 +18,9 @@ of the mean; optional truncation ``low``/``high``), ``uniform`` (``low``,
 file are not dispersed.  :data:`DEFAULT_DISPERSIONS_TOML` is the default set
 with each choice's rationale (also in ``docs/sweeps.md``); a vehicle file may
 carry its own set as a ``[dispersions]`` table or have one beside it
-(:func:`vehicle_dispersions`, :func:`dispersions_beside`).  Dispersion files are
-in the core's US units; a vehicle file's table is in that file's ``units``.
+(:func:`vehicle_dispersions`, :func:`dispersions_beside`).  A dispersion file is in
+its ``units = "US"`` or ``"SI"`` (default US; an SI study refuses a file without it that
+has numbers with units); a vehicle file's table is in that file's ``units``.
 
 Every Monte Carlo input column is one row of :data:`SLOT_TABLE` (slot, column,
 kernel parameter, registry check, label): ``SLOTS``, ``VECTOR_SLOTS``,
@@ -498,11 +499,29 @@ def dispersions_beside(vehicle_path) -> Path | None:
     return own if own.is_file() else None
 
 
+def _si_factor(slot: str) -> float:
+    """SI value = core value x this, for the numbers of ``slot``'s dispersion (1: none)."""
+    from ..inputs.units import column
+
+    rows = [r for r in SLOT_TABLE if r.slot == slot]
+    return column(rows[0].column, "SI")[1] if rows else 1.0
+
+
+def _first_dimensional(doc: dict) -> str | None:
+    """``"upper.cg_offset_y.sigma"``: the first number of ``doc`` that has a unit."""
+    for group, table in doc.items():
+        for key, spec in (table.items() if isinstance(table, dict) else ()):
+            if isinstance(spec, dict) and _si_factor(f"{group}.{key}") != 1.0:
+                for k, v in spec.items():
+                    if k not in ("dist", "sigma_pct") and isinstance(v, (int, float)) \
+                            and not isinstance(v, bool):
+                        return f"{group}.{key}.{k}"
+    return None
+
+
 def _to_core(doc: dict, units: str) -> dict:
     """A dispersions table written in ``units`` ("US" or "SI") in the core's units: each
     slot's numbers (not ``sigma_pct``) divided by the SI factor of its column's unit."""
-    from ..inputs.units import column
-
     if units != "SI":
         return doc
     out = {}
@@ -512,8 +531,7 @@ def _to_core(doc: dict, units: str) -> dict:
             continue
         out[group] = {}
         for key, spec in table.items():
-            rows = [r for r in SLOT_TABLE if r.slot == f"{group}.{key}"]
-            f = column(rows[0].column, "SI")[1] if rows else 1.0
+            f = _si_factor(f"{group}.{key}")
             if isinstance(spec, dict) and f != 1.0:
                 spec = {k: (v / f if k not in ("dist", "sigma_pct") and not isinstance(v, bool)
                             and isinstance(v, (int, float)) else v) for k, v in spec.items()}
@@ -521,16 +539,21 @@ def _to_core(doc: dict, units: str) -> dict:
     return out
 
 
-def vehicle_dispersions(given=None, vehicle_path=None) -> dict | None:
+def vehicle_dispersions(given=None, vehicle_path=None, units: str | None = None) -> dict | None:
     """The dispersions a run uses, ``{slot: Dispersion}`` or None for the defaults.
 
     Precedence: ``given`` (a file, ``--dispersions``) > the vehicle file's own
     ``[dispersions]`` table (the format of a dispersions file, one sub-table per group,
     in the vehicle file's ``units``) > ``<stem>-dispersions.toml`` beside the vehicle
-    file (:func:`dispersions_beside`) > None (:func:`default_dispersions`).
+    file (:func:`dispersions_beside`) > None (:func:`default_dispersions`).  ``units``:
+    the study's ("US"/"SI"; default the vehicle file's), for :func:`load_dispersions`.
     """
+    if units is None:
+        from ..inputs.units import file_system
+
+        units = file_system(vehicle_path) if vehicle_path is not None else "US"
     if given is not None:
-        return load_dispersions(given)
+        return load_dispersions(given, units)
     if vehicle_path is not None and Path(vehicle_path).is_file():
         from ..inputs.vehicle_io import read_toml
 
@@ -543,7 +566,7 @@ def vehicle_dispersions(given=None, vehicle_path=None) -> dict | None:
                                  "[dispersions.conditions]")
             return _parse_dispersions(_to_core(table, data.get("units")), source)
     beside = dispersions_beside(vehicle_path)
-    return None if beside is None else load_dispersions(beside)
+    return None if beside is None else load_dispersions(beside, units)
 
 
 def check_representable(dispersions: dict, model: str, vehicle: Vehicle) -> None:
@@ -590,10 +613,25 @@ def _is_zero_or_nominal(d: Dispersion) -> bool:
     return d.dist == "fixed" and d.value in (None, 0.0)
 
 
-def load_dispersions(path) -> dict:
-    """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs)."""
+def load_dispersions(path, study_units: str = "US") -> dict:
+    """Dispersions of a TOML file, ``{slot: Dispersion}`` (see module docs).
+
+    Its numbers are in its own ``units = "US"`` or ``"SI"``; a file without it is in US
+    units, and for a study in SI (``study_units``) it is refused when it has a number
+    with a unit: read as US it would silently mean other values than an SI user wrote.
+    """
     from ..inputs.vehicle_io import read_toml
 
-    return _parse_dispersions(read_toml(path, "--dispersions"), str(path))
+    doc = dict(read_toml(path, "--dispersions"))
+    own = doc.pop("units", None)
+    if own is not None and own not in ("US", "SI"):
+        raise InputError(f"{path}: units", own, 'must be "US" (slug, ft, lb) or "SI" (kg, m, N)')
+    if own is None and study_units == "SI":
+        number = _first_dimensional(doc)
+        if number is not None:
+            raise InputError("--dispersions", str(path), f"gives {number} with a unit but no "
+                             'units = "US" or "SI"; the study is in SI: write units = "SI" '
+                             '(or "US") at the top of the file')
+    return _parse_dispersions(_to_core(doc, own or "US"), str(path))
 
 
