@@ -75,6 +75,12 @@ def check_output_path(path, flag: str = "--out") -> Path:
         if not os.access(p, os.W_OK):
             raise InputError(flag, text, "is not writable")
         return p
+    if p.is_symlink() and not p.exists():       # written through the link: its target's folder
+        target = Path(os.path.realpath(p))
+        if not target.parent.is_dir():
+            raise InputError(flag, text, f"is a symlink to {str(target)!r}, whose directory "
+                             "does not exist")
+        p = target
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(flag, text, f"directory {str(parent)!r} does not exist")
@@ -82,7 +88,10 @@ def check_output_path(path, flag: str = "--out") -> Path:
         raise InputError(flag, text, f"directory {str(parent)!r} is not writable")
     if p.exists() and not os.access(p, os.W_OK):
         raise InputError(flag, text, "exists and is not writable")
-    return p
+    if p.is_file() and not p.stat().st_mode & 0o222:   # read-only: kept even for root
+        raise InputError(flag, text, "exists and is read-only (no write permission bit); "
+                         "chmod u+w it to replace it")
+    return Path(text)
 
 
 def _same_file(a, b) -> bool:

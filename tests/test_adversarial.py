@@ -648,6 +648,62 @@ HARDENING_CLI_CASES = [
 ]
 
 
+@pytest.fixture(scope="module")
+def files3(tmp_path_factory):
+    """Files of the probe re-run (helper E2)."""
+    d = tmp_path_factory.mktemp("adv3")
+    (d / "ro.csv").write_text("kept\n")
+    os.chmod(d / "ro.csv", 0o444)
+    os.symlink("nowhere/x.csv", d / "dangling.csv")
+    (d / "r_both.toml").write_text("[limits]\ntipoff_moment_peak_N_m = { max = 1000 }\n"
+                                   "tipoff_moment_peak_ft_lb = { max = 700 }\n")
+    (d / "req.toml").write_text(REQ.read_text())
+    return d
+
+
+PROBE2_CLI_CASES = [
+    # a unit of another quantity: the example is of the flag's own quantity (was "e.g. 0.3m")
+    (["run", "--spin", "0.3m"], "--spin = '0.3m': unit 'm' not allowed; must be a number in the "
+     "study's units (rad/s, US) or a number with one of the units rad/s, rev/s, rpm, deg/s (e.g. 4rev/s)"),
+    (["run", "--dx0", "3m"], "(e.g. 20m/s)"),
+    # silently run before: a tail of the worst 1 - 2 = -1
+    (["contributions", "--probability", "2", "--samples", "8", "--tail-samples", "20"],
+     "--probability = 2.0: must be in (0, 1)"),
+    (["contributions", "--probability", "nan", "--samples", "8"], "--probability = nan: must be in (0, 1)"),
+    # silently ran locally before
+    (["sweep", "--spin", "20,30", "--scheduler", ""], "--scheduler = '': must be an address"),
+    # computed, then "cannot write .../nowhere/x.csv", exit 1
+    (["sweep", "--spin", "20,30", "--out", "dangling.csv"],
+     "--out = 'dangling.csv': is a symlink to"),
+    # replaced a read-only file when run as root (rename ignores the mode)
+    (["sweep", "--spin", "20,30", "--out", "ro.csv"], "--out = 'ro.csv': exists and is"),
+    (["vehicle", "--template", "--out", "ro.csv"], "--out = 'ro.csv': exists and is"),
+    # ran before: the phase of 1e300 deg keeps no digit
+    (["run", "--phase-deg", "1e300"], "phase_deg = 1e+300: must be in [-3600, 3600] deg"),
+    # two limits on one output in two unit systems: both were checked, the table showed it twice
+    (["check", "--requirements", "r_both.toml", "--samples", "0"],
+     "limits.tipoff_moment_peak_ft_lb = 700.0: is the output of limits.tipoff_moment_peak_N_m"),
+]
+
+
+@pytest.mark.parametrize("argv, fragment", PROBE2_CLI_CASES, ids=[" ".join(a)[:50] for a, _ in PROBE2_CLI_CASES])
+def test_probe2_cli_refuses_in_one_line(files3, argv, fragment, capsys, monkeypatch):
+    monkeypatch.chdir(files3)
+    rc = main(argv + ["--no-progress"] if argv[0] in ("sweep", "contributions", "check") else argv)
+    out, err = capsys.readouterr()
+    _check_one_line(rc, err, fragment)
+    assert out == "" and (files3 / "ro.csv").read_text() == "kept\n"
+    assert os.path.islink(files3 / "dangling.csv") and not (files3 / "nowhere").exists()
+
+
+def test_tail_drivers_refuse_a_probability_outside_0_1():
+    res = mc.monte_carlo(30, 1, model="corrected", progress=False)
+    from stagesep_core.studies.contributions import tail_drivers
+
+    with pytest.raises(InputError, match=r"probability = nan: must be in \(0, 1\)"):
+        tail_drivers(res, "coning_angle_at_rear_release_deg", probability=float("nan"))
+
+
 @pytest.mark.parametrize("argv, fragment", HARDENING_CLI_CASES, ids=[f[:40] for _, f in HARDENING_CLI_CASES])
 def test_hardening_cli_refuses_in_one_line(files2, argv, fragment, capsys, monkeypatch):
     monkeypatch.chdir(files2)

@@ -152,8 +152,9 @@ def _value_rule(quantity: str, system: str) -> str:
     plain = _units.unit(quantity, system)
     if quantity == "ratio":
         return "must be a plain number (no unit)"
+    example = {"length": "0.3m", "speed": "20m/s", "spin": "4rev/s"}[quantity]   # its own unit
     return (f"must be a number in the study's units ({plain}, {system}) or a number with "
-            f"one of the units {', '.join(FLAG_UNITS[quantity])} (e.g. 0.3m)")
+            f"one of the units {', '.join(FLAG_UNITS[quantity])} (e.g. {example})")
 
 
 def _check_range(flag: str, text, values, system: str) -> None:
@@ -332,6 +333,8 @@ def _workers(value) -> int:
 def executor_for(args):
     """The executor of ``--workers``/``--executor`` (None for one worker), or of a dask
     cluster's ``--scheduler``, shut down after."""
+    if getattr(args, "scheduler", None) is not None and not args.scheduler.strip():
+        raise InputError("--scheduler", args.scheduler, "must be an address, e.g. tcp://host:8786")
     if getattr(args, "scheduler", None):
         with _cluster(args.scheduler) as ex:
             yield ex

@@ -36,6 +36,9 @@ def _cmd_contributions(args) -> int:
     dispersions = dispersions_of(args, vehicle)        # as check and montecarlo: flags centre them
     if args.tail_samples < 1:
         raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
+    if not 0.0 < args.probability < 1.0:                  # before any run; NaN too
+        raise InputError("--probability", args.probability,
+                         "must be in (0, 1): the tail is the worst 1 - P")
     with executor_for(args) as ex:
         sob = sobol_indices(vehicle, dispersions, samples=args.samples, model=args.model,
                             seed=args.seed, executor=ex, progress=not args.no_progress)

@@ -535,7 +535,10 @@ def eq63_rates(phase_deg: float) -> tuple[float, float]:
     ``q0 = R sin φ``, ``r0 = 0.0285 + R cos φ`` with R = (24.5e-4)^½: φ = 0°
     is case 1 (r0 ≈ 0.078), 180° case 3 (r0 = −0.021), 270° case 2 (q0 = −0.0495).
     """
-    phi = math.radians(_finite("phase_deg", phase_deg))
+    phi = _finite("phase_deg", phase_deg)
+    if abs(phi) > 3600.0:          # beyond ten turns a float keeps few digits of its phase
+        raise InputError("phase_deg", phase_deg, "must be in [-3600, 3600] deg (an angle)")
+    phi = math.radians(phi)
     return EQ63_RADIUS * math.sin(phi), EQ63_CENTER_R + EQ63_RADIUS * math.cos(phi)
 
 

@@ -40,6 +40,7 @@ from ..models.headline import EXACT_ONLY_KEYS
 from ..models.params import params_batch
 from ..runs.result import HEADLINE_KEYS
 from ..runs.runner import sweep_cases
+from ..inputs import parameters as _reg
 from ..inputs.vehicle import InputError, Vehicle, scanner
 
 __all__ = [
@@ -585,6 +586,8 @@ def tail_drivers(samples, key: str, side: str = "max", probability: float = 0.99
     """
     if side not in ("max", "min"):
         raise InputError("side", side, "must be 'max' or 'min'")
+    if not 0.0 < _reg.as_number("probability", probability) < 1.0:   # NaN too
+        raise InputError("probability", probability, "must be in (0, 1): the tail is the worst 1 - p")
     y = np.asarray(samples.column(key), dtype=float)
     ok = (np.asarray(samples.status) == 0) & np.isfinite(y)
     n_ok = int(ok.sum())

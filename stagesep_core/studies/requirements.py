@@ -244,6 +244,13 @@ def parse_requirements(doc: dict, source: str = "<requirements>",
                          "must be a table with at least one limit, e.g. "
                          "upper_lateral_rate_at_rear_release_deg_s = { max = 10.0 }")
     parsed = tuple(_parse_limit(source, k, v, known) for k, v in limits.items())
+    seen = {}
+    for lim in parsed:             # one output written twice (US and SI keys): which limit?
+        first = seen.setdefault(lim.key, lim.written or lim.key)
+        if first != (lim.written or lim.key):
+            raise InputError(f"{source}: limits.{lim.written or lim.key}", lim.max if lim.min is None
+                             else lim.min, f"is the output of limits.{first} (in other units); "
+                             "give its limits once, max and min in one entry")
     stats = _parse_statistics(source, doc.get("statistics", {}))
     return Requirements(limits=parsed, source=source, **stats)
 
