@@ -33,7 +33,6 @@ ids reach the outputs.  Usage::
 
 from __future__ import annotations
 
-import argparse
 import copy
 import hashlib
 import json
@@ -678,7 +677,7 @@ def _check_tools(args) -> str | None:
 
 
 def _parse(argv):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = run_notebook.OneLineParser(description=__doc__.split("\n\n")[0])   # one-line errors
     ap.add_argument("--vehicle", type=str, default=None,
                     help="vehicle TOML file (default: the paper's Scanner)")
     ap.add_argument("--requirements", type=Path, default=None, metavar="FILE.toml",
@@ -690,7 +689,7 @@ def _parse(argv):
     ap.add_argument("--out", type=Path, default=ROOT / "reports", help="output folder")
     ap.add_argument("--mathjax", type=Path, default=DEFAULT_MATHJAX,
                     help="MathJax 3 es5/tex-svg-full.js to inline")
-    ap.add_argument("--jobs", type=int, default=int(os.environ.get("REPORT_JOBS", "2")),
+    ap.add_argument("--jobs", type=int, default=os.environ.get("REPORT_JOBS", "2"),  # type applies
                     help="notebooks executed at the same time (default 2)")
     ap.add_argument("--no-pdf", action="store_true", help="HTML only")
     ap.add_argument("--no-cache", action="store_true",
@@ -699,6 +698,8 @@ def _parse(argv):
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build of this vehicle, with its commit and date")
     args = ap.parse_args(argv)
+    if not 1 <= args.jobs <= 64:
+        ap.error(f"--jobs = {args.jobs}: must be a whole number in [1, 64]")
     if args.vehicle is not None:        # Path("") would be the current folder
         if not args.vehicle.strip():
             print("error: --vehicle = '': must be a file name (got an empty string)",

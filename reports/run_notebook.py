@@ -18,6 +18,7 @@ Exit codes: 0 done, 2 bad parameter (unknown, wrong type or bad value), 1 other 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import sys
@@ -129,12 +130,19 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line (exit 2), as stagesep's, no usage dump."""
+
+    def error(self, message):
+        self.exit(2, f"error: {message}\n")
+
+
 def main(argv=None) -> int:
     import yaml
 
     from stagesep_core.signals import Terminated, exit_code, handled_signals
 
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("notebook", type=Path)
     ap.add_argument("output", type=Path)
     ap.add_argument("-p", "--parameter", nargs=2, action="append", default=[],
@@ -155,6 +163,12 @@ def main(argv=None) -> int:
     if not args.notebook.is_file():
         print(f"error: notebook = {str(args.notebook)!r}: "
               + ("is not a file" if args.notebook.exists() else "file not found"), file=sys.stderr)
+        return 2
+    try:                                     # a notebook: JSON with cells (else papermill's traceback)
+        json.loads(args.notebook.read_text(encoding="utf-8"))["cells"]
+    except (UnicodeDecodeError, ValueError, KeyError, TypeError):
+        print(f"error: notebook = {str(args.notebook)!r}: is not a Jupyter notebook "
+              "(.ipynb JSON with cells)", file=sys.stderr)
         return 2
     if _same_file(args.notebook, args.output):
         print(f"error: output = {str(args.output)!r}: is the input notebook; give another "

@@ -9,6 +9,7 @@ this process (the compiled engine is then loaded once).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import hashlib
@@ -1002,6 +1003,64 @@ def test_make_and_the_builder_name_a_report_alike(tmp_path):
                           "--print-slug", "examples/kestrel.toml"], capture_output=True, text=True,
                          cwd=ROOT, timeout=60)
     assert (iso.returncode, iso.stdout) == (0, "kestrel\n"), iso.stderr
+
+
+def _api3():
+    from stagesep_core.studies.contributions import tail_drivers
+
+    res = mc.monte_carlo(30, 1, model="corrected", progress=False)
+    return [      # each was a TypeError, KeyError or numpy's ValueError before (the probe re-run)
+        (lambda: mc.monte_carlo(3, 1, dispersions=5, progress=False),
+         "dispersions = 'int': must be a dict {slot: Dispersion}, a TOML file name or None"),
+        (lambda: load_vehicle(5), "vehicle = 5: must be a file name"),
+        (lambda: tail_drivers(res, "nosuch"), "key = 'nosuch': is not an output of the samples"),
+        (lambda: res.percentiles(q=(101,)), "q = 101: each percentile must be in [0, 100]"),
+        (lambda: res.percentiles(q=(float("nan"),)), "q = nan: each percentile must be in [0, 100]"),
+    ]
+
+
+def test_api_edges_of_the_probe_rerun_raise_input_error():
+    for call, fragment in _api3():
+        with pytest.raises(InputError) as info:
+            call()
+        assert fragment in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["NB"], "error: the following arguments are required: output"),      # was argparse's usage dump
+    (["BIN", "out.ipynb"], "error: notebook = 'bin.ipynb': is not a Jupyter notebook"),   # was a decode error
+])
+def test_run_notebook_errors_are_one_line(tmp_path, argv, fragment, capsys, monkeypatch):
+    import run_notebook
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bin.ipynb").write_bytes(b"\xff\xfe\x00binary")
+    (tmp_path / "nb.ipynb").write_text("{}")
+    argv = [{"NB": "nb.ipynb", "BIN": "bin.ipynb"}.get(a, a) for a in argv]
+    with pytest.raises(SystemExit) if len(argv) == 1 else contextlib.nullcontext() as info:
+        rc = run_notebook.main(argv)
+    rc = info.value.code if len(argv) == 1 else rc
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith(fragment), err
+    assert not (tmp_path / "out.ipynb").exists()
+
+
+@pytest.mark.parametrize("argv, env, fragment", [
+    (["--jobs", "0"], None, "error: --jobs = 0: must be a whole number in [1, 64]"),   # ran before
+    (["--jobs", "-1"], None, "error: --jobs = -1: must be a whole number in [1, 64]"),
+    ([], "0", "error: --jobs = 0: must be a whole number in [1, 64]"),
+    ([], "x", "error: argument --jobs: invalid int value: 'x'"),          # a traceback before
+    (["--units", "metric"], None, "error: argument --units: invalid choice: 'metric'"),  # usage dump
+])
+def test_report_builder_options_are_refused_in_one_line(argv, env, fragment, capsys, monkeypatch):
+    import build_report
+
+    if env is not None:
+        monkeypatch.setenv("REPORT_JOBS", env)
+    with pytest.raises(SystemExit) as info:
+        build_report.main(argv + ["--no-pdf"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert info.value.code == 2 and len(err) == 1 and err[0].startswith(fragment), err
 
 
 def test_report_builder_refuses_an_empty_vehicle(capsys):

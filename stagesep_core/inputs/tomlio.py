@@ -7,6 +7,7 @@ parameter (``vehicle``, ``--requirements``, ``--dispersions``) and why.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
@@ -24,6 +25,8 @@ def read_toml(path, what: str = "vehicle") -> dict:
     Covers a missing, unreadable or too large file, a directory, bytes that
     are not UTF-8 (binary files), invalid TOML and nesting too deep to parse.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(what, path, "must be a file name (a str or path)")
     shown = str(path)
     if not shown:
         raise InputError(what, shown, "must be a file name (got an empty string)")

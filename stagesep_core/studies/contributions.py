@@ -588,6 +588,9 @@ def tail_drivers(samples, key: str, side: str = "max", probability: float = 0.99
         raise InputError("side", side, "must be 'max' or 'min'")
     if not 0.0 < _reg.as_number("probability", probability) < 1.0:   # NaN too
         raise InputError("probability", probability, "must be in (0, 1): the tail is the worst 1 - p")
+    if key not in getattr(samples, "columns", ()):
+        raise InputError("key", key, "is not an output of the samples; outputs: "
+                         + ", ".join(HEADLINE_KEYS))
     y = np.asarray(samples.column(key), dtype=float)
     ok = (np.asarray(samples.status) == 0) & np.isfinite(y)
     n_ok = int(ok.sum())

@@ -44,6 +44,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import operator
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -477,6 +478,9 @@ class MonteCarloResult(Table):
 
     def percentiles(self, q=(1, 5, 50, 95, 99), keys=HEADLINE_KEYS) -> dict:
         """``{key: {q: value}}`` over the completed samples (NaN if none)."""
+        for p in q:
+            if not 0.0 <= _reg.as_number("q", p) <= 100.0:      # NaN too
+                raise InputError("q", p, "each percentile must be in [0, 100]")
         ok = self.ok
         out = {}
         for key in keys:
@@ -552,8 +556,11 @@ def monte_carlo(samples: int, seed: int, *, dispersions=None, vehicle: Vehicle |
         dispersions = default_dispersions(model, vehicle if isinstance(vehicle, Vehicle) else None)
     elif isinstance(dispersions, dict):
         dispersions = {k: _disp.as_dispersion(k, d) for k, d in dispersions.items()}
-    else:
+    elif isinstance(dispersions, (str, os.PathLike)):
         dispersions = load_dispersions(dispersions)
+    else:
+        raise InputError("dispersions", type(dispersions).__name__,
+                         "must be a dict {slot: Dispersion}, a TOML file name or None")
     vehicle = scanner(1) if vehicle is None else vehicle
     if not isinstance(vehicle, Vehicle):
         raise InputError("vehicle", type(vehicle).__name__, "must be a Vehicle")
