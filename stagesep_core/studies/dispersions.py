@@ -207,7 +207,9 @@ DEFAULT_DISPERSIONS_TOML = """\
 # sigma_pct; optional truncation low/high), "uniform" (low, high) or "fixed" (value).
 # Entries marked (sized by the vehicle) show Scanner's numbers; for another vehicle the
 # default computes them from that vehicle as stated.  Illustrative engineering choices:
-# the paper gives no tolerances.
+# the paper gives no tolerances.  Numbers are in US units (slug, ft, lb) as here; a file
+# may say units = "SI" (kg, m, N) at its top, and a study in SI refuses a file with numbers
+# in units that does not say which.
 
 [upper]                   # upper stage, slug, slug ft^2
 mass = { dist = "normal", sigma_pct = 1.0 }    # weighed stage: 1 %
