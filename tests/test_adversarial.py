@@ -1063,6 +1063,16 @@ def test_report_builder_options_are_refused_in_one_line(argv, env, fragment, cap
     assert info.value.code == 2 and len(err) == 1 and err[0].startswith(fragment), err
 
 
+def test_a_scan_without_any_number_says_why():
+    """Notebook 03 at spin 1e-3 died with "no finite point in the scan"; it now says why."""
+    from stagesep_core.studies.study import best_in_scan
+
+    t = sweep(V.replace(spin=1e-3), shoe_spacing=[2.0, 3.0], model="corrected", progress=False)
+    with pytest.raises(ValueError, match="no finite point in the scan: no result: spin at rear "
+                                         "release not positive"):
+        best_in_scan(t["shoe_spacing_ft"], t["upper_lateral_rate_at_rear_release_deg_s"], table=t)
+
+
 def test_report_builder_refuses_an_empty_vehicle(capsys):
     import build_report
 

@@ -383,11 +383,12 @@ def setup(ns: dict) -> Study:
 # ---------------------------------------------------------------------------
 # reading scans
 # ---------------------------------------------------------------------------
-def best_in_scan(x, y, *, where=None) -> dict:
+def best_in_scan(x, y, *, where=None, table=None) -> dict:
     """The smallest ``y`` of a scan over ``x`` and whether it lies on the scan's edge.
 
     A minimum at the first or last point (of the points allowed by ``where``)
-    is a boundary result: the scan does not bracket an optimum.
+    is a boundary result: the scan does not bracket an optimum.  ``table``: the
+    scan's result table, whose first row's status says why no point has a number.
 
     Returns ``{"index", "x", "y", "boundary"}``.
     """
@@ -396,7 +397,8 @@ def best_in_scan(x, y, *, where=None) -> dict:
     allowed = np.isfinite(y) if where is None else (np.asarray(where, bool) & np.isfinite(y))
     idx = np.flatnonzero(allowed)
     if idx.size == 0:
-        raise ValueError("no finite point in the scan")
+        why = "" if table is None or not len(table) else f": {table.status_text(0)}"
+        raise ValueError(f"no finite point in the scan{why}")
     i = int(idx[np.argmin(y[idx])])
     return {"index": i, "x": float(x[i]), "y": float(y[i]),
             "boundary": bool(i == idx[0] or i == idx[-1])}
