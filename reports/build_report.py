@@ -2,7 +2,9 @@
 """Build the study report: reports/<vehicle>-study.html and .pdf (default: Scanner).
 
 ``--vehicle FILE`` builds the study of a vehicle TOML file instead of the
-paper's Scanner: reports/<file-stem>-study.{html,pdf}, in the file's units.
+paper's Scanner: reports/<slug>-study.{html,pdf}, in the file's units; the slug is
+the file stem for a file in examples/, else the stem and a short hash of its path
+(:func:`report_slug`; ``--print-slug FILE`` prints it).
 
 Steps (one Python process):
 
@@ -31,7 +33,6 @@ ids reach the outputs.  Usage::
 
 from __future__ import annotations
 
-import argparse
 import copy
 import hashlib
 import json
@@ -127,11 +128,40 @@ def git_commit() -> str:
         return "unknown"
 
 
-def report_name(vehicle=None) -> str:
-    """``scanner-study`` or ``<file-stem slug>-study``."""
-    from stagesep_core.studies.study import slug
+def report_slug(vehicle=None) -> str:
+    """The report's name before ``-study``: unique per vehicle file path, deterministic.
 
-    return "scanner-study" if vehicle is None else f"{slug(str(vehicle))}-study"
+    ``scanner`` without a file; the file stem slugged (lower case, runs of other
+    characters as one dash: ``examples/Kestrel 2.toml`` -> ``kestrel-2``) for a file
+    directly in the repository's ``examples/``; otherwise the stem plus the first 8 hex
+    digits of the SHA-256 of its resolved path (relative to the repository when inside
+    it, so a clone elsewhere names it alike): ``other/kestrel.toml`` ->
+    ``kestrel-3f1c9a0b``, never ``kestrel`` of ``examples/kestrel.toml``.  Standard
+    library only: the Makefile calls it (``--print-slug FILE``) before the venv exists.
+    """
+    if vehicle is None:
+        return "scanner"
+    path = Path(os.path.abspath(vehicle)).resolve()
+    stem = re.sub(r"[^a-z0-9]+", "-", path.stem.lower()).strip("-") or "vehicle"
+    if path.parent == ROOT / "examples" and stem != "scanner":   # scanner: the default's
+        return stem
+    shown = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else path.as_posix()
+    return f"{stem}-{hashlib.sha256(shown.encode('utf-8')).hexdigest()[:8]}"
+
+
+def report_name(vehicle=None) -> str:
+    """``scanner-study`` or ``<report_slug(vehicle)>-study``."""
+    return f"{report_slug(vehicle)}-study"
+
+
+def _print_slug(argv) -> int:
+    """``build_report.py --print-slug FILE``: print :func:`report_slug` (for the Makefile)."""
+    if len(argv) != 1 or not argv[0].strip():
+        print(f"error: --print-slug = {' '.join(argv)!r}: needs one vehicle file name",
+              file=sys.stderr)
+        return 2
+    print(report_slug(argv[0]))
+    return 0
 
 
 def _log(msg: str) -> None:
@@ -647,7 +677,7 @@ def _check_tools(args) -> str | None:
 
 
 def _parse(argv):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = run_notebook.OneLineParser(description=__doc__.split("\n\n")[0])   # one-line errors
     ap.add_argument("--vehicle", type=str, default=None,
                     help="vehicle TOML file (default: the paper's Scanner)")
     ap.add_argument("--requirements", type=Path, default=None, metavar="FILE.toml",
@@ -659,7 +689,7 @@ def _parse(argv):
     ap.add_argument("--out", type=Path, default=ROOT / "reports", help="output folder")
     ap.add_argument("--mathjax", type=Path, default=DEFAULT_MATHJAX,
                     help="MathJax 3 es5/tex-svg-full.js to inline")
-    ap.add_argument("--jobs", type=int, default=int(os.environ.get("REPORT_JOBS", "2")),
+    ap.add_argument("--jobs", type=int, default=os.environ.get("REPORT_JOBS", "2"),  # type applies
                     help="notebooks executed at the same time (default 2)")
     ap.add_argument("--no-pdf", action="store_true", help="HTML only")
     ap.add_argument("--no-cache", action="store_true",
@@ -668,6 +698,8 @@ def _parse(argv):
                     help="skip execution: merge and export the notebooks executed by the last "
                          "build of this vehicle, with its commit and date")
     args = ap.parse_args(argv)
+    if not 1 <= args.jobs <= 64:
+        ap.error(f"--jobs = {args.jobs}: must be a whole number in [1, 64]")
     if args.vehicle is not None:        # Path("") would be the current folder
         if not args.vehicle.strip():
             print("error: --vehicle = '': must be a file name (got an empty string)",
@@ -781,4 +813,6 @@ def _main_guarded(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--print-slug"]:   # before any import outside the standard library
+        sys.exit(_print_slug(sys.argv[2:]))
     sys.exit(_main_guarded())

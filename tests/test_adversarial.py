@@ -9,10 +9,13 @@ this process (the compiled engine is then loaded once).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
+import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -463,6 +466,31 @@ def test_monte_carlo_rejection_names_the_key_too():
     assert list(ok) == [True, False] and why[1].startswith("upper.izz = 1: breaks the triangle")
 
 
+def test_monte_carlo_rejections_of_an_si_study_are_in_si(tmp_path):
+    """Rejected samples' reasons in an SI CSV were in slug, slug ft^2 (and their ranges);
+    now in the study's units, worded as a vehicle file in SI is answered."""
+    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
+    d = {"upper.iyy": mc.Dispersion("upper.iyy", "uniform", low=0.05, high=0.2),   # slug ft^2
+         "upper.mass": mc.Dispersion("upper.mass", "normal", sigma_pct=150.0)}
+    res = mc.monte_carlo(12, 3, dispersions=d, vehicle=k, model="corrected", progress=False)
+    for units, unit, other in (("SI", "kg m^2", "slug"), ("US", "slug ft^2", "kg")):
+        res.to_csv(tmp_path / "m.csv", units=units)
+        why = [r["status"] for r in csv.DictReader((tmp_path / "m.csv").open()) if r["status"] != "ok"]
+        tri = [w for w in why if "triangle" in w]
+        mass = [w for w in why if w.startswith("invalid input: upper.mass")]
+        assert tri and mass and all(unit in w and other not in w for w in tri), why
+        assert all(other not in w for w in mass), mass
+    assert tri[0].startswith("invalid input: upper.ixx = 0.309776:")             # US: slug ft^2
+    res.to_csv(tmp_path / "m.csv", units="SI")
+    rows = [r for r in csv.DictReader((tmp_path / "m.csv").open()) if "triangle" in r["status"]]
+    iyy = float(rows[0]["upper_iyy_kg_m2"])
+    assert rows[0]["status"].startswith("invalid input: upper.ixx = 0.42: breaks the triangle")
+    assert f"(0.42 kg m^2 > {2 * iyy:.4g}" in rows[0]["status"], rows[0]["status"]
+    assert "allowed [0.0145939, 1.45939e+07] kg" in [r["status"] for r in csv.DictReader(
+        (tmp_path / "m.csv").open()) if "upper.mass" in r["status"]][0]
+    assert str(res.reasons[min(res.reasons)]) == res.status_text(min(res.reasons))   # API: core
+
+
 @pytest.mark.parametrize("old, new, fragment", [
     ("mass = 28.53", "mass = -1.0", "upper.mass = -1.0: must be > 0 kg (allowed [0.0145939, 1.45939e+07] kg)"),
     ("l1 = 2.966", "l1 = 500.0", "guide.l1 = 500.0: must be <= 304.8 m (allowed [0.0003048, 304.8] m)"),
@@ -549,11 +577,66 @@ def test_flag_and_relative_dispersion_centre_on_the_flag(files2, tmp_path):
     assert all(abs(float(r["mu"]) - 0.5) < 0.05 for r in csv.DictReader(out.open()))
 
 
+def test_contributions_centres_the_dispersions_on_the_flags(tmp_path, capsys, monkeypatch):
+    """contributions reads the dispersions as check and montecarlo do, flags included:
+    before, ``--mu 0.5`` ran the tail-driver Monte Carlo and the Sobol design on the
+    default mu of 0.05-0.15."""
+    from stagesep_core.cli import contributions as cmd
+
+    seen = {}
+
+    def spy(name, real):
+        def call(*a, **kw):
+            seen[name] = out = real(*a, **kw)
+            return out
+        return call
+
+    monkeypatch.setattr(cmd, "monte_carlo", spy("mc", cmd.monte_carlo))
+    monkeypatch.setattr(cmd, "sobol_indices", lambda v, d, **kw: seen.setdefault("sobol", d) and {})
+    assert main(["contributions", "--model", "corrected", "--mu", "0.5", "--samples", "8",
+                 "--tail-samples", "20", "--json", "--no-progress", "--workers", "1"]) == 0
+    mu = seen["mc"].column("mu")
+    assert np.all((mu >= 0.45) & (mu <= 0.55)), mu          # sampled about the flag
+    d = seen["sobol"]["conditions.mu"]
+    assert (d.low, d.high) == pytest.approx((0.45, 0.55))   # the Sobol design too
+    capsys.readouterr()
+
+
+def test_dispersions_file_of_an_si_study_says_its_units(tmp_path, capsys):
+    """A --dispersions file was read in US units whatever the study's: for Kestrel (SI)
+    dx0 uniform 2.5-3.5 meant ft/s (0.76-1.07 m/s), silently.  Now the file says its
+    units, or an SI study refuses the numbers that have one."""
+    kestrel = str(ROOT / "examples" / "kestrel.toml")
+    out = tmp_path / "m.csv"
+    mc3 = ["montecarlo", "--vehicle", kestrel, "--samples", "3", "--seed", "1", "--out", str(out),
+           "--model", "corrected", "--no-progress", "--workers", "1", "--dispersions"]
+    f = tmp_path / "d.toml"
+    f.write_text('[conditions]\ndx0 = { dist = "uniform", low = 2.5, high = 3.5 }\n')
+    assert main(mc3 + [str(f)]) == 2
+    _check_one_line(2, capsys.readouterr().err, f"--dispersions = '{f}': gives conditions.dx0.low "
+                    'with a unit but no units = "US" or "SI"; the study is in SI')
+    assert not out.exists()
+    f.write_text('units = "SI"\n' + f.read_text())
+    assert main(mc3 + [str(f)]) == 0
+    dx0 = [float(r["dx0_m_s"]) for r in csv.DictReader(out.open())]
+    assert all(2.5 <= x <= 3.5 for x in dx0), dx0               # m/s, as written
+    f.write_text('units = "US"\n[conditions]\ndx0 = { dist = "uniform", low = 2.5, high = 3.5 }\n')
+    assert main(mc3 + [str(f)]) == 0
+    assert all(0.76 <= float(r["dx0_m_s"]) <= 1.07 for r in csv.DictReader(out.open()))
+    f.write_text('[conditions]\nmu = { dist = "uniform", low = 0.1, high = 0.2 }\n')
+    assert main(mc3 + [str(f)]) == 0                            # no unit: nothing to misread
+    f.write_text('units = "si"\n')
+    assert main(mc3 + [str(f)]) == 2
+    assert "units = 'si': must be \"US\" (slug, ft, lb) or \"SI\"" in capsys.readouterr().err
+
+
 HARDENING_CLI_CASES = [
     (["montecarlo", "--samples", "5", "--seed", "1", "--mu", "1.5", "--dispersions",
       "disp_mu_abs.toml", "--out", "m.csv"], "--mu = 1.5: conflicts with the dispersion conditions.mu"),
     (["check", "--requirements", str(REQ), "--mu", "0.5", "--samples", "5", "--dispersions",
       "disp_mu_abs.toml"], "--mu = 0.5: conflicts with the dispersion conditions.mu"),
+    (["contributions", "--mu", "0.5", "--samples", "8", "--dispersions", "disp_mu_abs.toml"],
+     "--mu = 0.5: conflicts with the dispersion conditions.mu"),
     (["montecarlo", "--samples", "5", "--seed", "1", "--out", "m.csv", "--summary", "m.csv"],
      "--summary = 'm.csv': is the same file as --out"),
     (["montecarlo", "--samples", "5", "--seed", "1", "--out", "ok.toml", "--vehicle", "ok.toml"],
@@ -569,6 +652,62 @@ HARDENING_CLI_CASES = [
     (["vehicle", "--check", "ok.toml", "--out", "x.toml"], "--out = 'x.toml': is for --template"),
     (["vehicle", "--check", "ok.toml", "--units", "si"], "--units = 'si': is for --template"),
 ]
+
+
+@pytest.fixture(scope="module")
+def files3(tmp_path_factory):
+    """Files of the probe re-run (helper E2)."""
+    d = tmp_path_factory.mktemp("adv3")
+    (d / "ro.csv").write_text("kept\n")
+    os.chmod(d / "ro.csv", 0o444)
+    os.symlink("nowhere/x.csv", d / "dangling.csv")
+    (d / "r_both.toml").write_text("[limits]\ntipoff_moment_peak_N_m = { max = 1000 }\n"
+                                   "tipoff_moment_peak_ft_lb = { max = 700 }\n")
+    (d / "req.toml").write_text(REQ.read_text())
+    return d
+
+
+PROBE2_CLI_CASES = [
+    # a unit of another quantity: the example is of the flag's own quantity (was "e.g. 0.3m")
+    (["run", "--spin", "0.3m"], "--spin = '0.3m': unit 'm' not allowed; must be a number in the "
+     "study's units (rad/s, US) or a number with one of the units rad/s, rev/s, rpm, deg/s (e.g. 4rev/s)"),
+    (["run", "--dx0", "3m"], "(e.g. 20m/s)"),
+    # silently run before: a tail of the worst 1 - 2 = -1
+    (["contributions", "--probability", "2", "--samples", "8", "--tail-samples", "20"],
+     "--probability = 2.0: must be in (0, 1)"),
+    (["contributions", "--probability", "nan", "--samples", "8"], "--probability = nan: must be in (0, 1)"),
+    # silently ran locally before
+    (["sweep", "--spin", "20,30", "--scheduler", ""], "--scheduler = '': must be an address"),
+    # computed, then "cannot write .../nowhere/x.csv", exit 1
+    (["sweep", "--spin", "20,30", "--out", "dangling.csv"],
+     "--out = 'dangling.csv': is a symlink to"),
+    # replaced a read-only file when run as root (rename ignores the mode)
+    (["sweep", "--spin", "20,30", "--out", "ro.csv"], "--out = 'ro.csv': exists and is"),
+    (["vehicle", "--template", "--out", "ro.csv"], "--out = 'ro.csv': exists and is"),
+    # ran before: the phase of 1e300 deg keeps no digit
+    (["run", "--phase-deg", "1e300"], "phase_deg = 1e+300: must be in [-3600, 3600] deg"),
+    # two limits on one output in two unit systems: both were checked, the table showed it twice
+    (["check", "--requirements", "r_both.toml", "--samples", "0"],
+     "limits.tipoff_moment_peak_ft_lb = 700.0: is the output of limits.tipoff_moment_peak_N_m"),
+]
+
+
+@pytest.mark.parametrize("argv, fragment", PROBE2_CLI_CASES, ids=[" ".join(a)[:50] for a, _ in PROBE2_CLI_CASES])
+def test_probe2_cli_refuses_in_one_line(files3, argv, fragment, capsys, monkeypatch):
+    monkeypatch.chdir(files3)
+    rc = main(argv + ["--no-progress"] if argv[0] in ("sweep", "contributions", "check") else argv)
+    out, err = capsys.readouterr()
+    _check_one_line(rc, err, fragment)
+    assert out == "" and (files3 / "ro.csv").read_text() == "kept\n"
+    assert os.path.islink(files3 / "dangling.csv") and not (files3 / "nowhere").exists()
+
+
+def test_tail_drivers_refuse_a_probability_outside_0_1():
+    res = mc.monte_carlo(30, 1, model="corrected", progress=False)
+    from stagesep_core.studies.contributions import tail_drivers
+
+    with pytest.raises(InputError, match=r"probability = nan: must be in \(0, 1\)"):
+        tail_drivers(res, "coning_angle_at_rear_release_deg", probability=float("nan"))
 
 
 @pytest.mark.parametrize("argv, fragment", HARDENING_CLI_CASES, ids=[f[:40] for _, f in HARDENING_CLI_CASES])
@@ -832,6 +971,114 @@ def test_notebooks_take_exact_only_vehicles_and_say_what_is_left_out(tmp_path, n
     assert proc.returncode == 0, proc.stderr
     text = out.read_text()
     assert "left out" in text and "upper.ixy = 0.5: must be 0 for model" in text
+
+
+def test_report_name_is_unique_per_vehicle_path(tmp_path):
+    """Issue 14 item 6: other/kestrel.toml was reports/kestrel-study.* like
+    examples/kestrel.toml; the examples keep their names (CI and README use them)."""
+    from build_report import report_name
+
+    assert report_name() == "scanner-study"
+    assert report_name(ROOT / "examples" / "kestrel.toml") == "kestrel-study"
+    assert report_name("examples/../examples/kestrel-springs.toml") == "kestrel-springs-study"
+    one, two = tmp_path / "one" / "Kestrel.toml", tmp_path / "two" / "kestrel.toml"
+    for f in (one, two):
+        f.parent.mkdir()
+        f.write_text(KESTREL)                                  # same stem, same content
+    names = {report_name(one), report_name(two), report_name(ROOT / "examples" / "kestrel.toml")}
+    assert len(names) == 3 and all(re.fullmatch(r"kestrel-[0-9a-f]{8}-study", n)
+                                   for n in names - {"kestrel-study"}), names
+    assert report_name(str(one)) == report_name(tmp_path / "two" / ".." / "one" / "Kestrel.toml")
+    # a file in the checkout is named by its path in it: the same in any clone
+    assert report_name(DATA / "scanner_us.toml") == "scanner-us-" + hashlib.sha256(
+        b"tests/data/scanner_us.toml").hexdigest()[:8] + "-study"
+    assert report_name(tmp_path / "scanner.toml").startswith("scanner-")   # not Scanner's own
+
+
+def test_make_and_the_builder_name_a_report_alike(tmp_path):
+    """The Makefile takes the name from build_report.py --print-slug, run by the system
+    Python in isolated mode (standard library only: before the venv exists)."""
+    from build_report import report_slug
+
+    v = tmp_path / "a dir" / "kestrel.toml"
+    v.parent.mkdir()
+    v.write_text(KESTREL)
+    proc = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile", "-f", "-",
+                           "print-slug", f"VEHICLE={v}"], input="print-slug:\n\t@echo $(REPORT_SLUG)\n",
+                          capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == report_slug(v), proc.stderr
+    iso = subprocess.run([sys.executable, "-I", "-S", str(ROOT / "reports" / "build_report.py"),
+                          "--print-slug", "examples/kestrel.toml"], capture_output=True, text=True,
+                         cwd=ROOT, timeout=60)
+    assert (iso.returncode, iso.stdout) == (0, "kestrel\n"), iso.stderr
+
+
+def _api3():
+    from stagesep_core.studies.contributions import tail_drivers
+
+    res = mc.monte_carlo(30, 1, model="corrected", progress=False)
+    return [      # each was a TypeError, KeyError or numpy's ValueError before (the probe re-run)
+        (lambda: mc.monte_carlo(3, 1, dispersions=5, progress=False),
+         "dispersions = 'int': must be a dict {slot: Dispersion}, a TOML file name or None"),
+        (lambda: load_vehicle(5), "vehicle = 5: must be a file name"),
+        (lambda: tail_drivers(res, "nosuch"), "key = 'nosuch': is not an output of the samples"),
+        (lambda: res.percentiles(q=(101,)), "q = 101: each percentile must be in [0, 100]"),
+        (lambda: res.percentiles(q=(float("nan"),)), "q = nan: each percentile must be in [0, 100]"),
+    ]
+
+
+def test_api_edges_of_the_probe_rerun_raise_input_error():
+    for call, fragment in _api3():
+        with pytest.raises(InputError) as info:
+            call()
+        assert fragment in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["NB"], "error: the following arguments are required: output"),      # was argparse's usage dump
+    (["BIN", "out.ipynb"], "error: notebook = 'bin.ipynb': is not a Jupyter notebook"),   # was a decode error
+])
+def test_run_notebook_errors_are_one_line(tmp_path, argv, fragment, capsys, monkeypatch):
+    import run_notebook
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bin.ipynb").write_bytes(b"\xff\xfe\x00binary")
+    (tmp_path / "nb.ipynb").write_text("{}")
+    argv = [{"NB": "nb.ipynb", "BIN": "bin.ipynb"}.get(a, a) for a in argv]
+    with pytest.raises(SystemExit) if len(argv) == 1 else contextlib.nullcontext() as info:
+        rc = run_notebook.main(argv)
+    rc = info.value.code if len(argv) == 1 else rc
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith(fragment), err
+    assert not (tmp_path / "out.ipynb").exists()
+
+
+@pytest.mark.parametrize("argv, env, fragment", [
+    (["--jobs", "0"], None, "error: --jobs = 0: must be a whole number in [1, 64]"),   # ran before
+    (["--jobs", "-1"], None, "error: --jobs = -1: must be a whole number in [1, 64]"),
+    ([], "0", "error: --jobs = 0: must be a whole number in [1, 64]"),
+    ([], "x", "error: argument --jobs: invalid int value: 'x'"),          # a traceback before
+    (["--units", "metric"], None, "error: argument --units: invalid choice: 'metric'"),  # usage dump
+])
+def test_report_builder_options_are_refused_in_one_line(argv, env, fragment, capsys, monkeypatch):
+    import build_report
+
+    if env is not None:
+        monkeypatch.setenv("REPORT_JOBS", env)
+    with pytest.raises(SystemExit) as info:
+        build_report.main(argv + ["--no-pdf"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert info.value.code == 2 and len(err) == 1 and err[0].startswith(fragment), err
+
+
+def test_a_scan_without_any_number_says_why():
+    """Notebook 03 at spin 1e-3 died with "no finite point in the scan"; it now says why."""
+    from stagesep_core.studies.study import best_in_scan
+
+    t = sweep(V.replace(spin=1e-3), shoe_spacing=[2.0, 3.0], model="corrected", progress=False)
+    with pytest.raises(ValueError, match="no finite point in the scan: no result: spin at rear "
+                                         "release not positive"):
+        best_in_scan(t["shoe_spacing_ft"], t["upper_lateral_rate_at_rear_release_deg_s"], table=t)
 
 
 def test_report_builder_refuses_an_empty_vehicle(capsys):

@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 
 from ..studies.contributions import sobol_indices, tail_drivers
-from ..studies.dispersions import vehicle_dispersions
 from ..studies.montecarlo import monte_carlo
+from .dispersion_flags import dispersions_of
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -33,9 +33,12 @@ def _cmd_contributions(args) -> int:
 
     check_run_options(args)
     vehicle = vehicle_from_args(args)
-    dispersions = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None))
+    dispersions = dispersions_of(args, vehicle)        # as check and montecarlo: flags centre them
     if args.tail_samples < 1:
         raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
+    if not 0.0 < args.probability < 1.0:                  # before any run; NaN too
+        raise InputError("--probability", args.probability,
+                         "must be in (0, 1): the tail is the worst 1 - P")
     with executor_for(args) as ex:
         sob = sobol_indices(vehicle, dispersions, samples=args.samples, model=args.model,
                             seed=args.seed, executor=ex, progress=not args.no_progress)
