@@ -469,7 +469,7 @@ def test_monte_carlo_rejection_names_the_key_too():
 def test_monte_carlo_rejections_of_an_si_study_are_in_si(tmp_path):
     """Rejected samples' reasons in an SI CSV were in slug, slug ft^2 (and their ranges);
     now in the study's units, worded as a vehicle file in SI is answered."""
-    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
+    k = load_vehicle(ROOT / "tests" / "data" / "kestrel_dx0.toml")   # corrected: no springs
     d = {"upper.iyy": mc.Dispersion("upper.iyy", "uniform", low=0.05, high=0.2),   # slug ft^2
          "upper.mass": mc.Dispersion("upper.mass", "normal", sigma_pct=150.0)}
     res = mc.monte_carlo(12, 3, dispersions=d, vehicle=k, model="corrected", progress=False)
@@ -606,7 +606,7 @@ def test_dispersions_file_of_an_si_study_says_its_units(tmp_path, capsys):
     """A --dispersions file was read in US units whatever the study's: for Kestrel (SI)
     dx0 uniform 2.5-3.5 meant ft/s (0.76-1.07 m/s), silently.  Now the file says its
     units, or an SI study refuses the numbers that have one."""
-    kestrel = str(ROOT / "examples" / "kestrel.toml")
+    kestrel = str(ROOT / "tests" / "data" / "kestrel_dx0.toml")        # corrected: no springs
     out = tmp_path / "m.csv"
     mc3 = ["montecarlo", "--vehicle", kestrel, "--samples", "3", "--seed", "1", "--out", str(out),
            "--model", "corrected", "--no-progress", "--workers", "1", "--dispersions"]
