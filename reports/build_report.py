@@ -55,6 +55,7 @@ KERNEL = "python3"
 sys.path.insert(0, str(ROOT / "reports"))
 import run_notebook  # noqa: E402
 import summary as _summary  # noqa: E402
+from latex_tables import TABLE_MD, latex_table  # noqa: E402
 from report_safety import (escape_name, read_cached, replace_together,  # noqa: E402
                            reusable, vehicle_identity)
 
@@ -83,6 +84,9 @@ HTML_ONLY = "report-html-only"
 #: Cells about a vehicle's separation system (notebook 06): left out of the report of a
 #: vehicle that has none (its chapter then says so in one line, not in empty sections).
 NEEDS_SEPARATION = "requires-separation-system"
+#: Cells about the paper's own Scanner example (its stated results, the Eq. (63) circle, the
+#: rail-length fit): left out of any other vehicle's report, headings included.
+NEEDS_PAPER = "requires-paper-example"
 
 
 # ---------------------------------------------------------------------------
@@ -97,7 +101,8 @@ def core_files() -> list[Path]:
 def report_code_files() -> list[Path]:
     """The report's own code and templates, and the lock file of the environment."""
     files = [Path(__file__).resolve(), ROOT / "reports" / "summary.py",
-             ROOT / "reports" / "run_notebook.py", ROOT / "requirements.lock"]
+             ROOT / "reports" / "run_notebook.py", ROOT / "reports" / "latex_tables.py",
+             ROOT / "requirements.lock"]
     return files + sorted(p for p in TEMPLATE_DIR.rglob("*") if p.is_file())
 
 
@@ -295,7 +300,7 @@ def _clean_outputs(cell, where: str, findings: dict) -> list:
 
 
 def _sections(executed: list, sec: int, toc: list, findings: dict,
-              has_separation: bool = True) -> tuple[list, dict, int]:
+              has_separation: bool = True, is_paper: bool = True) -> tuple[list, dict, int]:
     """The notebooks' cells, headings numbered from ``sec + 1``; ``{NN: section number}``."""
     import nbformat
 
@@ -305,7 +310,8 @@ def _sections(executed: list, sec: int, toc: list, findings: dict,
         sub = 0
         for cell in nb.cells:
             tags = cell.metadata.get("tags", [])
-            if NEEDS_SEPARATION in tags and not has_separation:
+            if (NEEDS_SEPARATION in tags and not has_separation
+                    or NEEDS_PAPER in tags and not is_paper):
                 continue
             if cell.cell_type == "markdown":
 
@@ -408,9 +414,9 @@ def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
     else:
         intro = (f"All sections study {study.name}, read from the vehicle file "
                  f"`{study.source}` (Table {{tab:vehicle}}, in {study.units} units as the file). "
-                 "The paper's Scanner-only parts (its stated results, the Eq. (63) circle of "
-                 "initial rates, the fit of the unknown rail length) say where they are left out "
-                 "and why.")
+                 "The parts about the paper's own Scanner example (its stated results, the "
+                 "Eq. (63) circle of initial rates, the fit of the rail length to the paper's "
+                 "numbers) are left out: the paper gives them for Scanner only.")
         caption = f"{study.name}: vehicle data from `{study.source}`."
     table = plots.vehicle_table(b, caption, number=0, units=study.units,
                                 scanner_rows=study.is_scanner)
@@ -491,7 +497,8 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
     title = TITLE_OF.format(name=study.name)
     toc, findings = [("1", f"The {study.name} vehicle", 1)], {}
     body, secmap, sec = _sections(executed, 1, toc, findings,
-                                  has_separation=study.base.has_separation_system)
+                                  has_separation=study.base.has_separation_system,
+                                  is_paper=study.is_paper)
     missing = {"phase1", "phase2", "sensitivity", "physics"} - set(findings)
     if missing:
         raise RuntimeError(f"findings missing from the notebooks: {sorted(missing)}")
@@ -555,29 +562,6 @@ def export_html(nb, mathjax_js: str, name: str) -> str:
     return body
 
 
-_TABLE_MD = re.compile(r"(\*\*Table \d+\.\*\*[^\n]*\n\n(?:\|[^\n]*\|\n?)+)")
-
-
-def _latex_table(md: str) -> str:
-    """A generated Markdown table ("**Table n.** caption", blank line, pipe table) as
-    a LaTeX table float: caption above, never split from its table, never run off a
-    page (longtable does, beside floats)."""
-    from nbconvert.filters.pandoc import convert_pandoc
-
-    cap, _, table = md.strip().partition("\n\n")
-    fmt = "markdown+tex_math_double_backslash"
-    tex = convert_pandoc(table, fmt, "latex")
-    tex = tex.replace("\\begin{longtable}[]{", "\\begin{tabular}{")
-    if "\\endlastfoot" in tex:
-        tex = re.sub(r"\\bottomrule(\\noalign\{\})?\s*\\endlastfoot", "", tex)
-        tex = tex.replace("\\end{longtable}", "\\bottomrule\n\\end{tabular}")
-    tex = tex.replace("\\end{longtable}", "\\end{tabular}")
-    tex = re.sub(r"\\end(first)?head|\\end(last)?foot", "", tex)
-    tex = tex.replace("\\columnwidth", "\\linewidth")
-    return ("\\begin{table}[tbp]\n\\small\n" + convert_pandoc(cap, fmt, "latex")
-            + "\n\\vspace{0.2em}\n\n" + tex + "\n\\end{table}\n")
-
-
 def _pdf_layout(nb) -> None:
     """PDF only: figures with their captions and tables with theirs as floats; the
     contents after the summary page; waiting floats placed before the conclusions."""
@@ -593,13 +577,13 @@ def _pdf_layout(nb) -> None:
                     outs[-1].setdefault("metadata", {})["stagesep_caption"] = md
                     continue
                 if md.startswith("**Table"):
-                    out["data"] = {"text/latex": _latex_table(md)}
+                    out["data"] = {"text/latex": latex_table(md)}
                 outs.append(out)
             cell.outputs = outs
         if cell.cell_type == "markdown" and "**Table" in cell.source:
-            for part in _TABLE_MD.split(cell.source):
+            for part in TABLE_MD.split(cell.source):
                 if part.strip():
-                    cells.append(_md(_latex_table(part) if _TABLE_MD.fullmatch(part) else part))
+                    cells.append(_md(latex_table(part) if TABLE_MD.fullmatch(part) else part))
             continue
         summary = cell.cell_type == "markdown" and cell.source.startswith("# Summary")
         if summary:                      # the summary page in a smaller type, to fit one page

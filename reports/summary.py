@@ -62,7 +62,7 @@ def _finding_models(x: dict, refs: bool) -> list[str]:
     if "longren" in hl and "exact" in hl:
         lp, ep = hl["longren"][PEAK], hl["exact"][PEAK]
         la, ea = hl["longren"][ANGLE], hl["exact"][ANGLE]
-        ref = " (Tables {tab:headline} and {tab:u1}, Figures {fig:u1-rate} and {fig:u1-angle})" if refs else ""
+        ref = " (Tables {tab:headline} and {tab:u1}, Figure {fig:u1})" if refs else ""
         text = (f"**The printed equations are not physics.** At the vehicle's forward speed they "
                 f"give a phase-2 peak lateral rate of {lp:.2f} deg/s against {ep:.2f} deg/s in the "
                 f"exact model ({lp / ep:.1f} times as much) and a relative angle at the rear-shoe "
@@ -91,7 +91,7 @@ def _finding_vehicle(x: dict, name: str, refs: bool) -> list[str]:
         clo, chi = _span(x["cones"])
         rate = f"{lo:.2f}" if len(x["rates"]) == 1 else f"{lo:.2f}-{hi:.2f}"
         cone = f"{clo:.2f}" if len(x["cones"]) == 1 else f"{clo:.2f}-{chi:.2f}"
-        ref = " (Table {tab:headline}, Figures {fig:p2-rates} and {fig:p2-angles})" if refs else ""
+        ref = " (Table {tab:headline}, Figure {fig:p2})" if refs else ""
         loss = x["hl"].get("exact", {}).get(DXLOSS)
         out.append(f"**What is left at the rear-shoe release** (exact model): {name}'s upper stage "
                    f"turns at {rate} deg/s and cones by {cone} deg (Eq. 60){ref}; friction takes "

@@ -2,11 +2,13 @@
 
 * Kestrel's built HTML (outside the appendix, which lists parameter names and values as
   they are) has no raw keys, no Scanner wording outside the sentences about the paper's
-  example, no "None"/"nan", no doubled names and no "1.30 to 1.30" ranges.
+  example, no "None"/"nan", no doubled names, no "1.30 to 1.30" ranges and none of the
+  headings of the paper's Scanner-only parts.
 * Both PDFs: title/author/subject metadata; every page at least half full except the one
   before a chapter (a numbered top-level section) and the last; each figure or table
-  within :data:`MAX_FLOAT_PAGES` pages of its first mention; no glyph
-  missing from the fonts; no "below"/"above" pointing at a figure.
+  within :data:`MAX_FLOAT_PAGES` pages of its first mention; no word (of an equation, a
+  table, a line) in a side margin; no glyph missing from the fonts; no "below"/"above"
+  pointing at a figure.
 
 Builds the reports with ``reports/build_report.py`` when they are missing (executed
 notebooks come from the build cache when unchanged).
@@ -26,11 +28,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORTS = {"scanner": [], "kestrel": ["--vehicle", "examples/kestrel.toml"]}
-#: Most pages from a figure's or table's first mention to the float itself.  The aim
-#: (issue 17) is 2, at most one page of text between; the overview paragraphs that
-#: open sections 3 and 5 name figures placed three pages on, so 3 holds the layout
-#: where it is today (a float drifting further fails).
-MAX_FLOAT_PAGES = 3
+#: Most pages from a figure's or table's first mention to the float itself (issue 17:
+#: at most one page of text between): on the page of its mention or the next.
+MAX_FLOAT_PAGES = 1
+#: Headings of the parts about the paper's own Scanner example: not in another vehicle's report.
+PAPER_ONLY_HEADINGS = ("The circle of initial rates", "The paper's stated results",
+                       "The rail length that best reproduces the paper")
 
 
 def _build(name: str) -> Path:
@@ -69,6 +72,8 @@ def test_kestrel_html_reads_as_written_for_it(kestrel_text):
                           ("doubled name", r"\b(\w{3,}), \1\b"),
                           ("empty range", r"\b(\d+(?:\.\d+)?) to \1\b")]:
         problems += [f"{what}: ...{_context(t, m)}..." for m in re.finditer(pattern, t)]
+    problems += [f"Scanner-only heading: {h}" for h in PAPER_ONLY_HEADINGS
+                 if h in t or h.replace("'", "\u2019") in t]
     # Scanner only where the text speaks of the paper's example
     for sentence in re.split(r"(?<=[.!?])\s+(?=[A-Z])", t):
         if "Scanner" in sentence and "paper" not in sentence:
@@ -97,6 +102,33 @@ def _fills(pdf: Path) -> list[float]:
             rows = np.flatnonzero(ink[top:bottom].any(axis=1))
             fills.append(0.0 if rows.size == 0 else (rows[-1] + 1) / (bottom - top))
     return fills
+
+
+#: The text block of the LaTeX template (A4, 2.3 cm side margins), in PDF points.
+PAGE_WIDTH_PT, SIDE_MARGIN_PT = 595.28, 2.3 / 2.54 * 72
+
+
+def _outside_words(pdf: Path, slack: float = 1.0) -> list[tuple[int, str, float]]:
+    """(page, word, how far outside in pt) of every word that reaches into a side margin:
+    an equation or a table wider than the text block (``pdftotext -bbox``)."""
+    out = subprocess.run(["pdftotext", "-bbox", str(pdf), "-"], capture_output=True,
+                         text=True, check=True).stdout
+    left, right = SIDE_MARGIN_PT - slack, PAGE_WIDTH_PT - SIDE_MARGIN_PT + slack
+    found = []
+    for k, page in enumerate(out.split("<page ")[1:], start=1):
+        for m in re.finditer(r'<word xMin="([\d.]+)" yMin="[\d.]+" xMax="([\d.]+)" '
+                             r'yMax="[\d.]+">([^<]*)</word>', page):
+            x0, x1 = float(m.group(1)), float(m.group(2))
+            if x1 > right or x0 < left:
+                found.append((k, _html.unescape(m.group(3)), max(x1 - right, left - x0)))
+    return found
+
+
+def test_pdf_text_inside_the_text_block(pdf):
+    """No equation, table or line of text runs into the side margins."""
+    found = _outside_words(pdf)
+    assert not found, f"{pdf.name}: words outside the text block (page, word, pt):\n" + \
+        "\n".join(f"p{k}: {w!r} by {d:.1f} pt" for k, w, d in found[:30])
 
 
 def test_pdf_metadata(pdf):

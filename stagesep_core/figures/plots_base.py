@@ -52,6 +52,7 @@ __all__ = [
     "phase2_rates",
     "phase2_angles",
     "rear_shoe_force",
+    "phase2_histories",
     "history_panels",
     "unit",
     "cv",
@@ -513,7 +514,7 @@ def fig2(results: Sequence, *, title: str | None = None, tmax: float | None = No
         (lambda r: cv(r.friction, "force"), f"friction force ({unit('force')})"),
     ]
     return history_panels(results, panels, title=title, tmax=tmax, ylims=ylims,
-                          style_by=style_by, height_per_panel=1.9)
+                          style_by=style_by, height_per_panel=1.45)
 
 
 def common_limits(*figs_results: Sequence, getters: Sequence) -> list[tuple[float, float]]:
@@ -543,13 +544,13 @@ def phase1_rates(results: Sequence, *, tmax: float | None = None) -> Figure:
         (lambda r: r.r1 * DEG, "yaw rate r (deg/s)"),
         (lambda r: r.upper_lateral_rate * DEG, "lateral rate\n$(q^2+r^2)^{1/2}$ (deg/s)"),
     ]
-    return history_panels(results, panels, tmax=tmax, height_per_panel=1.7)
+    return history_panels(results, panels, tmax=tmax, height_per_panel=1.45)
 
 
 def shoe_forces(res, *, phase: int | None = None) -> Figure:
     """The four shoe forces f1, f2 (pitch plane) and g1, g2 (yaw plane); legend below."""
     mask = np.ones_like(res.t, dtype=bool) if phase is None else (res.phase == phase)
-    fig = Figure(figsize=(WIDTH, 3.9), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.4), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     t = res.t[mask]
     f = unit("force")
@@ -575,7 +576,7 @@ def friction_and_dx(results: Sequence, *, bound: Mapping | None = None,
     ``bound`` maps a result's vehicle name to an array on its time base drawn
     thin in the friction panel (e.g. the Eq. 28 maximum-friction bound).
     """
-    fig = Figure(figsize=(WIDTH, 4.4), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.9), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     for i, res in enumerate(results):
         st = style_of(res, "case", i)
@@ -639,6 +640,33 @@ def rear_shoe_force(results: Sequence, *, phases: Sequence[int] = (2,), style_by
         lambda r: cv(r.tipoff_moment, "moment"),
         (f"rear-shoe force\n$(f_1^2+g_1^2)^{{1/2}}$ ({unit('force')})",
          f"tip-off moment ({unit('moment')})"), phases, style_by)
+
+
+def phase2_histories(results: Sequence, *, phases: Sequence[int] = (2,),
+                     style_by: str = "case") -> Figure:
+    """The phase-2 histories of :func:`phase2_rates`, :func:`phase2_angles` and
+    :func:`rear_shoe_force` in one figure (three rows of two panels, one legend): a
+    third of the page the three take apart, so in print it stays beside its text."""
+    panels = [(lambda r: r.upper_lateral_rate * DEG, "upper stage\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)"),
+              (lambda r: r.lower_lateral_rate * DEG, "lower stage\n$(q_2^2+r_2^2)^{1/2}$ (deg/s)"),
+              (lambda r: r.relative_angle * DEG, "relative angle (deg)"),
+              (lambda r: r.coning_angle * DEG, "coning angle,\nEq. (60) (deg)"),
+              (lambda r: cv(np.hypot(r.f1, r.g1), "force"),
+               f"rear-shoe force\n$(f_1^2+g_1^2)^{{1/2}}$ ({unit('force')})"),
+              (lambda r: cv(r.tipoff_moment, "moment"), f"tip-off moment ({unit('moment')})")]
+    fig = Figure(figsize=(WIDTH, 4.8), layout="constrained")
+    axs = fig.subplots(3, 2, sharex=True).ravel()
+    for i, res in enumerate(results):
+        m = _phase_mask(res, phases)
+        st, lab = style_of(res, style_by, i), label_of(res, style_by)
+        for ax, (get, _) in zip(axs, panels):
+            ax.plot(res.t[m], get(res)[m], label=lab, **st)
+    for ax, (_, ylabel) in zip(axs, panels):
+        ax.set_ylabel(ylabel)
+    for ax in axs[-2:]:
+        ax.set_xlabel("time t (s)")
+    legend_below(fig, axs[:1])
+    return fig
 
 
 # Figures of scans, maps and checks (kept in their own module, re-exported here).

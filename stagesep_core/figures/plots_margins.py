@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from ..studies.dispersions import SLOT_TABLE
 from ..models.headline import HEADLINE_UNITS
 from ..inputs.outputs import OUTPUTS
-from .plots_base import WIDTH, cv, fmt, unit
+from .plots_base import WIDTH, cv, fmt, legend_below, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
            "short_label"]
@@ -54,7 +54,7 @@ def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="ex
     """
     keys = list(keys)
     ok = np.asarray(mc.status) == 0
-    fig = Figure(figsize=(WIDTH, 1.85 * len(keys)))
+    fig = Figure(figsize=(WIDTH, 1.5 * len(keys) + 0.5), layout="constrained")
     axes = fig.subplots(len(keys), 2, squeeze=False)
     for i, key in enumerate(keys):
         k = _factor(key, units)
@@ -78,9 +78,7 @@ def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="ex
         ac.set_ylim(0.5 / max(x.size, 1), 1.5)
         ah.set_xlabel(short_label(key, units))
         ac.set_xlabel(short_label(key, units))
-        if i == 0:
-            ac.legend(loc="lower left", fontsize=7, framealpha=0.9)
-    fig.tight_layout(h_pad=0.6)
+    legend_below(fig, axes[0, 1:])       # below the panels: inside one it covered the tail
     return fig
 
 
@@ -107,7 +105,7 @@ def contributions_chart(regressions: dict, keys, top: int = 6, units: str = "US"
 
 def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figure:
     """Bound and median of the rate at rear release, and the relative angle, over spacing."""
-    fig = Figure(figsize=(WIDTH, 4.2))
+    fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
     a1, a2 = fig.subplots(2, 1, sharex=True)
     pct = f"{100 * t.probability:g} % / {100 * t.confidence:g} % bound"
     x = cv(t.spacing, "length")          # the session's units
@@ -122,9 +120,8 @@ def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figu
     a2.set_ylabel("relative angle at\nrear release (deg)")
     a2.set_xlabel(f"shoe spacing $l_1 - l_2$ ({unit('length')}); dotted: nominal, dash-dot: "
                   "smallest bound")
-    a1.legend(loc="upper right", fontsize=7)
-    a2.legend(loc="upper left", fontsize=7)
-    fig.tight_layout()
+    for ax in (a1, a2):             # beside the panel, off the curves (inside, it hid them)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     return fig
 
 

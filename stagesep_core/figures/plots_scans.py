@@ -19,7 +19,7 @@ from ..inputs import units as _units
 from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
                     mark_release_times, mark_x, session_units, show, style_of, unit)
 
-__all__ = ["lines", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
+__all__ = ["lines", "lines_panels", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
            "explorer", "reference_panels", "relative_spread", "max_deviation", "conservation",
            "scatter"]
 
@@ -62,6 +62,23 @@ def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
     return fig
 
 
+def lines_panels(panels: Sequence[tuple], *, xlabel: str,
+                 styles: Mapping[str, dict] | None = None,
+                 vlines: Mapping[str, float] | None = None, height: float = 1.9) -> Figure:
+    """Panels of :func:`lines` sharing the x axis, one legend below them; each panel is
+    ``({label: y or (x, y)}, ylabel)``; ``vlines`` labelled above the top panel."""
+    n = len(panels)
+    fig = Figure(figsize=(WIDTH, height * n + 0.7), layout="constrained")
+    axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    for k, (ax, (ys, ylabel)) in enumerate(zip(axs, panels)):
+        lines(None, ys, xlabel=xlabel if k == n - 1 else "", ylabel=ylabel, styles=styles,
+              vlines=vlines if k == 0 else None, ax_fig=(fig, ax))
+        for xv in (vlines or {}).values() if k else ():
+            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+    legend_below(fig, axs[:1])
+    return fig
+
+
 def heatmap(x, y, z, *, xlabel: str, ylabel: str, zlabel: str, title: str | None = None,
             contours: Sequence[float] | None = None, points: Mapping[str, tuple] | None = None,
             ax_fig: tuple | None = None, cmap: str = "viridis") -> Figure:
@@ -96,11 +113,12 @@ def scatter_circle(q0, r0, values: Mapping[str, np.ndarray], *, phase_deg, value
                    styles: Mapping[str, dict] | None = None) -> Figure:
     """Left: the initial-rate points (q0, r0) coloured by the first value set.
     Right: each value set against the phase angle on the circle (deg)."""
-    fig = Figure(figsize=(WIDTH, 3.5), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.8), layout="constrained")
     ax0, ax1 = fig.subplots(1, 2, width_ratios=[1.0, 1.5])
     first = next(iter(values.values()))
     sc = ax0.scatter(np.asarray(q0) * DEG, np.asarray(r0) * DEG, c=first, s=18, cmap="viridis")
-    cb = fig.colorbar(sc, ax=ax0)
+    # below the circle: beside it, its label ran into the right panel's axis label
+    cb = fig.colorbar(sc, ax=ax0, location="bottom", shrink=0.9, aspect=25)
     cb.set_label(value_label, fontsize=7.5)
     ax0.set_aspect("equal", adjustable="datalim")
     ax0.set_xlabel("$q_0$ (deg/s)")
@@ -119,7 +137,7 @@ def scatter_circle(q0, r0, values: Mapping[str, np.ndarray], *, phase_deg, value
 def pitch_inertia(results: Sequence, inertia: Mapping[str, np.ndarray]) -> Figure:
     """Pitch inertia of the combined body and rail station l3 against time;
     ``inertia`` maps a result's vehicle name to its I_yyT history."""
-    fig = Figure(figsize=(WIDTH, 3.8), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.3), layout="constrained")
     axs = fig.subplots(2, 1, sharex=True)
     for i, res in enumerate(results):
         st = style_of(res, "case", i)
@@ -140,12 +158,13 @@ def heatmap_pair(x, y, z_left, z_right, *, xlabel: str, ylabel: str, zlabels: tu
                  points: Mapping[str, tuple] | None = None) -> Figure:
     """Two colour maps side by side over the same grid; optional contour lines
     of a third field ``contour_z`` drawn on both."""
-    fig = Figure(figsize=(WIDTH, 3.4), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.9), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
     for ax, z, zl in zip(axs, (z_left, z_right), zlabels):
         z = np.asarray(z, dtype=float)
         mesh = ax.pcolormesh(np.asarray(x), np.asarray(y), z, shading="gouraud", cmap="viridis")
-        cb = fig.colorbar(mesh, ax=ax, shrink=0.95)
+        # below its map: beside it, the left bar's label ran into the right map
+        cb = fig.colorbar(mesh, ax=ax, location="bottom", shrink=0.9, aspect=30)
         cb.set_label(zl, fontsize=7.5)
         if contour_z is not None and contour_levels:
             cs = ax.contour(np.asarray(x), np.asarray(y), np.asarray(contour_z, dtype=float),
@@ -168,7 +187,7 @@ def stacked(x, panels: Sequence[tuple], *, xlabel: str,
     """Panels sharing an x axis; each panel is ``({label: y}, ylabel)``; a panel
     with several curves gets its legend, one-curve panels say it in the label."""
     n = len(panels)
-    fig = Figure(figsize=(WIDTH, 1.8 * n + 0.6), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 1.5 * n + 0.6), layout="constrained")
     axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     for ax, (series, ylabel) in zip(axs, panels):
         for j, (name, y) in enumerate(series.items()):
@@ -247,9 +266,12 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
     drawn as a grey band, optional ``logy`` and ``styles`` ({label: kwargs}).
     """
     n = len(panels)
-    fig = Figure(figsize=(WIDTH, 2.0 * n + 0.9), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 1.5 * n + 0.9), layout="constrained")
     axs = np.atleast_1d(fig.subplots(n, 1, sharex=True))
     ls_cycle = ["-", "--", "-.", ":"]
+    # a case column's curve carries a marker (one per column): a 1-D curve of the same
+    # colour and line style (a model's misfit) never looks like one of its cases
+    mk_cycle, every = ["o", "s", "^", "D"], max(1, len(x) // 8)
     for ax, panel in zip(axs, panels):
         styles = panel.get("styles", {})
         for name, y in panel["series"].items():
@@ -259,6 +281,7 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
                 for j in range(y.shape[1]):
                     kw = dict(st)
                     kw.setdefault("ls", ls_cycle[j % 4])
+                    kw.update(marker=mk_cycle[j % 4], ms=3.5, markevery=(j % every, every))
                     ax.plot(x, y[:, j], label=f"{name}, {panel.get('column_prefix', 'case')} {j + 1}", **kw)
             else:
                 ax.plot(x, y, label=name, **st)
@@ -296,7 +319,7 @@ def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
     """Energy bookkeeping and angular momentum of results that track them:
     kinetic energy E and E + friction work W (relative to E(0)), and the
     change of the angular-momentum vector |H(t) - H(0)| / |H(0)|."""
-    fig = Figure(figsize=(WIDTH, 5.4), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 4.6), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
     e_unit = unit("energy")
     for i, (res, lab) in enumerate(zip(results, labels)):
