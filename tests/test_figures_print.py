@@ -101,6 +101,23 @@ def _fake_results(n=3):
     return out
 
 
+def test_fig2_columns_names_each_case_once_and_keeps_the_scales():
+    res = _fake_results()
+    for r in res:
+        r.friction, r.t_front_release, r.t_rear_release = 30 + r.f1 * 0, 0.27, 0.4
+    fig = plots.fig2_columns({"longren": res, "exact": res}, tmax=0.4,
+                             ylims=[(0, 10), (0, 1), (0, 40)])
+    _no_legend_over_data(fig)
+    (legend,) = _legends(fig)
+    assert [t.get_text() for t in legend.get_texts()] == ["case 1", "case 2", "case 3"]
+    looks = [_look(h) for h in legend.legend_handles]
+    assert len(set(looks)) == 3
+    grid = np.array(fig.axes[:6]).reshape(3, 2)
+    for row in grid:
+        assert row[0].get_ylim() == row[1].get_ylim()
+    assert [a.get_title() for a in grid[0]] == ["model longren", "model exact"]
+
+
 def test_combined_history_figures_keep_their_legend_below():
     _no_legend_over_data(plots.phase2_histories(_fake_results()))
     x = np.linspace(0.0, 20000.0, 7)

@@ -46,6 +46,7 @@ __all__ = [
     "reset_numbering",
     "vehicle_table",
     "fig2",
+    "fig2_panels",
     "phase1_rates",
     "shoe_forces",
     "friction_and_dx",
@@ -508,13 +509,15 @@ def fig2(results: Sequence, *, title: str | None = None, tmax: float | None = No
     Pass the same ``tmax`` and ``ylims`` to two calls to get equal scales.
     Dotted verticals: front- and rear-shoe release of each case.
     """
-    panels = [
-        (lambda r: r.upper_lateral_rate * DEG, "upper lateral rate\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)"),
-        (lambda r: r.relative_angle * DEG, "relative angle (deg)"),
-        (lambda r: cv(r.friction, "force"), f"friction force ({unit('force')})"),
-    ]
-    return history_panels(results, panels, title=title, tmax=tmax, ylims=ylims,
+    return history_panels(results, fig2_panels(), title=title, tmax=tmax, ylims=ylims,
                           style_by=style_by, height_per_panel=1.45)
+
+
+def fig2_panels() -> list[tuple]:
+    """The three panels of :func:`fig2`: ``(getter, ylabel)``."""
+    return [(lambda r: r.upper_lateral_rate * DEG, "upper lateral rate\n$(q_1^2+r_1^2)^{1/2}$ (deg/s)"),
+            (lambda r: r.relative_angle * DEG, "relative angle (deg)"),
+            (lambda r: cv(r.friction, "force"), f"friction force ({unit('force')})")]
 
 
 def common_limits(*figs_results: Sequence, getters: Sequence) -> list[tuple[float, float]]:

@@ -16,10 +16,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..inputs import units as _units
-from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fmt, label_of, legend_below,  # noqa: F401
-                    mark_release_times, mark_x, session_units, show, style_of, unit)
+from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fig2_panels, fmt, label_of,  # noqa: F401
+                         legend_below, mark_release_times, mark_x, session_units, show, style_of,
+                         unit)
 
-__all__ = ["lines", "lines_panels", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
+__all__ = ["fig2_columns", "lines", "lines_panels", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
            "explorer", "reference_panels", "relative_spread", "max_deviation", "conservation",
            "scatter"]
 
@@ -27,7 +28,7 @@ __all__ = ["lines", "lines_panels", "heatmap", "scatter_circle", "pitch_inertia"
 def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
           title: str | None = None, styles: Mapping[str, dict] | None = None,
           hlines: Mapping[str, float] | None = None, vlines: Mapping[str, float] | None = None,
-          logy: bool = False, ylim=None, xlim=None, size=(WIDTH, 3.2), markers: bool = False,
+          logy: bool = False, ylim=None, xlim=None, size=(WIDTH, 2.9), markers: bool = False,
           ax_fig: tuple | None = None) -> Figure:
     """Several curves y(x) on one axis; ``hlines``/``vlines`` are labelled references
     (vertical ones labelled above the axes); the legend sits below the axes."""
@@ -62,9 +63,36 @@ def lines(x, ys: Mapping[str, np.ndarray], *, xlabel: str, ylabel: str,
     return fig
 
 
+def fig2_columns(runs: Mapping[str, Sequence], *, tmax: float | None = None,
+                 ylims: Sequence | None = None) -> Figure:
+    """The paper's Fig. 2 (the panels of :func:`fig2`) for several models side by side:
+    a column per model (``{model: results}``), the same scales, the cases styled alike in
+    every column and named once in the legend below; dotted verticals: the releases."""
+    panels = fig2_panels()
+    fig = Figure(figsize=(WIDTH, 1.25 * len(panels) + 0.9), layout="constrained")
+    axs = np.atleast_2d(fig.subplots(len(panels), len(runs), sharex=True, sharey="row",
+                                     squeeze=False))
+    for c, (model, results) in enumerate(runs.items()):
+        for i, res in enumerate(results):
+            st = style_of(res, "case", i)
+            for k, (get, _) in enumerate(panels):
+                axs[k, c].plot(res.t, get(res), label=res.vehicle.name, **st)
+                mark_release_times(axs[k, c], res, st if len(results) > 1 else None)
+        axs[0, c].set_title(f"model {model}")
+        axs[-1, c].set_xlabel("time t (s)")
+    for k, (_, ylabel) in enumerate(panels):
+        axs[k, 0].set_ylabel(ylabel)
+        if ylims is not None and ylims[k] is not None:
+            axs[k, 0].set_ylim(*ylims[k])
+    if tmax is not None:
+        axs[-1, 0].set_xlim(0.0, tmax)
+    legend_below(fig, axs[0, :1])
+    return fig
+
+
 def lines_panels(panels: Sequence[tuple], *, xlabel: str,
                  styles: Mapping[str, dict] | None = None,
-                 vlines: Mapping[str, float] | None = None, height: float = 1.9) -> Figure:
+                 vlines: Mapping[str, float] | None = None, height: float = 1.35) -> Figure:
     """Panels of :func:`lines` sharing the x axis, one legend below them; each panel is
     ``({label: y or (x, y)}, ylabel)``; ``vlines`` labelled above the top panel."""
     n = len(panels)
@@ -158,7 +186,7 @@ def heatmap_pair(x, y, z_left, z_right, *, xlabel: str, ylabel: str, zlabels: tu
                  points: Mapping[str, tuple] | None = None) -> Figure:
     """Two colour maps side by side over the same grid; optional contour lines
     of a third field ``contour_z`` drawn on both."""
-    fig = Figure(figsize=(WIDTH, 3.9), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.5), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
     for ax, z, zl in zip(axs, (z_left, z_right), zlabels):
         z = np.asarray(z, dtype=float)
@@ -319,7 +347,7 @@ def conservation(results: Sequence, labels: Sequence[str]) -> Figure:
     """Energy bookkeeping and angular momentum of results that track them:
     kinetic energy E and E + friction work W (relative to E(0)), and the
     change of the angular-momentum vector |H(t) - H(0)| / |H(0)|."""
-    fig = Figure(figsize=(WIDTH, 4.6), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 4.0), layout="constrained")
     axs = fig.subplots(3, 1, sharex=True)
     e_unit = unit("energy")
     for i, (res, lab) in enumerate(zip(results, labels)):
@@ -345,7 +373,7 @@ def scatter(x, y, c, *, xlabel: str, ylabel: str, clabel: str,
             overlay: Mapping[str, tuple] | None = None,
             vlines: Mapping[str, float] | None = None) -> Figure:
     """Points (x, y) coloured by ``c``, with optional labelled curves ``{label: (x, y)}``."""
-    fig = Figure(figsize=(WIDTH, 3.6), layout="constrained")
+    fig = Figure(figsize=(WIDTH, 3.2), layout="constrained")
     ax = fig.subplots()
     sc = ax.scatter(np.asarray(x), np.asarray(y), c=np.asarray(c), s=5, cmap="viridis",
                     alpha=0.8, linewidths=0)
