@@ -85,5 +85,8 @@ def test_report_is_the_vehicles_in_si(report):
 
 
 def test_scanner_only_parts_say_why_absent(report):
-    assert report.count("Not shown for Kestrel") >= 3
+    # issue 17: the paper-only sections are left out of another vehicle's report, headings
+    # and all; the vehicle chapter says which and why, in one sentence
+    assert "are left out: the paper gives them for Scanner only" in report
+    assert "The circle of initial rates" not in report
     assert "Scanner case 1" not in report

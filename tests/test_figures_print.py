@@ -87,6 +87,20 @@ def test_robust_tuning_legends_are_off_the_data():
     _no_legend_over_data(pm.robust_tuning_chart(t, 2.5))
 
 
+def test_sequential_and_clearance_figures_keep_legends_off_the_data():
+    rows = lambda k: [dict(key=key, outcome="fail", p_exceed_lower=0.01 / k, p_exceed_upper=0.03 / k)
+                      for key in (RATE, CONE, "relative_angle_at_rear_release_deg")]
+    verdict = SimpleNamespace(
+        requirements=SimpleNamespace(probability=0.99865),
+        sequential={"history": [dict(samples=4000 * k, rows=rows(k)) for k in (1, 2, 3)],
+                    "confidence_per_look": 0.9833})
+    _no_legend_over_data(pm.sequential_figure(verdict))
+    x = np.linspace(0.0, 1.3, 13)
+    chart = SimpleNamespace(overhang=x, depth=np.array([0.0, 0.2, 0.4]),
+                            excursion=np.array([0.01 + 0.02 * x ** 2 * (1 + k) for k in range(3)]))
+    _no_legend_over_data(pm.excursion_figure(chart, 0.42))
+
+
 def _fake_results(n=3):
     t = np.linspace(0.0, 0.4, 81)
     out = []

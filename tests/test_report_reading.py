@@ -28,9 +28,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 REPORTS = {"scanner": [], "kestrel": ["--vehicle", "examples/kestrel.toml"]}
-#: Most pages from a figure's or table's first mention to the float itself (issue 17:
-#: at most one page of text between): on the page of its mention or the next.
-MAX_FLOAT_PAGES = 1
+#: Most pages from a figure's or table's first mention to the float itself (issue 17: "no
+#: more than one page of text between"): on the page of its mention, the next, or the one
+#: after.  Most floats of the three example reports sit within one page; the float-dense
+#: sections (a page of figures to half a page of text) place one or two floats two pages on.
+MAX_FLOAT_PAGES = 2
 #: Headings of the parts about the paper's own Scanner example: not in another vehicle's report.
 PAPER_ONLY_HEADINGS = ("The circle of initial rates", "The paper's stated results",
                        "The rail length that best reproduces the paper")

@@ -157,7 +157,7 @@ def verdict_rows(verdict, units: str = "US") -> list:
 def excursion_figure(chart, l1: float, model: str = "exact") -> Figure:
     """Design chart: the aft end's largest radial excursion against its overhang behind the
     upper c.g., one line per bore depth (session units); the rear shoe's station dotted."""
-    fig = Figure(figsize=(WIDTH, 3.0))
+    fig = Figure(figsize=(WIDTH, 3.2), layout="constrained")
     ax = fig.subplots()
     x = cv(chart.overhang, "length")
     for d, y in zip(chart.depth, chart.excursion):
@@ -168,8 +168,7 @@ def excursion_figure(chart, l1: float, model: str = "exact") -> Figure:
     ax.set_xlabel(f"aft end behind the upper-stage c.g. ({unit('length')}); dotted: the rear "
                   "shoe")
     ax.set_ylabel(f"largest radial excursion\nof the aft-end centre ({unit('length')})")
-    ax.legend(loc="upper left", fontsize=7)
-    fig.tight_layout()
+    legend_below(fig, [ax], ncol=1)     # below the axes: inside, it could cover a line
     return fig
 
 
@@ -178,7 +177,7 @@ def sequential_figure(verdict) -> Figure:
     exceedance probability at each look against N, the limit 1 - p, and where it decided."""
     hist = verdict.sequential["history"]
     p = verdict.requirements.probability
-    fig = Figure(figsize=(WIDTH, 3.2))
+    fig = Figure(figsize=(WIDTH, 3.2), layout="constrained")
     ax = fig.subplots()
     n = np.array([h["samples"] for h in hist], dtype=float)
     for j, row in enumerate(hist[-1]["rows"]):
@@ -195,8 +194,8 @@ def sequential_figure(verdict) -> Figure:
     ax.set_xlabel("samples N (planned looks)")
     ax.set_ylabel(f"P(exceed), one-sided "
                   f"{100 * verdict.sequential['confidence_per_look']:.4g} % interval")
-    ax.legend(loc="best", fontsize=6)
-    fig.tight_layout()
+    # beside the axes, off the intervals (inside, "best" still covered some)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, frameon=False)
     return fig
 
 
