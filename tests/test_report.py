@@ -96,8 +96,8 @@ def test_pdf_is_a4_with_figures_and_tables(report):
     assert figs and figs == list(range(1, len(figs) + 1)), f"figure numbers {figs}"
     assert tabs and tabs == list(range(1, len(tabs) + 1)), f"table numbers {tabs}"
     assert len(figs) >= 15 and len(tabs) >= 10
-    assert "Fig. 2 drawn for Scanner with model longren" in _squash(text)
-    assert "Fig. 2 drawn for Scanner with model exact" in _squash(text)
+    # issue 17: one figure, a column per model (side by side on the same scales)
+    assert "Fig. 2 drawn for Scanner, a column per model (longren, exact" in _squash(text)
 
 
 def test_references_resolved_and_boundary_results_flagged(report):
@@ -113,7 +113,7 @@ def test_references_resolved_and_boundary_results_flagged(report):
     # wrap, and -layout interleaves wrapped cells of neighbouring columns)
     plain = _squash(subprocess.run([_tool("pdftotext"), str(PDF), "-"], capture_output=True,
                                    text=True, check=True).stdout)
-    assert re.search(r"0\.13 ± 0\.005 [0-9.]+ \((yes|no)\)", plain)
+    assert re.search(r"0\.13 ± 0\.005 (?:s )?[0-9.]+ \((yes|no)\)", plain)
 
 
 def test_code_hidden_and_no_local_paths(report):
