@@ -79,7 +79,7 @@ REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 # rebuilds it instead of "nothing to do".
 VEHICLE_STAMP := .build/report/$(REPORT_SLUG)-study.vehicle
 REPORT_SOURCES := $(sort $(wildcard notebooks/0*.ipynb) $(shell find stagesep_core -type f -not -path "*/__pycache__/*") \
-	reports/build_report.py reports/summary.py reports/run_notebook.py reports/report_safety.py reports/latex_tables.py \
+	$(wildcard reports/*.py) \
 	$(wildcard examples/*.toml) $(wildcard reports/templates/*/*)) $(VEHICLE_STAMP)
 # The report names its commit: rebuild when HEAD moves.
 GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \

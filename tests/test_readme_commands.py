@@ -17,6 +17,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "reports"))
 import build_report  # noqa: E402
+import report_merge  # noqa: E402
 
 
 def _quick_start() -> list[str]:
@@ -30,7 +31,7 @@ def _appendix() -> list[str]:
 
     cmds = []
     for vehicle in (None, "examples/kestrel.toml"):     # the rerun example fits each vehicle
-        text = build_report._appendix([], 7, "c", "d", load_study(vehicle))
+        text = report_merge.appendix([], 7, "c", "d", load_study(vehicle))
         cmds += re.findall(r"`(\.venv/bin/python [^`]+)`", text)
     return cmds
 
