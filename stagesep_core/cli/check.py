@@ -11,7 +11,7 @@ import json
 from ..studies.requirements import load_requirements
 from ..studies.verdict import check
 from ..studies.dispersions import vehicle_dispersions
-from .dispersion_flags import dispersions_of
+from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
                      check_run_options, executor_for, output_units, vehicle_from_args)
 
@@ -97,10 +97,7 @@ def register(sub) -> None:
                    help="largest N of --samples auto (default 100000)")
     p.add_argument("--seed", type=int, default=1, metavar="S",
                    help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
-    p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: the vehicle file's [dispersions], else "
-                        "<stem>-dispersions.toml beside it, else those of "
-                        "stagesep montecarlo --help)")
+    add_dispersions_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_check)

@@ -10,7 +10,7 @@ import json
 
 from ..studies.contributions import sobol_indices, tail_drivers
 from ..studies.montecarlo import monte_carlo
-from .dispersion_flags import dispersions_of
+from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
@@ -74,10 +74,7 @@ def register(sub) -> None:
     p.add_argument("--probability", type=float, default=0.99865, metavar="P",
                    help="the tail is the worst 1 - P (default 0.99865)")
     p.add_argument("--seed", type=int, default=1, metavar="S", help="seed (default 1)")
-    p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="dispersions (default: the vehicle file's [dispersions], else "
-                        "<stem>-dispersions.toml beside it, else those of "
-                        "stagesep montecarlo --help)")
+    add_dispersions_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_contributions)

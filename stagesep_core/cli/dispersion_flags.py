@@ -17,7 +17,7 @@ from ..inputs.vehicle import InputError
 from ..studies.dispersions import default_dispersions, vehicle_dispersions
 from .common import VEHICLE_FLAGS, flag_value, study_units
 
-__all__ = ["centre_on_flags", "dispersions_of"]
+__all__ = ["add_dispersions_option", "centre_on_flags", "dispersions_of"]
 
 
 def dispersions_of(args, vehicle) -> dict:
@@ -62,3 +62,10 @@ def centre_on_flags(args, dispersions: dict, defaults: bool) -> dict:
                              f"{p.name} (uniform {d.low:g}-{d.high:g} about {p.default:g})")
         out[p.name] = dataclasses.replace(d, low=low, high=high)
     return out
+
+
+def add_dispersions_option(p, defaults: str = "those of stagesep montecarlo --help") -> None:
+    """``--dispersions FILE.toml`` with the precedence :func:`dispersions_of` applies."""
+    p.add_argument("--dispersions", metavar="FILE.toml",
+                   help="dispersions (default: the vehicle file's [dispersions], else "
+                        f"<stem>-dispersions.toml beside it, else {defaults})")

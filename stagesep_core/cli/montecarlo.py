@@ -9,7 +9,7 @@ from ..atomicio import atomic_open, check_distinct, json_safe
 from ..studies.montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           monte_carlo)
 from ..runs.result import HEADLINE_UNITS
-from .dispersion_flags import dispersions_of
+from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (add_run_options, output_units, add_vehicle_arguments, check_output_path,
                      check_run_options, executor_for, failure_counts, batch_model_help,
                      vehicle_from_args)
@@ -83,9 +83,7 @@ def register(sub) -> None:
     mc.add_argument("--samples", type=int, required=True, metavar="N", help="number of samples")
     mc.add_argument("--seed", type=int, required=True, metavar="S",
                     help="seed; sample k draws from numpy.random.default_rng([S, k])")
-    mc.add_argument("--dispersions", metavar="FILE.toml",
-                    help="dispersions (default: the vehicle file's [dispersions], else "
-                         "<stem>-dispersions.toml beside it, else those below)")
+    add_dispersions_option(mc, defaults="those below")
     mc.add_argument("--out", metavar="FILE.csv", required=True,
                     help="one row per sample (written atomically)")
     mc.add_argument("--coning-limit", type=float, default=None, metavar="DEG",
