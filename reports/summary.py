@@ -22,6 +22,12 @@ MODELS_TEXT = (
     "scanned copy restored); `exact`, two rigid bodies from first principles, rails enforced "
     "exactly, Coulomb friction at each shoe (the default everywhere); `corrected`, the reduced "
     "equations repaired where `exact` shows them wrong.")
+#: The same, for a study the reduced models cannot take (a separation system).
+EXACT_ONLY_TEXT = (
+    "`exact`, two rigid bodies from first principles, rails enforced exactly, Coulomb friction "
+    "at each shoe, with {name}'s springs and thrust; the paper's reduced equations (`longren`, "
+    "and `corrected`, their repaired form) have no forces between the stages but the shoes', "
+    "so they are left out of this study.")
 
 
 def _span(values) -> tuple[float, float]:
@@ -296,10 +302,14 @@ def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str
         f"**Verdict: none**: no requirements file for {name}, so nothing is judged; give "
         f"one with {requirements_how or '`make report REQUIREMENTS=FILE.toml`'} "
         "(format: `docs/verdicts.md`).\n")
+    reduced = "longren" in f["phase2"]["headline"]      # the models the notebooks ran
+    models = (f"**Three models** of the same event: {MODELS_TEXT}" if reduced
+              else f"**The model**: {EXACT_ONLY_TEXT.format(name=name)}")
     return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
-            "upper stage turning and how far is it coned; can Longren's printed equations "
-            "predict it; does the separation meet its requirements?\n\n"
-            f"**Three models** of the same event: {MODELS_TEXT}\n\n"
+            "upper stage turning and how far is it coned; "
+            + ("can Longren's printed equations predict it; " if reduced else "")
+            + "does the separation meet its requirements?\n\n"
+            f"{models}\n\n"
             f"**Findings** ({_case_statement(f, x)}, {travel_text}; all of them"
             + (", with the paper's own numbers," if x["phys"].get("paper") else "")
             + f" in the Conclusions):\n\n{items}\n\n"
