@@ -179,7 +179,9 @@ def test_debug_shows_the_traceback(files):
 
 
 @pytest.mark.slow          # a subprocess: CI
-def test_full_disk_is_one_line_and_no_file(files):
+def test_full_disk_is_one_line_and_no_file(files, warm_engine):
+    # warm_engine: in a fresh checkout the subprocess would otherwise compile the batch engine
+    # (a minute or more beside a busy xdist worker) inside this test's 120 s
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full")
     proc = _cli(["sweep", "--spin", "20,30", "--out", "/dev/full", "--no-progress"], files)
