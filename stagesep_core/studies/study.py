@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import ast
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,7 +32,7 @@ from ..inputs.vehicle import DEFAULT_PHASE1_TRAVEL_FT, SCANNER_CASES, InputError
 from ..inputs.vehicle_io import load_vehicle
 
 __all__ = ["ParameterError", "Study", "setup", "check_parameters", "load_study", "find_file",
-           "best_in_scan", "slug", "RULES", "OVERRIDES", "PAPER_RELEASE_INTERVAL_S"]
+           "best_in_scan", "RULES", "OVERRIDES", "PAPER_RELEASE_INTERVAL_S"]
 
 ROOT = Path(__file__).resolve().parents[2]   # the repository (stagesep_core/studies/study.py)
 
@@ -212,12 +211,6 @@ def check_parameters(ns: dict) -> dict:
 # ---------------------------------------------------------------------------
 # the study's vehicle
 # ---------------------------------------------------------------------------
-def slug(text: str) -> str:
-    """``"examples/Kestrel 2.toml"`` -> ``"kestrel-2"`` (file stem, lower case, dashes)."""
-    stem = Path(str(text)).stem if str(text).endswith(".toml") else str(text)
-    return re.sub(r"[^a-z0-9]+", "-", stem.lower()).strip("-") or "vehicle"
-
-
 def shown_path(path) -> str:
     """The path as the report shows it: relative to the project, else the file name."""
     return _shown_path(Path(path))
@@ -270,10 +263,6 @@ class Study:
     def base(self) -> Vehicle:
         """The first case's vehicle."""
         return next(iter(self.cases.values()))
-
-    @property
-    def slug(self) -> str:
-        return "scanner" if self.is_scanner else slug(self.source)
 
     @property
     def what(self) -> str:
