@@ -61,6 +61,7 @@ __all__ = [
     "headline",
     "headline_unit",
     "mark_x",
+    "mark_x_stacked",
 ]
 
 #: degrees per radian (unit conversion only)
@@ -444,6 +445,14 @@ def mark_x(ax, marks: Mapping[str, float] | None) -> None:
                     xytext=(0, 2 + 9 * level), textcoords="offset points", fontsize=7.5,
                     ha="center", va="bottom", color="0.2", annotation_clip=False)
         last = xv
+
+
+def mark_x_stacked(axs, marks: Mapping[str, float] | None) -> None:
+    """:func:`mark_x` on the top axes of a stack sharing x, the same lines unlabelled below."""
+    mark_x(axs[0], marks)
+    for ax in axs[1:]:
+        for xv in (marks or {}).values():
+            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
 
 
 def legend_below(fig, axs, ncol: int = 3) -> None:

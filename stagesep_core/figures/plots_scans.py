@@ -17,8 +17,8 @@ from matplotlib.figure import Figure
 
 from ..inputs import units as _units
 from .plots_base import (CASE_STYLE, DEG, WIDTH, cv, fig2, fig2_panels, fmt, label_of,  # noqa: F401
-                         legend_below, mark_release_times, mark_x, session_units, show, style_of,
-                         unit)
+                         legend_below, mark_release_times, mark_x, mark_x_stacked, session_units,
+                         show, style_of, unit)
 
 __all__ = ["fig2_columns", "lines", "lines_panels", "heatmap", "scatter_circle", "pitch_inertia", "heatmap_pair", "stacked",
            "explorer", "reference_panels", "relative_spread", "max_deviation", "conservation",
@@ -226,10 +226,7 @@ def stacked(x, panels: Sequence[tuple], *, xlabel: str,
             ax.legend(loc="best", fontsize=7)
     for ax in axs:
         ax.set_xlim(x[0], x[-1])
-    mark_x(axs[0], vlines)
-    for ax in axs[1:]:
-        for xv in (vlines or {}).values():
-            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+    mark_x_stacked(axs, vlines)
     axs[-1].set_xlabel(xlabel)
     return fig
 
@@ -322,10 +319,7 @@ def reference_panels(x, panels: Sequence[Mapping], *, xlabel: str,
             ax.set_yscale("log")
         ax.set_ylabel(panel["ylabel"])
         ax.set_xlim(x[0], x[-1])
-    mark_x(axs[0], vlines)
-    for ax in axs[1:]:
-        for xv in (vlines or {}).values():
-            ax.axvline(xv, color="0.3", lw=0.9, ls=":")
+    mark_x_stacked(axs, vlines)
     axs[-1].set_xlabel(xlabel)
     legend_below(fig, axs, ncol=4)
     return fig
