@@ -28,9 +28,11 @@ def left_out(caption: str, reason: str, label: str | None = None) -> None:
     label : str, optional
         The figure's label, so references to it still resolve.
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig = plt.figure(figsize=(6.4, 0.9))
+    # a Figure, as every other figure of the workbook, not pyplot's: JupyterLab's inline
+    # backend would show a pyplot figure again at the cell's end ("<Figure ... with 0 Axes>")
+    fig = Figure(figsize=(6.4, 0.9))
     fig.text(0.5, 0.5, "\n".join(textwrap.wrap(f"left out: {reason}", 90)[:3]),
              ha="center", va="center", fontsize=8, color="0.3", usetex=False,
              parse_math=False)
