@@ -78,6 +78,7 @@ class InputError(ValueError):
 SLUG_KG = 14.593902937206364   # kg per slug (NIST SP 811)
 FT_M = 0.3048                  # m per ft (exact, international foot)
 SLUGFT2_KGM2 = SLUG_KG * FT_M ** 2
+LBF_PER_FT_N_M = 4.4482216152605 / FT_M     # N/m per lb/ft (and N s/m per lb s/ft)
 
 
 @dataclass(frozen=True)
@@ -246,6 +247,21 @@ PARAMETERS: tuple = tuple(
                   "rail point of the rear shoe at t = 0, forward of the lower-stage c.g."),
         Parameter("guide.phase1_travel", "phase1_travel", "ft", "m", FT_M, 0.0, 100.0, 5.3,
                   "sliding travel until the front shoes come free (not in the paper)"),
+        # issue 27: compliant shoes (penalty contact with a circular dead band); without
+        # shoe_stiffness the shoes are rigid and the other three keys are an input error
+        Parameter("guide.shoe_stiffness", "shoe_stiffness", "lb/ft", "N/m", LBF_PER_FT_N_M,
+                  0.0, 1e12, None, "contact stiffness of each guide shoe in its rail (series "
+                  "stiffness of shoe, rail and structure; not given: rigid shoes)",
+                  low_open=True, required=False, nullable=True),
+        Parameter("guide.shoe_free_play", "shoe_free_play", "ft", "m", FT_M, 0.0, 1.0, 0.0,
+                  "radius of each shoe's circular dead band (diametral clearance 2x)",
+                  required=False),
+        Parameter("guide.shoe_damping", "shoe_damping", "lb s/ft", "N s/m", LBF_PER_FT_N_M,
+                  0.0, 1e9, 0.0, "contact damping c_d of each shoe (or shoe_damping_ratio)",
+                  required=False),
+        Parameter("guide.shoe_damping_ratio", "shoe_damping_ratio", "-", "-", 1.0, 0.0, 10.0,
+                  0.0, "contact damping ratio: c_d = 2 ratio (k m12)^1/2 (or shoe_damping)",
+                  required=False),
         # Table 1: p0 = 29.8 rad/s, dx0 (printed "Δẋ_3") = 20 ft/s, u1 = 7433 ft/s, mu = 0.1;
         # q0, r0: case 1 of Eq. (63)
         Parameter("conditions.spin", "spin", "rad/s", "rad/s", 1.0, 0.0, 500.0, 29.8,
@@ -467,8 +483,25 @@ def _stage_rules(g: str) -> list:
     ]
 
 
+def _shoe_rules():
+    """Issue 27: free play and damping belong to compliant shoes (shoe_stiffness given);
+    one of shoe_damping and shoe_damping_ratio."""
+    def stiff(c):
+        return np.isfinite(np.asarray(c.get("guide.shoe_stiffness", np.nan), dtype=float))
+
+    rules = [(f"guide.{f}", (f"guide.{f}",),
+              lambda c, f=f: (np.asarray(c[f"guide.{f}"]) == 0.0) | stiff(c),
+              lambda c: "needs guide.shoe_stiffness (free play and damping belong to "
+                        "compliant shoes; rigid shoes have neither)")
+             for f in ("shoe_free_play", "shoe_damping", "shoe_damping_ratio")]
+    both = ("guide.shoe_damping", "guide.shoe_damping_ratio")
+    return rules + [("guide.shoe_damping_ratio", both,
+                     lambda c: (np.asarray(c[both[0]]) == 0.0) | (np.asarray(c[both[1]]) == 0.0),
+                     lambda c: "give shoe_damping or shoe_damping_ratio, not both")]
+
+
 #: Rules between parameters: (reported name, names used, ok(cols), message(cols)).
-CROSS_RULES = _stage_rules("upper") + _stage_rules("lower")
+CROSS_RULES = _stage_rules("upper") + _stage_rules("lower") + _shoe_rules()
 
 
 def check_cross(values: dict, groups=("upper", "lower"), label_prefix: dict | None = None) -> None:

@@ -164,15 +164,35 @@ class GuideGeometry:
     phase1_travel : float
         Sliding travel until the front shoes come free, ft (>= 0).  The paper
         does not give it; see :data:`DEFAULT_PHASE1_TRAVEL_FT`.
+    shoe_stiffness : float or None
+        Contact stiffness of each shoe, lb/ft (None: rigid shoes; issue 27, docs/shoes.md).
+    shoe_free_play : float
+        Radius δ of each shoe's circular dead band, ft (needs ``shoe_stiffness``).
+    shoe_damping, shoe_damping_ratio : float
+        Contact damping c_d, lb s/ft, or its ratio ζ (c_d = 2ζ√(k m12)); at most one.
     """
 
     l1: float
     shoe_spacing: float
     l30: float
     phase1_travel: float
+    # issue 27: compliant shoes (None: rigid, as the paper)
+    shoe_stiffness: float | None = None
+    shoe_free_play: float = 0.0
+    shoe_damping: float = 0.0
+    shoe_damping_ratio: float = 0.0
 
     def __post_init__(self):
         _checked(self, "guide")
+        values = {f"guide.{f}": getattr(self, f) for f in _reg.GROUPS["guide"]}
+        values["guide.shoe_stiffness"] = (math.nan if self.shoe_stiffness is None
+                                          else self.shoe_stiffness)
+        _reg.check_cross(values, groups=("guide",))      # issue 27: the shoes' keys
+
+    @property
+    def compliant(self) -> bool:
+        """Whether the shoes are compliant (issue 27): ``shoe_stiffness`` is given."""
+        return self.shoe_stiffness is not None
 
     @property
     def l2(self) -> float:

@@ -76,6 +76,13 @@ PARAM_SOURCES = PARAM_SOURCES + (
     for g in ("lower", "upper")
     for f in THRUST_FIELDS + tuple(f"t{j}" for j in range(_MAX_POINTS))
     + tuple(f"f{j}" for j in range(_MAX_POINTS)))
+# compliant guide shoes (issue 27), appended: NaN stiffness = rigid shoes
+PARAM_SOURCES = PARAM_SOURCES + (
+    ("shoe_stiffness", "guide.shoe_stiffness"),
+    ("shoe_free_play", "guide.shoe_free_play"),
+    ("shoe_damping", "guide.shoe_damping"),
+    ("shoe_damping_ratio", "guide.shoe_damping_ratio"),
+)
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
 (M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
  L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0,
@@ -88,7 +95,9 @@ THRUST_STRIDE = len(THRUST_FIELDS) + 2 * _MAX_POINTS
 LOWER_THRUST0 = SPRING0 + SPRING_STRIDE * _MAX_SPRINGS
 UPPER_THRUST0 = LOWER_THRUST0 + THRUST_STRIDE
 THRUST_T, THRUST_F = len(THRUST_FIELDS), len(THRUST_FIELDS) + _MAX_POINTS
-assert UPPER_THRUST0 + THRUST_STRIDE == len(PARAM_NAMES)
+SHOE_K, SHOE_DELTA, SHOE_CD, SHOE_ZETA = range(UPPER_THRUST0 + THRUST_STRIDE,
+                                              UPPER_THRUST0 + THRUST_STRIDE + 4)
+assert SHOE_ZETA + 1 == len(PARAM_NAMES)
 
 
 def _separation_slot(vehicle, slot: str) -> float:

@@ -45,3 +45,10 @@ class Phase:
     #: events where the right-hand side jumps or kinks (a spring's end of stroke, a thrust
     #: table's knots): the integration restarts there, each at most once
     kinks: tuple = ()
+    #: events (falling) where a contact switches (issue 27: a compliant shoe's mode): the
+    #: integration restarts there every time, from ``switch(t, y, fired)`` (the indices of
+    #: the switches that fired), which flips the modes
+    switches: tuple = ()
+    switch: Callable | None = None
+    #: largest spacing of the stored samples in this phase, s (None: the driver's)
+    sample_step: float | None = None

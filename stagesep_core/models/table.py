@@ -26,7 +26,7 @@ from ..inputs.parameters import InputError
 from ..inputs.statuses import distrust
 from .batch_exact import exact_model
 from .batch_reduced import corrected_model
-from .exact_case import ExactPhases
+from .exact_compliant_case import exact_phases
 from .params import params_batch
 from .reduced_case import ReducedPhases
 
@@ -67,7 +67,7 @@ class ModelEntry:
 #: Every model, in the order the CLI lists them.
 MODEL_TABLE = (
     ModelEntry("exact", "two rigid bodies by Kane's method, rails enforced exactly",
-               ExactPhases, exact_model, represents=frozenset({ATTITUDES})),
+               exact_phases, exact_model, represents=frozenset({ATTITUDES})),
     ModelEntry("longren", "Longren's reduced equations as printed", partial(ReducedPhases, printed=True),
                None),
     ModelEntry("corrected", "the reduced equations repaired to agree with exact",

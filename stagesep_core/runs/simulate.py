@@ -49,17 +49,21 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
     """solve_ivp restarted at each kink of ``phase.kinks`` (each fires once): the
     pieces' dense outputs joined into one callable, the last piece's solution, and the
     restart times (the pieces' joints)."""
-    kinks = list(phase.kinks)
+    kinks, switches = list(phase.kinks), list(phase.switches)
     pieces = []
     while True:
         sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
-                        events=(events + kinks) or None, dense_output=True)
+                        events=(events + kinks + switches) or None, dense_output=True)
         pieces.append(sol)
         main = any(len(sol.t_events[i]) for i in range(len(events)))
         fired = [k for i, k in enumerate(kinks) if len(sol.t_events[len(events) + i])]
-        if sol.status != 1 or main or not fired:
+        flips = [i for i in range(len(switches))
+                 if len(sol.t_events[len(events) + len(kinks) + i])]
+        if sol.status != 1 or main or not (fired or flips):
             break
         t0, y0 = sol.t[-1], sol.y[:, -1]
+        if flips:                      # a contact switched: the model flips its mode
+            y0 = phase.switch(t0, y0, flips)
         kinks = [k for k in kinks if k not in fired]
     if len(pieces) == 1:
         return sol, sol.sol, np.empty(0)
@@ -69,14 +73,17 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
     def dense(ts):
         ts = np.atleast_1d(ts)
         which = np.minimum(np.searchsorted(ends, ts), len(fns) - 1)
-        return np.column_stack([fns[w](t) for w, t in zip(which, ts)])
+        out = np.empty((len(y0), len(ts)))
+        for w in np.unique(which):     # each piece evaluates its own samples at once
+            out[:, which == w] = fns[w](ts[which == w])
+        return out
     return sol, dense, ends[:-1]
 
 
 def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     events = [e for e in (phase.release, phase.stall) if e is not None]
     joints = np.empty(0)
-    if phase.kinks:
+    if phase.kinks or phase.switches:
         sol, dense, joints = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
         sol.sol = dense
         sol.t_events = sol.t_events[:len(events)]
@@ -94,6 +101,8 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
             "friction stopped the sliding before the shoes came free", phase=phase.number)
     if phase.release is not None and not released:
         raise RuntimeError(f"phase {phase.number} did not end by t = {t_end:g} s")
+    if phase.sample_step is not None:
+        max_output_step = min(max_output_step, phase.sample_step)
     n = max(2, int(np.ceil((t1 - t0) / max_output_step)) + 1)
     ts = np.linspace(t0, t1, n)
     joints = joints[(joints > t0) & (joints < t1)]
