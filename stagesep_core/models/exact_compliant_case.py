@@ -26,8 +26,8 @@ from .exact_compliant import (BETA, COMPLIANT_SIZE, CW_C, CW_ELASTIC, CW_FRICTIO
                               switch_value)
 from .exact_free import FREE_SIZE, circle_max_distance
 from .exact_model import OUT_NAMES, ExactModel
-from .params import (AFT_END, AFT_RADIUS, IXX2, IXY2, IXZ2, IYY2, IYZ2, IZZ2, L1, L30,
-                     LOWER_THRUST0, M1, M2, N_SPRINGS, SEP_ON, SHOE_K, THRUST_T, TRAVEL,
+from .params import (AFT_END, AFT_RADIUS, IXX2, IXY2, IXZ2, IYY1, IYY2, IYZ2, IZZ1, IZZ2, L1, L30,
+                     LOWER_THRUST0, M1, M2, N_SPRINGS, SEP_ON, SHOE_K, SPACING, THRUST_T, TRAVEL,
                      UPPER_THRUST0)
 from .phases import Phase, event
 from .separation_forces import spring_end, spring_extension, springs_work
@@ -135,10 +135,16 @@ class CompliantPhases:
         self.rigid = ExactModel(vehicle)          # free flight and its outputs
         self.prm = self.rigid.prm
         P = self.prm
-        m12 = P[M1] * P[M2] / (P[M1] + P[M2])
-        # a contact lasts about π (m/k)^½ with m below m12 (the stages also turn): 40
-        # samples a half period of m12 catch an impact's peak to the parabola's accuracy
-        self.sample_step = math.pi * math.sqrt(m12 / P[SHOE_K]) / 40.0
+        # The contact's time scale τ = (m/k)^½, m a lower bound of a shoe's effective
+        # lateral mass (both stages translate and turn about their c.g.s).  A contact lasts
+        # about π τ: 40 samples a half period catch an impact's peak to the parabola's
+        # accuracy; steps of τ/4 cannot straddle a switching function's excursion.
+        arm1 = max(P[L1], abs(P[L1] - P[SPACING]))
+        arm2 = P[L30] + P[SPACING] + P[TRAVEL]
+        m_eff = 1.0 / (1.0 / P[M1] + 1.0 / P[M2] + arm1 * arm1 / min(P[IYY1], P[IZZ1])
+                       + arm2 * arm2 / min(P[IYY2], P[IZZ2]))
+        tau = math.sqrt(m_eff / P[SHOE_K])
+        self.sample_step, self.max_step = math.pi * tau / 40.0, 0.25 * tau
 
     def initial_state(self):
         """t = 0: the shoes preloaded with the rigid forces (:func:`preload_state`)."""
@@ -162,7 +168,8 @@ class CompliantPhases:
                      release=event(lambda t, y: release(t, y, P), True, 1.0),
                      stall=event(lambda t, y: y[DS], True, -1.0),
                      kinks=tuple(event(f, True, 0.0) for f in self._kinks(number)),
-                     switches=switches, switch=self.switch, sample_step=self.sample_step)
+                     switches=switches, switch=self.switch, sample_step=self.sample_step,
+                     max_step=self.max_step)
 
     def phase1(self) -> Phase:
         return self._phase(1, "all shoes on the rails (compliant)", front_station_gap, 2)

@@ -52,3 +52,6 @@ class Phase:
     switch: Callable | None = None
     #: largest spacing of the stored samples in this phase, s (None: the driver's)
     sample_step: float | None = None
+    #: largest integration step, s (None: unbounded): a contact's switching function may
+    #: leave 0 and come back within a short excursion, which a longer step would not see
+    max_step: float | None = None

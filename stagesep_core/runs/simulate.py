@@ -50,10 +50,12 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
     pieces' dense outputs joined into one callable, the last piece's solution, and the
     restart times (the pieces' joints)."""
     kinks, switches = list(phase.kinks), list(phase.switches)
+    bound = {} if phase.max_step is None else {"max_step": phase.max_step}
     pieces = []
     while True:
         sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
-                        events=(events + kinks + switches) or None, dense_output=True)
+                        events=(events + kinks + switches) or None, dense_output=True,
+                        **bound)
         pieces.append(sol)
         main = any(len(sol.t_events[i]) for i in range(len(events)))
         fired = [k for i, k in enumerate(kinks) if len(sol.t_events[len(events) + i])]
