@@ -53,6 +53,13 @@ def _rel(a, b, floor):
 
 
 # ------------------------------------------------------------ numbers that must not move
+#: How closely the one-case path (rtol 1e-10) reproduces the recorded numbers.  Not 1e-9:
+#: the record was made where OpenBLAS ran its Haswell kernels; on AVX-512 (its SkylakeX
+#: kernels) the solver's round-off differs and the numbers move by up to 2.5e-9 (rates) and
+#: 1.4e-8 (the separation-velocity decrease, a 3-4 % difference of two speeds: 1.4e-8 of it
+#: is 4e-10 of the speed ratio), measured with OPENBLAS_CORETYPE=Haswell and =SkylakeX.  A
+#: physics change moves them by 1e-6 or more.
+RECORD_RTOL = 1e-8
 def test_default_mass_properties_reproduce_the_recorded_numbers():
     """With the new parameters at their defaults (no offsets, axisymmetric upper stage,
     lower stage with only I_xz2) every headline number is the one recorded before the
@@ -63,7 +70,13 @@ def test_default_mass_properties_reproduce_the_recorded_numbers():
         v = scanner(c["case"], **{k: val for k, val in c.items() if k != "case"})
         got = simulate(v, model="exact", free_flight_time=0.0, rtol=ref["rtol"]).summary()
         for key, val in row["values"].items():
-            assert _rel(got[key], val, 1e-300) <= 1e-9, (c, key, got[key], val)
+            if key == "separation_velocity_decrease_pct":
+                # 100 (1 - v/v_ideal): the speed ratio's error, in percentage points
+                err, tol = abs(got[key] - val) / 100.0, RECORD_RTOL
+            else:
+                err, tol = _rel(got[key], val, 1e-300), RECORD_RTOL
+            assert err <= tol, (f"{key} of {c} moved from the recorded {val!r} to {got[key]!r} "
+                                f"({err:.1e} > {tol:.0e}): a physics change, not round-off")
 
 
 # ------------------------------------------------------------------------ invariants
