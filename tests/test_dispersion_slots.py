@@ -53,7 +53,9 @@ def test_derived_lists_agree_with_the_table():
     assert plots_margins.INPUT_LABELS == {r.column: r.label for r in table}
     assert contributions.DERIVED_INPUT_COLUMNS == (
         "sample", *(r.column for r in table if not r.regressor))
-    assert mc._COLUMN_PARAM == {r.column: r.check for r in table if r.check}
+    from stagesep_core.studies.sampling.validity import COLUMN_PARAM
+
+    assert COLUMN_PARAM == {r.column: r.check for r in table if r.check}
 
 
 def test_rows_name_real_things():
@@ -69,7 +71,7 @@ def test_rows_name_real_things():
     for model in ("exact", "corrected"):         # each kernel parameter read from one column
         kernels = [r.kernel for r in disp.SLOT_TABLE if r.kernel and r.models in (
             "all", "exact" if model == "exact" else "reduced")]
-        assert len(kernels) == len(set(kernels)) == len(mc._kernel_columns(model))
+        assert len(kernels) == len(set(kernels)) == len(mc.kernel_columns(model))
 
 
 @pytest.mark.parametrize("model", ["exact", "corrected"])
@@ -81,8 +83,8 @@ def test_sample_vehicle_is_the_packed_parameters(model):
         template_v = template_v.replace(upper_izz=196.0, lower_izz=1350.0)
     d = mc.default_dispersions(model, template_v)
     X = mc.sample_inputs(5, 0, 12, d, template_v)
-    status, _ = mc._validity(X, template_v)
-    P = mc._params(X, template_v, model)
+    status, _ = mc.validity(X, template_v)
+    P = mc.kernel_params(X, template_v, model)
     checked = 0
     for i in np.flatnonzero(status == 0):
         v = mc.sample_vehicle(X[i], template_v, model)

@@ -318,10 +318,10 @@ def test_explicit_izz_gives_the_same_valid_samples(tmp_path):
     a = mc.sample_inputs(4, 0, 3000, d, v)
     b = mc.sample_inputs(4, 0, 3000, d, w)
     np.testing.assert_array_equal(a, b)
-    sa, _ = mc._validity(a, v)
-    sb, _ = mc._validity(b, w)
+    sa, _ = mc.validity(a, v)
+    sb, _ = mc.validity(b, w)
     assert np.sum(sa == 0) == np.sum(sb == 0) == 3000
-    np.testing.assert_array_equal(mc._params(a, v), mc._params(b, w))
+    np.testing.assert_array_equal(mc.kernel_params(a, v), mc.kernel_params(b, w))
     # an explicit izz != iyy scales with the sampled iyy
     u = v.replace(upper=dataclasses.replace(v.upper, izz=1.03 * v.upper.iyy))
     c = mc.sample_inputs(4, 0, 50, d, u)
@@ -351,7 +351,9 @@ def test_help_dispersions_are_valid_toml_and_the_defaults():
     import tomllib
 
     doc = tomllib.loads(mc.DEFAULT_DISPERSIONS_TOML)      # raises on a repeated [upper]
-    parsed = mc._disp._parse_dispersions(doc, "help")
+    from stagesep_core.studies.sampling import parse_dispersions
+
+    parsed = parse_dispersions(doc, "help")
     defaults = mc.default_dispersions("exact", scanner(1))
     assert set(parsed) == set(defaults)                   # the text shows Scanner's defaults
     for k, d in defaults.items():

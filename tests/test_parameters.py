@@ -161,7 +161,7 @@ def test_monte_carlo_rejects_what_vehicle_rejects():
     d = {"lower.ixz": mc.Dispersion("lower.ixz", "normal", mean=3.4, sigma=200.0),
          "conditions.mu": mc.Dispersion("conditions.mu", "normal", mean=0.1, sigma=2.0)}
     X = mc.sample_inputs(3, 0, 200, d, V)
-    status, reasons = mc._validity(X, V)
+    status, reasons = mc.validity(X, V)
     assert 0 < (status == 90).sum() < 200
     for i in range(200):
         try:

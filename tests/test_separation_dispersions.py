@@ -39,7 +39,7 @@ def test_vehicle_without_a_separation_system_is_untouched():
     for r in disp.SLOT_TABLE:
         if r.slot in disp.SEPARATION_SLOTS:
             assert not X[:, mc.INPUT_COLUMNS.index(r.column)].any()      # the kernel's 0
-    P = mc._params(X, v)
+    P = mc.kernel_params(X, v)
     for i in range(3):
         np.testing.assert_array_equal(params_from_vehicle(mc.sample_vehicle(X[i], v)), P[:, i])
         assert mc.sample_vehicle(X[i], v).separation is None
@@ -58,7 +58,7 @@ def test_sampled_thrust_table_and_nominals(springs):
     assert (t.level, t.time_shift) == (level[7], col["lower_thrust_time_shift_s"][7])
     assert v.separation.springs[1].azimuth == col["spring1_azimuth_rad"][7]
     assert v.separation.springs[1].rate == springs.separation.springs[1].rate   # not dispersed
-    np.testing.assert_array_equal(params_from_vehicle(v), mc._params(X[7:8], springs)[:, 0])
+    np.testing.assert_array_equal(params_from_vehicle(v), mc.kernel_params(X[7:8], springs)[:, 0])
     # fixed = nominal: the vehicle's own values
     fixed = {s: disp.Dispersion(s, "fixed") for s in d if s.startswith("separation.")}
     Y = mc.sample_inputs(4, 0, 3, fixed, springs)
@@ -79,7 +79,7 @@ def test_out_of_range_samples_are_rejected_with_the_reason(springs):
     d = {"separation.lower_thrust_misalignment_y": disp.Dispersion(
         "separation.lower_thrust_misalignment_y", "uniform", low=0.4, high=0.6)}
     X = mc.sample_inputs(1, 0, 40, d, springs)
-    status, reasons = mc._validity(X, springs)
+    status, reasons = mc.validity(X, springs)
     x = X[:, mc.INPUT_COLUMNS.index("lower_thrust_misalignment_y_rad")]
     np.testing.assert_array_equal(status == 90, x > 0.5)
     i = int(np.flatnonzero(x > 0.5)[0])

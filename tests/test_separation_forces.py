@@ -390,7 +390,7 @@ def test_dispersions_of_the_separation_system():
     # the sample the engine integrates is the sample's vehicle
     v = mc.sample_vehicle(X[3], k)
     assert v.separation.springs[2].force == X[3, mc.INPUT_COLUMNS.index("spring2_force_lb")]
-    P = mc._params(X[3:4], k)
+    P = mc.kernel_params(X[3:4], k)
     from stagesep_core.models.params import params_from_vehicle
     np.testing.assert_array_equal(P[:, 0], params_from_vehicle(v))
 

@@ -10,7 +10,7 @@ import json
 
 from ..studies.requirements import load_requirements
 from ..studies.verdict import check
-from ..studies.dispersions import vehicle_dispersions
+from ..studies.sampling import vehicle_dispersions
 from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
                      check_run_options, executor_for, output_units, vehicle_from_args)

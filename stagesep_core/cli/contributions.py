@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-from ..studies.contributions import sobol_indices, tail_drivers
+from ..studies.sensitivity import sobol_indices, tail_drivers
 from ..studies.montecarlo import monte_carlo
 from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,

@@ -14,7 +14,7 @@ import dataclasses
 
 from ..inputs import parameters as reg
 from ..inputs.vehicle import InputError
-from ..studies.dispersions import default_dispersions, vehicle_dispersions
+from ..studies.sampling import default_dispersions, vehicle_dispersions
 from .common import VEHICLE_FLAGS, flag_value, study_units
 
 __all__ = ["add_dispersions_option", "centre_on_flags", "dispersions_of"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..studies.dispersions import SLOT_TABLE
+from ..studies.sampling import SLOT_TABLE
 from ..models.headline import HEADLINE_UNITS
 from ..inputs.outputs import OUTPUTS
 from .plots_base import WIDTH, cv, fmt, legend_below, unit

@@ -1,21 +1,19 @@
 """Figures and tables of the separation system (notebook 06; issue 16).
 
-No physics: the spring law is :mod:`stagesep_core.models.separation_forces`'s, the runs are
-:func:`stagesep_core.runs.simulate` and the batch engine's.
+No physics: the spring law is :mod:`stagesep_core.models.separation_forces`'s; the runs
+behind the tip-off and tail-off figures are :mod:`stagesep_core.studies.separation_system`'s
+(re-exported here for notebook 06), these functions draw their results.
 """
 
 from __future__ import annotations
-
-import dataclasses
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from . import plots
-from ..engine import simulate_batch
 from ..models.params import params_from_vehicle
 from ..models.separation_forces import spring_force
-from ..inputs.vehicle import SeparationSystem
+from ..studies.separation_system import mismatch_tipoff, quiet_vehicle, tail_off_margin  # noqa: F401
 
 __all__ = ["force_against_stroke", "velocity_and_gap", "mismatch_tipoff", "mismatch_figure",
            "tail_off_margin", "quiet_vehicle"]
@@ -59,29 +57,6 @@ def velocity_and_gap(results, labels) -> Figure:
     return fig
 
 
-def quiet_vehicle(vehicle):
-    """The vehicle without imbalance (lower I_xz), initial lateral rates or thrust tables:
-    what is left of the tip-off comes from the springs alone."""
-    sep = SeparationSystem(springs=vehicle.separation.springs)
-    return vehicle.replace(lower_ixz=0.0, q0=0.0, r0=0.0, separation=sep)
-
-
-def mismatch_tipoff(vehicle, mismatch_pct) -> dict:
-    """Upper lateral rate at rear release (deg/s) when one spring's force is off by each
-    percentage of ``mismatch_pct`` (the others as given), on :func:`quiet_vehicle`."""
-    base = quiet_vehicle(vehicle)
-    springs = base.separation.springs
-    cases = []
-    for pct in mismatch_pct:
-        first = dataclasses.replace(springs[0], force=springs[0].force * (1.0 + pct / 100.0))
-        cases.append(base.replace(separation=SeparationSystem(springs=(first,) + springs[1:])))
-    out = simulate_batch(cases)
-    return {"mismatch_pct": np.asarray(mismatch_pct, float),
-            "rate_deg_s": out.column("upper_lateral_rate_at_rear_release_deg_s"),
-            "coning_deg": out.column("coning_angle_at_rear_release_deg"),
-            "status": out.status}
-
-
 def mismatch_figure(data: dict) -> Figure:
     """The tip-off rate against one spring's force mismatch."""
     fig = Figure(figsize=(6.4, 3.2))
@@ -91,18 +66,3 @@ def mismatch_figure(data: dict) -> Figure:
     ax.set_ylabel("upper lateral rate at rear release (deg/s)")
     ax.grid(alpha=0.3)
     return fig
-
-
-def tail_off_margin(vehicle, levels) -> dict:
-    """Status, separation velocity and recontact time when the lower stage's thrust table
-    is scaled by each factor of ``levels`` (the first factor that fails: the margin)."""
-    sep = vehicle.separation
-    table = sep.lower_thrust
-    cases = [vehicle.replace(separation=dataclasses.replace(
-        sep, lower_thrust=dataclasses.replace(table, level=float(k)))) for k in levels]
-    out = simulate_batch(cases)
-    bad = np.flatnonzero(out.status != 0)
-    return {"levels": np.asarray(levels, float), "status": out.status,
-            "separation_velocity_ft_s": out.column("separation_velocity_ft_s"),
-            "t_recontact_s": out.column("t_recontact_s"),
-            "first_failing_level": float(levels[bad[0]]) if bad.size else float("nan")}

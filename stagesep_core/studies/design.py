@@ -17,13 +17,16 @@ the same spacing changes, is reported beside it as the price paid.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import orderstats
-from .montecarlo import default_dispersions, monte_carlo
+from ..inputs.outputs import HEADLINE_KEYS
 from ..inputs.vehicle import InputError, Vehicle
+from .montecarlo import monte_carlo
+from .sampling import default_dispersions, run_vehicles
+from .statistics import orderstats
 
 __all__ = ["RobustTuning", "robust_spacing", "DEFAULT_SCATTER"]
 
@@ -195,11 +198,6 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
     depths : sequence of float
         Bore depths beyond the aft end's position at rear-shoe release, ft (>= 0).
     """
-    import dataclasses
-
-    from ..models.params import params_batch
-    from ..runs.runner import sweep_cases
-
     if model != "exact":
         raise InputError("model", model, "must be exact (the reduced models do not track the "
                          "stages' attitudes, so they give no excursion)")
@@ -213,10 +211,7 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
             need = g.rail_end + max(0.0, g.l1 - a)          # aft end inside at rear release
             lo = dataclasses.replace(vehicle.lower, forward_end=need + d, bore_radius=10.0)
             cases.append(vehicle.replace(upper=up, lower=lo))
-    data, status, _ = sweep_cases(params_batch(cases), cases, model, executor=executor,
-                                  progress=False)
-    from ..runs.result import HEADLINE_KEYS
-
+    data, status = run_vehicles(cases, model, executor=executor)
     ok = status == 0
     shape = (depth.size, overhang.size)
     exc = np.where(ok, data[:, HEADLINE_KEYS.index("aft_end_radial_excursion_max_ft")], np.nan)

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
+from .statistics.orderstats import DEFAULT_CONFIDENCE, DEFAULT_PROBABILITY
 from ..inputs.outputs import HEADLINE_KEYS
 from ..inputs.tomlio import read_toml
 from ..inputs.vehicle import InputError

@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from . import orderstats
-from ..inputs.vehicle import InputError
+from ...inputs.parameters import InputError
 
 __all__ = ["DEFAULT_MAX_SAMPLES", "look_schedule", "decide_counts", "concatenate"]
 

@@ -43,7 +43,8 @@ import math
 
 import numpy as np
 
-from ..inputs.vehicle import InputError
+from ...inputs.parameters import InputError
+from .binomial import check_count as _count, check_level as _level, lower_bound, upper_bound
 
 __all__ = [
     "DEFAULT_PROBABILITY",
@@ -63,22 +64,6 @@ __all__ = [
 DEFAULT_PROBABILITY = 0.99865
 #: Default confidence level of the bound.
 DEFAULT_CONFIDENCE = 0.90
-
-
-def _level(name: str, value) -> float:
-    """A probability or confidence strictly inside (0, 1)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise InputError(name, value, "must be a number in (0, 1)")
-    x = float(value)
-    if not (math.isfinite(x) and 0.0 < x < 1.0):
-        raise InputError(name, value, "must lie strictly between 0 and 1")
-    return x
-
-
-def _count(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise InputError(name, value, "must be a whole number >= 0")
-    return int(value)
 
 
 def upper_bound_rank(n: int, p: float, c: float) -> int | None:
@@ -181,27 +166,19 @@ def bound(values, p: float, c: float, side: str = "upper") -> float | None:
 def exceedance_upper_bound(k: int, n: int, c: float) -> float:
     """One-sided Clopper-Pearson upper c-confidence bound on a probability
     observed as k successes in n trials (1 when k = n; NaN when n = 0)."""
-    from scipy.special import betaincinv
-
     k, n, c = _count("k", k), _count("n", n), _level("confidence", c)
     if k > n:
         raise InputError("k", k, f"must be <= n = {n}")
-    if n == 0:
-        return float("nan")
-    return 1.0 if k == n else float(betaincinv(k + 1, n - k, c))
+    return upper_bound(k, n, c)
 
 
 def exceedance_lower_bound(k: int, n: int, c: float) -> float:
     """One-sided Clopper-Pearson lower c-confidence bound on a probability
     observed as k successes in n trials (0 when k = 0; NaN when n = 0)."""
-    from scipy.special import betaincinv
-
     k, n, c = _count("k", k), _count("n", n), _level("confidence", c)
     if k > n:
         raise InputError("k", k, f"must be <= n = {n}")
-    if n == 0:
-        return float("nan")
-    return 0.0 if k == 0 else float(betaincinv(k, n - k + 1, 1.0 - c))
+    return lower_bound(k, n, 1.0 - c)
 
 
 def decide(k: int, n: int, p: float, c: float) -> str:
