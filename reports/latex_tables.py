@@ -21,7 +21,8 @@ LINE_WIDTH_PT, TABCOLSEP_PT = 595.28 - 2 * 2.3 / 2.54 * 72, 6.0
 #: Width of one character of a table's \small text, generous (Latin Modern 10 pt: 4.4-5 pt
 #: for lower case and digits), and the slack kept per column.
 CHAR_PT, SLACK_PT = 5.3, 2.0
-_SHARE = re.compile(r"\\real\{([0-9.]+)\}")
+#: A column's share of the line width in pandoc's LaTeX table (\\real{0.2500}).
+COLUMN_SHARE = re.compile(r"\\real\{([0-9.]+)\}")
 
 
 def _cells(table: str) -> list[list[str]]:
@@ -31,7 +32,7 @@ def _cells(table: str) -> list[list[str]]:
     return [r for r in rows if not all(re.fullmatch(r":?-+:?", c) for c in r if c)]
 
 
-def _visible(word: str) -> str:
+def visible_text(word: str) -> str:
     """A word as printed, roughly: math and Markdown marks dropped."""
     word = re.sub(r"\$([^$]*)\$", lambda m: re.sub(r"\\[A-Za-z]+|[{}^_\\]", "", m.group(1)), word)
     return word.replace("`", "").replace("*", "")
@@ -43,7 +44,7 @@ def least_shares(table: str) -> list[float]:
     rows = _cells(table)
     n = max(len(r) for r in rows)
     free = LINE_WIDTH_PT - 2 * (n - 1) * TABCOLSEP_PT
-    longest = [max((len(_visible(w)) for r in rows if j < len(r) for w in r[j].split()), default=0)
+    longest = [max((len(visible_text(w)) for r in rows if j < len(r) for w in r[j].split()), default=0)
                for j in range(n)]
     return [(k * CHAR_PT + SLACK_PT) / free for k in longest]
 
@@ -73,9 +74,9 @@ def latex_table(md: str) -> str:
     tex = tex.replace("\\end{longtable}", "\\end{tabular}")
     tex = re.sub(r"\\end(first)?head|\\end(last)?foot", "", tex)
     tex = tex.replace("\\columnwidth", "\\linewidth")
-    shares = [float(s) for s in _SHARE.findall(tex)]
+    shares = [float(s) for s in COLUMN_SHARE.findall(tex)]
     if shares:                           # paragraph columns: none narrower than its words
         new = iter(widened(shares, least_shares(table)))
-        tex = _SHARE.sub(lambda m: f"\\real{{{next(new):.4f}}}", tex)
+        tex = COLUMN_SHARE.sub(lambda m: f"\\real{{{next(new):.4f}}}", tex)
     return ("\\begin{table}[htbp]\n\\small\n" + convert_pandoc(cap, fmt, "latex")
             + "\n\\vspace{0.2em}\n\n" + tex + "\n\\end{table}\n")

@@ -1,9 +1,11 @@
 """Shared fixtures (simulations cached per session) and the fast/slow split of the suite.
 
-``make test`` runs the fast suite (warm machine: under 2.5 min with the notebooks).  Tests
-that build a report (papermill + the PDF toolchain), execute notebooks beside nbval, or
-compile extra numba engines are marked ``slow`` (or listed in :data:`SLOW_MODULES`) and run
-only when ``STAGESEP_SLOW_TESTS=1``, which ``.ci/run`` sets: CI keeps running everything.
+The one slow-test rule: a test that builds a report (papermill + the PDF toolchain), executes
+a notebook beside nbval, starts a subprocess or a browser, or compiles an extra numba engine is
+marked ``slow`` (or its module is listed in :data:`SLOW_MODULES`), and :func:`slow_tests_on`
+is the one switch: ``STAGESEP_SLOW_TESTS`` unset or ``0`` skips every slow test, ``1`` runs
+them (``.ci/run`` sets it); any other value is an error, not a third set.  No test reads the
+variable itself.
 """
 
 from __future__ import annotations
@@ -15,8 +17,18 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest  # noqa: E402
 
-#: Run the slow tests too (``.ci/run`` sets it).
-SLOW = os.environ.get("STAGESEP_SLOW_TESTS") == "1"
+SLOW_SWITCH = "STAGESEP_SLOW_TESTS"
+
+
+def slow_tests_on(environ=os.environ) -> bool:
+    """The switch: unset or ``"0"`` -> False, ``"1"`` -> True; else a usage error."""
+    value = environ.get(SLOW_SWITCH, "0").strip() or "0"
+    if value not in ("0", "1"):
+        raise pytest.UsageError(f"{SLOW_SWITCH}={value!r}: must be 0 (or unset: the fast suite) "
+                                "or 1 (every test)")
+    return value == "1"
+
+
 #: Modules every test of which builds a report (papermill, xelatex: 1-3 min each).
 SLOW_MODULES = ("test_report.py", "test_example_vehicle.py", "test_report_reading.py")
 
@@ -50,10 +62,12 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         group = "reports" if item.path.name in REPORT_MODULES else item.path.name
         item.add_marker(pytest.mark.xdist_group(group))
-    if SLOW:
+        if item.path.name in SLOW_MODULES:
+            item.add_marker(pytest.mark.slow)      # so that ``-m slow`` selects them too
+    if slow_tests_on():
         return
     skip = pytest.mark.skip(reason="slow (a report build, a notebook run or a numba compile); "
                                    "set STAGESEP_SLOW_TESTS=1 (.ci/run does)")
     for item in items:
-        if item.path.name in SLOW_MODULES or item.get_closest_marker("slow"):
+        if item.get_closest_marker("slow"):
             item.add_marker(skip)

@@ -130,8 +130,7 @@ SUBPROCESS_CASES = [
 ]
 
 
-SLOW = pytest.mark.skipif(not os.environ.get("STAGESEP_SLOW_TESTS"),
-                          reason="~1 s of interpreter start each; set STAGESEP_SLOW_TESTS=1")
+SLOW = pytest.mark.slow   # ~1 s of interpreter start each (the one rule: tests/conftest.py)
 #: Cases also run as a subprocess in the fast suite: one per command (run, sweep, montecarlo),
 #: the console boundary; every case runs in-process above it, and CI runs them all.
 QUICK = {9, 20, 24}

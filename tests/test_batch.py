@@ -104,9 +104,8 @@ def analytic_solution(w1, w2, v, l1, k, zthr, x0):
 
 @pytest.fixture(scope="module", params=[
     "interpreted",
-    pytest.param("compiled", marks=pytest.mark.skipif(
-        not os.environ.get("STAGESEP_SLOW_TESTS"),
-        reason="compiling the engine for the test model takes 10-20 s; set STAGESEP_SLOW_TESTS=1")),
+    # compiling the engine for the test model takes 10-20 s
+    pytest.param("compiled", marks=pytest.mark.slow),
 ])
 def analytic_engine(request):
     """The engine on the analytic model.  By default the engine functions run
@@ -331,9 +330,7 @@ def test_corrected_batch_outputs_unchanged_to_round_off():
     assert _corrected_reference_mismatches(1e-8) == []
 
 
-@pytest.mark.skipif(not os.environ.get("STAGESEP_SLOW_TESTS"),
-                    reason="compiles the corrected engine from an empty numba cache (~20 s); "
-                           "set STAGESEP_SLOW_TESTS=1")
+@pytest.mark.slow          # compiles the corrected engine from an empty numba cache (~20 s)
 def test_corrected_batch_outputs_unchanged_bit_for_bit(tmp_path):
     """In a fresh process with an empty numba cache (as the stored outputs were made):
     bit for bit."""

@@ -30,8 +30,7 @@ NOTEBOOK = "03_sensitivity_spacing_spin.ipynb"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 pytestmark = [
-    pytest.mark.skipif(os.environ.get("STAGESEP_SLOW_TESTS") != "1",
-                       reason="browser test: set STAGESEP_SLOW_TESTS=1"),
+    pytest.mark.slow,      # a browser: CI
     pytest.mark.skipif(CHROMIUM is None, reason="no chromium (make sysdeps-browser)"),
 ]
 

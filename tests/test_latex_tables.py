@@ -34,8 +34,8 @@ def test_a_table_whose_words_cannot_fit_keeps_its_shares():
 
 
 def test_math_and_marks_count_as_printed():
-    assert lt._visible("$\\Delta\\dot x$").strip() == "x"
-    assert lt._visible("`vehicle`") == "vehicle"
+    assert lt.visible_text("$\\Delta\\dot x$").strip() == "x"
+    assert lt.visible_text("`vehicle`") == "vehicle"
 
 
 def test_latex_table_rewrites_the_shares(monkeypatch):
@@ -45,7 +45,7 @@ def test_latex_table_rewrites_the_shares(monkeypatch):
     if shutil.which("pandoc") is None:
         pytest.skip("pandoc not installed")
     tex = lt.latex_table("**Table 7.** The paper's stated results.\n\n" + PAPER_TABLE)
-    shares = [float(s) for s in lt._SHARE.findall(tex)]
+    shares = [float(s) for s in lt.COLUMN_SHARE.findall(tex)]
     assert len(shares) == 6 and sum(shares) == pytest.approx(1.0, abs=2e-3)
     least = lt.least_shares(PAPER_TABLE)
     assert all(s >= m - 1e-4 for s, m in zip(shares, least)), (shares, least)

@@ -6,7 +6,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import math
-import os
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -180,9 +179,7 @@ def test_product_direction_equals_rotated_rates(psi_deg):
 
 @pytest.mark.parametrize("model", [
     "corrected",
-    pytest.param("exact", marks=pytest.mark.skipif(
-        not os.environ.get("STAGESEP_SLOW_TESTS"),
-        reason="the exact model's first compile takes ~40 s; set STAGESEP_SLOW_TESTS=1")),
+    pytest.param("exact", marks=pytest.mark.slow),   # the exact model's first compile: ~40 s
 ])
 def test_psi_180_on_the_one_case_path(model):
     """psi = 180 deg is I_xz2 -> -I_xz2; the one-case path gives the same

@@ -116,14 +116,25 @@ def test_auto_samples_are_the_same_per_index_and_stop_when_decided():
 
 
 def test_auto_stops_at_the_maximum_when_undecidable():
-    # a limit at about the 99th percentile of the rate: cannot be decided with 2500 samples
-    req = parse_requirements({"limits": {RATE: {"max": 12.0}},
+    # The limit at the 99th percentile of the very samples the verdict draws (sample k from
+    # default_rng([seed, k]), whatever the batching): about 1 % exceed at every look, so the
+    # interval of P(exceed) straddles 1 - p = 1 % at each of them and only the maximum stops
+    # the run.  A rule that stopped early, or called it pass or fail, fails this test.
+    n_max = 2000
+    looks = sequential.look_schedule(0.99, 0.9, n_max)[0]
+    assert len(looks) > 1 and looks[-1] == n_max          # a sequential run: more than one look
+    drawn = mc.monte_carlo(n_max, 1, vehicle=scanner(1), model="corrected", progress=False)
+    limit = float(np.quantile(drawn.column(RATE)[drawn.status == 0], 0.99))
+    req = parse_requirements({"limits": {RATE: {"max": limit}},
                               "statistics": {"probability": 0.99, "confidence": 0.9}})
-    v = check(scanner(1), req, samples="auto", max_samples=2500, seed=1, model="corrected",
+    v = check(scanner(1), req, samples="auto", max_samples=n_max, seed=1, model="corrected",
               progress=False)
+    np.testing.assert_array_equal(v.samples.column(RATE), drawn.column(RATE))  # the premise
+    assert v.outcome == "undetermined"
+    assert [h["samples"] for h in v.sequential["history"]] == list(looks)   # every look taken
+    assert v.sequential["stopped_at"] == n_max
+    assert v.sequential["reason"] == "maximum samples reached"
     st = v.rows[0].statistics
-    if v.outcome == "undetermined":
-        assert v.sequential["stopped_at"] == 2500 and v.sequential["reason"] == "maximum samples reached"
-        assert st.samples_to_decide is None or st.samples_to_decide > 2500
-    else:                                            # decided on the way: stopped at a look
-        assert v.sequential["stopped_at"] in v.sequential["looks"]
+    assert st.outcome == "undetermined"
+    assert st.p_exceed_lower < 0.01 < st.p_exceed_upper
+    assert st.samples_to_decide is None or st.samples_to_decide > n_max
