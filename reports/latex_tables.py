@@ -21,7 +21,7 @@ LINE_WIDTH_PT, TABCOLSEP_PT = 595.28 - 2 * 2.3 / 2.54 * 72, 6.0
 #: Width of one character of a table's \small text, generous (Latin Modern 10 pt: 4.4-5 pt
 #: for lower case and digits), and the slack kept per column.
 CHAR_PT, SLACK_PT = 5.3, 2.0
-#: A column's share of the line width in pandoc's LaTeX table (\\real{0.2500}).
+#: A column's share of the line width in pandoc's LaTeX table (\real{0.2500}).
 COLUMN_SHARE = re.compile(r"\\real\{([0-9.]+)\}")
 
 

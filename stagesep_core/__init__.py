@@ -11,7 +11,7 @@ AIAA).  Three models of the same event share one API:
 >>> simulate(scanner(case=1), model="corrected").summary()["t_rear_release_s"]  # doctest: +SKIP
 """
 
-from importlib import metadata as _metadata
+import importlib as _importlib
 
 from .inputs.vehicle import (  # noqa: F401
     DEFAULT_PHASE1_TRAVEL_FT,
@@ -24,15 +24,34 @@ from .inputs.vehicle import (  # noqa: F401
     eq63_rates,
     scanner,
 )
-from .runs.result import HEADLINE_KEYS, HEADLINE_UNITS, SeparationResult  # noqa: F401
-from .runs.simulate import MODELS, simulate  # noqa: F401
 from .inputs.vehicle_io import load_vehicle  # noqa: F401
 
-try:            # the one version: the package metadata (pyproject.toml)
-    __version__ = _metadata.version("stagesep")
-except _metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree not installed
-    __version__ = "unknown"
 
+def _version() -> str:
+    """The one version: the package metadata (pyproject.toml); read on first use
+    (importlib.metadata costs about 0.1-0.2 s)."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("stagesep")
+    except metadata.PackageNotFoundError:  # pragma: no cover - a source tree not installed
+        return "unknown"
+
+
+#: Names of the package top that need the models (numba, scipy.integrate: about 1.5 s):
+#: imported on first use, so that ``import stagesep_core`` (the CLI's --help, a vehicle
+#: file's check) loads neither.  name -> (module, attribute).
+_LAZY = {
+    "simulate": (".runs.simulate", "simulate"),
+    "MODELS": (".models.table", "MODELS"),
+    "SeparationResult": (".runs.result", "SeparationResult"),
+    "HEADLINE_KEYS": (".models.headline", "HEADLINE_KEYS"),
+    "HEADLINE_UNITS": (".models.headline", "HEADLINE_UNITS"),
+}
+
+__all__ = ["DEFAULT_PHASE1_TRAVEL_FT", "SCANNER_CASES", "GuideGeometry", "InputError",
+           "SeparationConditions", "Stage", "Vehicle", "eq63_rates", "scanner", "load_vehicle",
+           *_LAZY]
 
 #: Modules that keep their old name at the package top (``from stagesep_core import plots``),
 #: imported on first use so that ``import stagesep_core`` stays light.
@@ -46,7 +65,6 @@ _SUBMODULES = {
     "vehicle": ".inputs.vehicle",
     "vehicle_io": ".inputs.vehicle_io",
     "plausibility": ".inputs.plausibility",
-    "simulate": ".runs.simulate",
     "result": ".runs.result",
     "model_scope": ".runs.model_scope",
     "sweeps": ".studies.sweeps",
@@ -72,8 +90,18 @@ _SUBMODULES = {
 
 
 def __getattr__(name):
+    if name == "__version__":
+        globals()[name] = value = _version()
+        return value
+    if name in _LAZY:
+        module, attribute = _LAZY[name]
+        value = getattr(_importlib.import_module(module, __name__), attribute)
+        globals()[name] = value           # once: later look-ups do not come here
+        return value
     if name in _SUBMODULES:
-        import importlib
-
-        return importlib.import_module(_SUBMODULES[name], __name__)
+        return _importlib.import_module(_SUBMODULES[name], __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
