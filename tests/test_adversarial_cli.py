@@ -13,7 +13,7 @@ import pytest
 from stagesep_core.cli import main
 
 from adversarial_common import (  # noqa: F401 (fixtures: files, files2, files3)
-    check_one_line, cli_subprocess, files, files2, files3, REQ, RUN, SLOW, US)
+    check_one_line, cli_subprocess, files, files2, files3, REQ, ROOT, RUN, SLOW, US)
 
 
 SUBPROCESS_CASES = [
@@ -210,7 +210,8 @@ def test_contributions_centres_the_dispersions_on_the_flags(tmp_path, capsys, mo
     monkeypatch.setattr(cmd, "monte_carlo", spy("mc", cmd.monte_carlo))
     monkeypatch.setattr(cmd, "sobol_indices", lambda v, d, **kw: seen.setdefault("sobol", d) and {})
     assert main(["contributions", "--model", "corrected", "--mu", "0.5", "--samples", "8",
-                 "--tail-samples", "20", "--json", "--no-progress", "--workers", "1"]) == 0
+                 "--tail-samples", "40", "--json", "--no-progress", "--workers", "1"]) == 1
+    # 1: the fake Sobol design gives no output, and contributions never exits 0 with nothing
     mu = seen["mc"].column("mu")
     assert np.all((mu >= 0.45) & (mu <= 0.55)), mu          # sampled about the flag
     d = seen["sobol"]["conditions.mu"]
@@ -248,7 +249,7 @@ PROBE2_CLI_CASES = [
      "study's units (rad/s, US) or a number with one of the units rad/s, rev/s, rpm, deg/s (e.g. 4rev/s)"),
     (["run", "--dx0", "3m"], "(e.g. 20m/s)"),
     # silently run before: a tail of the worst 1 - 2 = -1
-    (["contributions", "--probability", "2", "--samples", "8", "--tail-samples", "20"],
+    (["contributions", "--probability", "2", "--samples", "8", "--tail-samples", "40"],
      "--probability = 2.0: must be in (0, 1)"),
     (["contributions", "--probability", "nan", "--samples", "8"], "--probability = nan: must be in (0, 1)"),
     # silently ran locally before
@@ -300,3 +301,61 @@ def test_a_limit_on_an_output_never_computed_is_bad_input(tmp_path, capsys):
                  "--model", "corrected"]) == 2
     err = capsys.readouterr().err
     assert "upper_momentum_pointing_deg" in err and "exact" in err
+
+
+# ==========================================================================
+# Issue 25 (hardening-3): the probe's cases at the command line, each failing before
+# ==========================================================================
+KESTREL_FILE = str(ROOT / "examples" / "kestrel.toml")
+
+
+@pytest.mark.parametrize("flag, value, column, expected", [
+    ("--dx0", "20ft/s", None, None),                    # "internal error: ValueError" before
+    ("--u1", "7433ft/s", None, None),
+    ("--q0", "0rad/s", None, None),
+    ("--spin", "20rad/s:30rad/s:3", "spin_rad_s", [20.0, 25.0, 30.0]),   # "not a number" before
+    ("--shoe-spacing", "1ft:2ft:3", "shoe_spacing_ft", [1.0, 1.5, 2.0]),
+    ("--shoe-spacing", "2.5ft", "shoe_spacing_ft", [2.5]),
+])
+def test_sweep_flags_take_their_unit_in_every_form(tmp_path, capsys, flag, value, column, expected):
+    out = tmp_path / "s.csv"
+    rc = main(["sweep", flag, value, "--model", "corrected", "--out", str(out), "--no-progress",
+               "--workers", "1"])
+    err = capsys.readouterr().err
+    assert rc == 0 and "error" not in err, err
+    rows = list(csv.DictReader(out.open()))
+    assert all(r["status"] == "ok" for r in rows)
+    if column:
+        assert [float(r[column]) for r in rows] == expected
+
+
+def test_dx0_0_of_an_si_study_is_accepted_as_the_files_0(capsys):
+    """Kestrel (SI, springs) has dx0 = 0 in its file; `--dx0 0` was refused as outside
+    (0, 304.8] m/s while `--dx0 0ft/s` ran: the vehicle decides, for both."""
+    assert main(["run", "--vehicle", KESTREL_FILE, "--dx0", "0", "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert main(["run", "--vehicle", KESTREL_FILE, "--dx0", "0ft/s", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == plain
+    assert main(["run", "--dx0", "0"]) == 2                 # Scanner: nothing else separates them
+    assert "dx0 = 0.0: must be > 0 ft/s unless springs or thrust" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["contributions", "--samples", "8", "--tail-samples", "40"],    # exit 0, nothing printed
+    ["sweep", "--spin", "20,30"],                                   # exit 0, every row invalid
+    ["montecarlo", "--samples", "3", "--seed", "1", "--out", "m.csv"],
+])
+@pytest.mark.parametrize("model", ["longren", "corrected"])
+def test_every_command_refuses_a_model_that_cannot_take_the_vehicle(tmp_path, capsys, monkeypatch,
+                                                                     argv, model):
+    monkeypatch.chdir(tmp_path)
+    rc = main(argv + ["--vehicle", KESTREL_FILE, "--model", model, "--no-progress"])
+    out, err = capsys.readouterr()
+    check_one_line(rc, err, f"is modelled only by model='exact', not {model!r}")
+    assert out == "" and not (tmp_path / "m.csv").exists()
+
+
+def test_contributions_tail_is_never_the_whole_sample(capsys):
+    """--tail-samples 19 printed "worst 19 of 19" with every shift 0."""
+    rc = main(["contributions", "--samples", "8", "--tail-samples", "19", "--no-progress"])
+    check_one_line(rc, capsys.readouterr().err, "--tail-samples = 19: must be a whole number >= 40")

@@ -28,7 +28,7 @@ from ..inputs.vehicle import InputError, scanner
 from ..inputs.vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
-           "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
+           "check_vehicle_flags", "check_model_takes", "check_output_path", "add_run_options", "check_run_options",
            "executor_for", "check_counts", "study_units", "FLAG_QUANTITY", "FLAG_UNITS", "flag_value",
            "flag_values", "flag_help", "units_note",
            "batch_model_help", "output_units", "failure_counts", "MAX_WORKERS"]
@@ -180,8 +180,15 @@ def _value_rule(quantity: str, system: str) -> str:
 
 
 def _check_range(flag: str, text, values, system: str) -> None:
-    """A converted flag value outside the registry's range, said in the study's units."""
+    """A converted flag value outside the registry's range, said in the study's units.
+    ``dx0`` = 0 exactly (release from rest) is the vehicle's to accept or refuse, as the
+    file's 0 is: accepted when springs or thrust drive the separation."""
+    import numpy as np
+
     p = reg.get(VEHICLE_FLAGS[flag])
+    values = np.asarray(values, dtype=float)
+    if VEHICLE_FLAGS[flag] == "dx0":
+        values = values[values != 0.0]
     if not all(p.contains(values)):
         raise InputError(flag, text, f"must lie in {p.range_text(system == 'SI')}"
                          + ("" if system == "US" else f" = {p.range_text()}"))
@@ -202,14 +209,19 @@ def flag_values(flag: str, spec, system: str):
         raise InputError(flag, text, exc.allowed) from None
 
 
+def _has_unit(text) -> bool:
+    m = _NUMBER.match(str(text))
+    return bool(m and m.group(2))
+
+
 def _flag_grid(flag: str, spec, text: str, system: str):
     import numpy as np
 
     parts = text.split(":")
     if len(parts) == 3 and "," not in text:
         (a, fa), (b, fb) = _split(flag, parts[0], system), _split(flag, parts[1], system)
-        if fa == fb == 1.0:
-            return spec
+        if fa == fb == 1.0 and not (_has_unit(parts[0]) or _has_unit(parts[1])):
+            return spec                   # plain numbers in the core's units: as given
         from ..studies.sweeps import parse_values
 
         # the range is spaced in the unit of START (round values in the CSV), then converted
@@ -217,7 +229,7 @@ def _flag_grid(flag: str, spec, text: str, system: str):
     elif ":" not in text and all(x.strip() for x in text.split(",")):
         items = text.split(",")
         pairs = [_split(flag, x, system) for x in items]
-        if all(f == 1.0 for _, f in pairs):
+        if all(f == 1.0 for _, f in pairs) and not any(map(_has_unit, items)):
             return spec
         grid = np.array([_core(flag, t, x, f, system) for t, (x, f) in zip(items, pairs)],
                         dtype=float)
@@ -281,10 +293,25 @@ def vehicle_from_args(args):
         changes[name] = value
     if args.vehicle is not None:
         vehicle = load_vehicle(args.vehicle)
-        return vehicle.replace(**changes) if changes else vehicle
-    if args.phase_deg is not None:
-        return scanner(None, phase_deg=args.phase_deg, **changes)
-    return scanner(1 if args.case is None else args.case, **changes)
+        vehicle = vehicle.replace(**changes) if changes else vehicle
+    elif args.phase_deg is not None:
+        vehicle = scanner(None, phase_deg=args.phase_deg, **changes)
+    else:
+        vehicle = scanner(1 if args.case is None else args.case, **changes)
+    check_model_takes(vehicle, getattr(args, "model", None))
+    return vehicle
+
+
+def check_model_takes(vehicle, model) -> None:
+    """Refuse a model that cannot take ``vehicle`` before any sampling, the same way in
+    every command (``run`` gets this InputError from the model itself): a reduced model
+    and a separation system or the exact model's mass properties.  A sweep or Monte Carlo
+    would otherwise give every row "invalid input" and exit 0."""
+    from ..models.params import check_reduced, params_from_vehicle
+    from ..runs.model_scope import REDUCED_MODELS
+
+    if model in REDUCED_MODELS:
+        check_reduced(params_from_vehicle(vehicle), model)
 
 
 def batch_model_help(p) -> None:

@@ -10,11 +10,15 @@ import json
 
 from ..studies.contributions import sobol_indices, tail_drivers
 from ..studies.montecarlo import monte_carlo
+from .errors import NoResult
 from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (add_run_options, add_vehicle_arguments, batch_model_help, check_run_options,
                      executor_for, vehicle_from_args)
 
 __all__ = ["register"]
+
+#: Fewest samples in a tail (``tail_drivers``' default).
+MIN_TAIL = 20
 
 _EPILOG = """\
 Sobol indices: first order = the share of an output's variance an input explains
@@ -34,8 +38,10 @@ def _cmd_contributions(args) -> int:
     check_run_options(args)
     vehicle = vehicle_from_args(args)
     dispersions = dispersions_of(args, vehicle)        # as check and montecarlo: flags centre them
-    if args.tail_samples < 1:
-        raise InputError("--tail-samples", args.tail_samples, "must be a whole number >= 1")
+    if args.tail_samples < 2 * MIN_TAIL:    # else the tail is the whole sample: no shift at all
+        raise InputError("--tail-samples", args.tail_samples,
+                         f"must be a whole number >= {2 * MIN_TAIL}: the tail is at least "
+                         f"{MIN_TAIL} samples and at most half of them")
     if not 0.0 < args.probability < 1.0:                  # before any run; NaN too
         raise InputError("--probability", args.probability,
                          "must be in (0, 1): the tail is the worst 1 - P")
@@ -44,7 +50,9 @@ def _cmd_contributions(args) -> int:
                             seed=args.seed, executor=ex, progress=not args.no_progress)
         mc = monte_carlo(args.tail_samples, args.seed, dispersions=dispersions, vehicle=vehicle,
                          model=args.model, executor=ex, progress=not args.no_progress)
-    tails = {k: tail_drivers(mc, k, probability=args.probability) for k in sob}
+    if not sob:                 # never exit 0 with nothing to show
+        raise NoResult("no output has Sobol indices (every run failed or no input is dispersed)")
+    tails = {k: tail_drivers(mc, k, probability=args.probability, min_tail=MIN_TAIL) for k in sob}
     if args.json:
         doc = {"vehicle": vehicle.name, "model": args.model, "seed": args.seed,
                "sobol": {k: s.to_json() for k, s in sob.items()},

@@ -7,10 +7,10 @@ import sys
 
 from ..atomicio import check_distinct
 from ..studies.sweeps import sweep
-from ..inputs.vehicle import InputError
+from ..inputs.vehicle import InputError, scanner
 from ..inputs.vehicle_io import load_vehicle
 from .common import (VEHICLE_FLAGS, output_units, add_run_options, add_vehicle_arguments,
-                     check_output_path, check_run_options, check_vehicle_flags, executor_for,
+                     check_model_takes, check_output_path, check_run_options, check_vehicle_flags, executor_for,
                      failure_counts, batch_model_help, flag_values, study_units, units_note)
 
 __all__ = ["register", "MULTI_FLAGS", "SCALAR_FLAGS"]
@@ -64,6 +64,7 @@ def _cmd_sweep(args) -> int:
     check_vehicle_flags(args)
     check_run_options(args)
     vehicle = None if args.vehicle is None else load_vehicle(args.vehicle)
+    check_model_takes(vehicle if vehicle is not None else scanner(1), args.model)
     system = study_units(args)
     multi = {k: getattr(args, k) for k in MULTI_FLAGS}
     for k, spec in multi.items():
