@@ -94,3 +94,36 @@ def test_law_pieces():
     assert penetration(3e-3, 4e-3, d) == pytest.approx(4e-3)
     assert elastic_energy(3e-3, 4e-3, d, k) == pytest.approx(0.5 * k * 16e-6)
     assert elastic_energy(0.0, 0.5e-3, d, k) == 0.0
+
+
+def test_shoe_keys_and_their_errors(tmp_path):
+    """The [guide] keys: free play or damping without stiffness, or both dampings, are
+    input errors naming the key; an SI file converts N/m and m; the units table names the
+    stiffness and damping columns in either system."""
+    from stagesep_core import scanner
+    from stagesep_core.inputs.parameters import InputError
+    from stagesep_core.inputs.units import column
+    from stagesep_core.inputs.vehicle_io import load_vehicle
+
+    v = scanner(case=1)
+    for kw, key in ((dict(shoe_free_play=1e-3), "guide.shoe_free_play"),
+                    (dict(shoe_damping=10.0), "guide.shoe_damping"),
+                    (dict(shoe_damping_ratio=0.5), "guide.shoe_damping_ratio"),
+                    (dict(shoe_stiffness=1e7, shoe_damping=1.0, shoe_damping_ratio=0.5),
+                     "guide.shoe_damping_ratio"),
+                    (dict(shoe_stiffness=-1.0), "shoe_stiffness")):
+        with pytest.raises(InputError, match=f"^{key} = "):
+            v.replace(**kw)
+    assert v.guide.shoe_stiffness is None and not v.guide.compliant
+    text = open("examples/kestrel.toml").read().replace(
+        "[guide]", "[guide]\nshoe_stiffness = 1.459e8\nshoe_free_play = 0.0003\n"
+        "shoe_damping = 3.4e5", 1)
+    path = tmp_path / "k.toml"
+    path.write_text(text)
+    g = load_vehicle(path).guide
+    assert g.shoe_stiffness == pytest.approx(1.459e8 * 0.3048 / 4.4482216152605, rel=1e-12)
+    assert g.shoe_free_play == pytest.approx(0.0003 / 0.3048, rel=1e-12)
+    assert g.shoe_damping == pytest.approx(3.4e5 * 0.3048 / 4.4482216152605, rel=1e-12)
+    assert column("shoe_stiffness_lb_per_ft", "SI") == pytest.approx(
+        ("shoe_stiffness_N_per_m", 4.4482216152605 / 0.3048))
+    assert column("shoe_damping_lb_s_per_ft", "SI")[0] == "shoe_damping_N_s_per_m"

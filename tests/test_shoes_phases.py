@@ -89,3 +89,34 @@ def test_tends_to_the_rigid_model_as_k_grows():
     falls = diffs[:-1] / diffs[1:]                         # per decade of k
     assert np.all(falls[:, 0] >= 9.0), diffs               # front release: ~1/k
     assert np.all(falls[:, 1:] >= 1.8), diffs              # rear release, rates
+
+
+def test_shoe_outputs_rigid_and_compliant():
+    """The issue's rigid number (128.6 lb: the rear shoe's l2 peak over phases 1-2, from the
+    multipliers), no impacts without play, impacts of thousands of pounds with 0.004 ft."""
+    rigid = simulate(_scanner()).summary()
+    assert rigid["rear_shoe_force_peak_lb"] == pytest.approx(128.6, abs=0.05)
+    assert rigid["shoe_impacts"] == 0.0
+    # the front shoe's peak is its force at the largest sample of phase 1 (≥ the t = 0 one)
+    (fy, fz) = rigid_preload_forces(CompliantPhases(_scanner(shoe_stiffness=1e7)).prm, True)[1]
+    assert rigid["front_shoe_force_peak_lb"] >= math.hypot(fy, fz) - 1e-9
+    tight = simulate(_scanner(shoe_stiffness=1e7, shoe_damping_ratio=1.0)).summary()
+    assert tight["shoe_impacts"] == 0.0                 # no play: pressed, never crossing δ
+    loose = simulate(_scanner(shoe_stiffness=1e7, shoe_free_play=0.004,
+                              shoe_damping_ratio=1.0)).summary()
+    assert loose["shoe_impacts"] >= 1.0
+    assert loose["rear_shoe_force_peak_lb"] > 10.0 * rigid["rear_shoe_force_peak_lb"]
+
+
+def test_models_and_engine_that_cannot_take_compliant_shoes_say_so():
+    from stagesep_core.inputs.parameters import InputError
+    from stagesep_core.models.params import check_rigid_shoes, params_batch
+    from stagesep_core.runs.model_scope import model_refusal
+
+    v = _scanner(shoe_stiffness=1e7)
+    with pytest.raises(InputError, match="^guide.shoe_stiffness = 10000000.0: compliant"):
+        simulate(v, model="corrected")
+    assert "shoe_stiffness" in model_refusal([v], "longren")
+    with pytest.raises(InputError, match="batch engine"):
+        check_rigid_shoes(params_batch([_scanner(), v]))
+    check_rigid_shoes(params_batch([_scanner()]))          # rigid shoes pass

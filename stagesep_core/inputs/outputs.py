@@ -133,6 +133,14 @@ OUTPUTS = (
     Output("upper_pointing_from_separation_deg", "upper pointing from separation",
            "pointing from the separation", "angle", ".2f", _A,
            short="pointing from separation"),
+    # issue 27: the guide shoes' contact forces (l2 magnitude), rigid shoes from the
+    # multipliers; impacts: upward crossings of |c| = δ (compliant shoes; 0 for rigid ones)
+    Output("rear_shoe_force_peak_lb", "rear-shoe force peak (phases 1-2)",
+           "rear-shoe force peak", "force", ".4g", _A, short="rear-shoe force peak"),
+    Output("front_shoe_force_peak_lb", "front-shoe force peak (phase 1)",
+           "front-shoe force peak", "force", ".4g", _A, short="front-shoe force peak"),
+    Output("shoe_impacts", "shoe impacts (both shoes)", "shoe impacts", "ratio", ".0f", _A,
+           short="shoe impacts"),
 )
 
 #: ``{key: Output}``.

@@ -50,6 +50,8 @@ QUANTITIES = {
     "force": ("lb", "N", LBF_N),
     "moment": ("ft lb", "N m", LBF_N * FT_M),
     "energy": ("ft lb", "J", LBF_N * FT_M),
+    "stiffness": ("lb/ft", "N/m", LBF_N / FT_M),          # issue 27: the shoes' contact
+    "damping": ("lb s/ft", "N s/m", LBF_N / FT_M),
 }
 
 #: Quantity of each headline key of :meth:`SeparationResult.summary` (from the outputs registry).
@@ -108,7 +110,8 @@ def headline_value(key: str, value, system: str):
 
 #: Unit suffixes of column names (the core's units), longest first: (US suffix,
 #: quantity, SI suffix).  The one table that reads a unit from a name.
-_SUFFIXES = (("_slug_ft2", "inertia", "_kg_m2"), ("_ft_lb", "moment", "_N_m"),
+_SUFFIXES = (("_lb_s_per_ft", "damping", "_N_s_per_m"), ("_lb_per_ft", "stiffness", "_N_per_m"),
+             ("_slug_ft2", "inertia", "_kg_m2"), ("_ft_lb", "moment", "_N_m"),
              ("_deg_s", "rate", "_deg_s"), ("_rad_s", "spin", "_rad_s"), ("_ft_s", "speed", "_m_s"),
              ("_slug", "mass", "_kg"), ("_deg", "angle", "_deg"), ("_pct", "percent", "_pct"),
              ("_lb", "force", "_N"), ("_ft", "length", "_m"), ("_s", "time", "_s"))

@@ -16,6 +16,7 @@ coincide exactly, so they are 0 and ``aft_radius``).
 from __future__ import annotations
 
 import inspect
+import math
 import sys
 
 import numpy as np
@@ -38,9 +39,11 @@ from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRI
                        EV_POINTING_SEPARATION, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
                        EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR, EV_REL_REAR, EV_ROLL_FRONT,
                        EV_ROLL_REAR, EV_SPRING_WORK, EV_T_EXIT, EV_T_FRONT, EV_T_RECONTACT,
-                       EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
+                       EV_T_REAR, EV_TIPOFF, EV_REAR_SHOE, EV_FRONT_SHOE, EV_SHOE_IMPACTS,
+                       HEADLINE_KEYS,
                        event_values, headline_row, lateral_rate, tipoff_moment, vector_angle)
-from .params import AFT_END, AFT_RADIUS, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SEP_ON, UPPER_THRUST0
+from .params import (AFT_END, AFT_RADIUS, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SEP_ON,
+                     TRAVEL, UPPER_THRUST0, check_rigid_shoes)
 
 __all__ = ["exact_model"]
 
@@ -119,6 +122,8 @@ def obs1(t, y, P, out):
     wk = np.empty(KANE_WORK)
     kane(y, 1, P, wk, t)
     out[0] = wk[W_TAU]
+    out[1] = math.sqrt(wk[W_SHOE] * wk[W_SHOE] + wk[W_SHOE + 2] * wk[W_SHOE + 2])   # issue 27:
+    out[2] = math.sqrt(wk[W_SHOE + 1] * wk[W_SHOE + 1] + wk[W_SHOE + 3] * wk[W_SHOE + 3])  # l2
 
 
 def obs2(t, y, P, out):
@@ -137,6 +142,7 @@ def obs2(t, y, P, out):
         axial, excursion, far = aft_end_phase2(wk, y[10], P)
         out[3] = excursion
         out[4] = far
+    out[5] = math.sqrt(wk[W_SHOE] * wk[W_SHOE] + wk[W_SHOE + 2] * wk[W_SHOE + 2])  # rear shoe
 
 
 def to3(t, y2, P, y3):
@@ -193,6 +199,9 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev[EV_FRICTION1] = pk1[0]
     ev[EV_FRICTION2] = pk2[1]
     ev[EV_TIPOFF] = pk2[2]
+    ev[EV_REAR_SHOE] = max(pk1[1], pk2[5])          # issue 27: rigid shoes, no impacts
+    ev[EV_FRONT_SHOE] = pk1[2] if P[TRAVEL] > 0.0 else 0.0    # free at t = 0 without phase 1
+    ev[EV_SHOE_IMPACTS] = 0.0
     _pointing(wk, y2e, P, ev)
     recontact = False
     if P[SEP_ON] != 0.0:
@@ -234,10 +243,11 @@ def exact_model():
         name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
-        n_obs1=1, n_obs2=5, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
+        n_obs1=3, n_obs2=6, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
         n_switch3=N_SEP_SWITCH, n_jump=N_SPRING_JUMP,
         n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
+        check_params=check_rigid_shoes,
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
                                                    _exact_free_module, _hl_module,
                                                    _params_module, _sep_module)),

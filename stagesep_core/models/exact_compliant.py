@@ -36,7 +36,7 @@ from .shoes import OFF, ON, contact_force, contact_switch, critical_damping, pen
 
 __all__ = ["COMPLIANT_SIZE", "compliant_deriv", "compliant_rhs", "compliant_kane",
            "shoe_damping", "preload_state", "front_station_gap", "rear_station_gap",
-           "compliant_to_free", "switch_value", "CW_SIZE"]
+           "compliant_to_free", "switch_value", "is_impact", "CW_SIZE"]
 
 # State layout (phases 1 and 2 alike).
 S, DS, CY, CZ, BETA, GAMMA = 10, 11, 12, 13, 14, 15
@@ -290,6 +290,17 @@ def switch_value(t, y, shoe, P):
     cy, cz, dcy, dcz = _shoe_offset(y, shoe, P)
     g = contact_switch(cy, cz, dcy, dcz, P[SHOE_DELTA], P[SHOE_K], shoe_damping(P))
     return y[MODE_REAR if shoe == 0 else MODE_FRONT] * g
+
+
+@njit
+def is_impact(t, y, shoe, P):
+    """At a shoe's switch from off to on: whether it is an upward crossing of |c| = δ (an
+    impact), not the clip's zero of a shoe still pressed beyond its play."""
+    cy, cz, dcy, dcz = _shoe_offset(y, shoe, P)
+    k, delta, c_d = P[SHOE_K], P[SHOE_DELTA], shoe_damping(P)
+    pen = penetration(cy, cz, delta)
+    f = k * pen + c_d * ((cy * dcy + cz * dcz) / (pen + delta) if pen + delta > 0.0 else 0.0)
+    return abs(k * pen) <= abs(f)
 
 
 @njit

@@ -22,7 +22,7 @@ from .exact_compliant import (BETA, COMPLIANT_SIZE, CW_C, CW_ELASTIC, CW_FRICTIO
                               CW_PEN, CW_RHO, CW_SEP, CW_SHOE, CW_SIZE, CW_V1, CW_W1, CY, CZ,
                               DCY, DCZ, DS, IMPACTS, MODE_FRONT, MODE_REAR, ROLL, S, WORK,
                               compliant_kane, compliant_rhs, compliant_to_free,
-                              front_station_gap, preload_state, rear_station_gap,
+                              front_station_gap, is_impact, preload_state, rear_station_gap,
                               switch_value)
 from .exact_free import FREE_SIZE, circle_max_distance
 from .exact_model import OUT_NAMES, ExactModel
@@ -178,7 +178,16 @@ class CompliantPhases:
         return self._phase(2, "rear shoes only (compliant)", rear_station_gap, 1)
 
     def free(self) -> Phase:
-        return ExactPhases(self.vehicle).free()
+        """The rigid model's free flight; its outputs carry no shoe impacts (NaN)."""
+        phase = ExactPhases(self.vehicle).free()
+        rigid = phase.outputs
+
+        def outputs(t, Y):
+            d = rigid(t, Y)
+            d["shoe_impacts"] = np.full(np.shape(Y)[1], np.nan)
+            return d
+        phase.outputs = outputs
+        return phase
 
     def _kinks(self, number):
         """Each spring's end of stroke (e* − e) and each thrust knot, as the rigid model's."""
@@ -192,13 +201,12 @@ class CompliantPhases:
                 out.append(lambda t, y, knot=knot: t - knot)
         return out
 
-    @staticmethod
-    def switch(t, y, flips):
+    def switch(self, t, y, flips):
         """A contact switched: flip the shoes' modes; an off → on at |c| = δ is an impact."""
         y = np.array(y, dtype=float)
         for k in flips:
             slot = MODE_REAR if k == 0 else MODE_FRONT
-            if y[slot] == OFF:
+            if y[slot] == OFF and is_impact(t, y, k, self.prm):
                 y[IMPACTS] += 1.0
             y[slot] = ON if y[slot] == OFF else OFF
         return y

@@ -33,7 +33,8 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 (H_T_FRONT, H_T_REAR, H_ROLL, H_LAT_FRONT, H_LAT_PEAK, H_LAT_REAR, H_LOWER_LAT_REAR, H_REL_REAR,
  H_DX_DECREASE, H_FRICTION1, H_FRICTION2, H_TIPOFF, H_CONING, H_POINTING, H_HALF_ANGLE,
  H_EXCURSION, H_CLEARANCE, H_T_EXIT, H_SEP_VELOCITY, H_SPRING_WORK, H_T_RECONTACT,
- H_POINTING_INHERITED, H_POINTING_SEPARATION) = (HEADLINE_KEYS.index(k) for k in (
+ H_POINTING_INHERITED, H_POINTING_SEPARATION, H_REAR_SHOE, H_FRONT_SHOE,
+ H_SHOE_IMPACTS) = (HEADLINE_KEYS.index(k) for k in (
     "t_front_release_s", "t_rear_release_s", "roll_between_releases_deg",
     "upper_lateral_rate_at_front_release_deg_s", "upper_lateral_rate_peak_deg_s",
     "upper_lateral_rate_at_rear_release_deg_s", "lower_lateral_rate_at_rear_release_deg_s",
@@ -42,7 +43,8 @@ HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
     "coning_angle_at_rear_release_deg", "upper_momentum_pointing_deg",
     "upper_coning_half_angle_deg", "aft_end_radial_excursion_max_ft", "clearance_min_ft",
     "t_aft_end_exit_s", "separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s",
-    "upper_pointing_inherited_deg", "upper_pointing_from_separation_deg"))
+    "upper_pointing_inherited_deg", "upper_pointing_from_separation_deg",
+    "rear_shoe_force_peak_lb", "front_shoe_force_peak_lb", "shoe_impacts"))
 
 #: What :func:`headline_row` needs, in core units, in this order.
 EVENT_VALUES = (
@@ -65,12 +67,15 @@ EVENT_VALUES = (
     "t_exit",                            # aft-end centre passes the lower stage's forward end, s
     "spring_work",                       # work the springs did (issue 16), ft lb
     "t_recontact",                       # the stages close again before the window ends, s
+    "rear_shoe_peak", "front_shoe_peak",  # issue 27: peaks of the shoe forces' l2 magnitude, lb
+    "shoe_impacts",                      # upward crossings of |c| = δ, both shoes
 )
 (EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
  EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
  EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_POINTING_INHERITED,
  EV_POINTING_SEPARATION, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
- EV_SPRING_WORK, EV_T_RECONTACT) = range(len(EVENT_VALUES))
+ EV_SPRING_WORK, EV_T_RECONTACT, EV_REAR_SHOE, EV_FRONT_SHOE,
+ EV_SHOE_IMPACTS) = range(len(EVENT_VALUES))
 
 def friction_force(mu, f1, f2, g1, g2):
     """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
@@ -145,6 +150,9 @@ def headline_row(ev, P, out):
     out[H_SEP_VELOCITY] = ev[EV_DX_REAR]
     out[H_SPRING_WORK] = ev[EV_SPRING_WORK] if P[SEP_ON] != 0.0 else np.nan
     out[H_T_RECONTACT] = ev[EV_T_RECONTACT]
+    out[H_REAR_SHOE] = ev[EV_REAR_SHOE]
+    out[H_FRONT_SHOE] = ev[EV_FRONT_SHOE]
+    out[H_SHOE_IMPACTS] = ev[EV_SHOE_IMPACTS]
 
 def event_values():
     """An empty event-value vector (layout :data:`EVENT_VALUES`): zeros, and NaN for the

@@ -21,7 +21,7 @@ import numpy as np
 from ..inputs.parameters import InputError
 
 __all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
-           "check_reduced"]
+           "check_reduced", "check_rigid_shoes"]
 
 #: (slot, vehicle attribute) in slot order.
 PARAM_SOURCES = (
@@ -177,6 +177,8 @@ def check_reduced(P, model: str) -> None:
     P = P[:, None] if P.ndim == 1 else P
     why = (f"must be 0 for model {model!r} (Longren's reduced equations have axisymmetric "
            "stages on their axes, the only product of inertia lower.ixz); use model='exact'")
+    check_rigid_shoes(P, f"model {model!r} (Longren's shoes are rigid constraints); use "
+                         "model='exact' on the one-case path")
     on = np.flatnonzero(P[index("sep_on")] != 0.0) if P.shape[0] > SEP_ON else np.array([], int)
     if on.size:                                       # issue 16: separation forces
         raise InputError("springs / lower.thrust / upper.thrust", "given",
@@ -195,3 +197,17 @@ def check_reduced(P, model: str) -> None:
                              f"must equal {PARAM_SOURCES[index(other)][1]} = "
                              f"{float(P[index(other), bad[0]]):g} for model {model!r} "
                              "(axisymmetric stages, Longren's assumption 1); use model='exact'")
+
+
+def check_rigid_shoes(P, who: str = "the batch engine (compliant shoes run on the one-case "
+                      "path: simulate(), or a sweep/Monte Carlo with one_case)") -> None:
+    """Raise InputError if parameters ``P`` (one vector or (n_params, n_cases)) give
+    compliant shoes (issue 27: ``guide.shoe_stiffness``), which ``who`` does not model."""
+    P = np.asarray(P, dtype=float)
+    P = P[:, None] if P.ndim == 1 else P
+    if P.shape[0] <= SHOE_K:
+        return
+    given = np.flatnonzero(np.isfinite(P[SHOE_K]))
+    if given.size:
+        raise InputError("guide.shoe_stiffness", float(P[SHOE_K, given[0]]),
+                         f"compliant shoes are not modelled by {who}")

@@ -128,6 +128,9 @@ class SeparationResult:
     spring_work: np.ndarray | None = None
     t_recontact: float = math.nan
     t_window_end: float = math.nan
+    #: compliant shoes (issue 27): upward crossings of |c| = δ so far, both shoes (phases
+    #: 1-2; NaN in free flight); None for rigid shoes
+    shoe_impacts: np.ndarray | None = None
 
     # --- derived histories -------------------------------------------------
     @property
@@ -263,6 +266,13 @@ class SeparationResult:
             at = np.flatnonzero(self.t <= self.t_window_end)
             ev[_hl.EV_SPRING_WORK] = self.spring_work[at[-1]] if at.size else 0.0
             ev[_hl.EV_T_RECONTACT] = self.t_recontact
+        if self.upper_angular_momentum is not None:   # the exact model (issue 27)
+            ev[_hl.EV_REAR_SHOE] = max(refined_peak(np.hypot(self.f1, self.g1)[m], self.t[m])
+                                       for m in (p1m, p2m) if m.any())
+            ev[_hl.EV_FRONT_SHOE] = (refined_peak(np.hypot(self.f2, self.g2)[p1m], t1)
+                                     if self.vehicle.guide.phase1_travel > 0.0 else 0.0)
+            ev[_hl.EV_SHOE_IMPACTS] = (0.0 if self.shoe_impacts is None
+                                       else self.shoe_impacts[last2])
         row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row

@@ -213,7 +213,7 @@ def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan"),
     """Join the phases' outputs into one :class:`SeparationResult`."""
     optional = ("energy", "friction_work", "angular_momentum", "constraint_residual",
                 "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max",
-                "spring_work")
+                "spring_work", "shoe_impacts")
     keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
     cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
                                                  (len(ts),) + np.shape(out[key])[1:])
