@@ -62,16 +62,20 @@ def test_rows_name_real_things():
     v = scanner(1)
     registry = set(parameters.names())
     for r in disp.SLOT_TABLE:
-        assert r.models in ("all", "exact", "reduced"), r
+        assert r.models in ("all", "attitudes", "pitch_plane"), r
         assert r.kernel is None or r.kernel in PARAM_NAMES, r
         assert r.check is None or r.check in registry, r
         if r.slot and r.nominal:                  # its nominal is that vehicle attribute
             assert r.slot in registry, r
             operator.attrgetter(r.slot)(v)
-    for model in ("exact", "corrected"):         # each kernel parameter read from one column
+    from stagesep_core.models.table import MODEL_TABLE
+
+    for entry in MODEL_TABLE:                   # each kernel parameter read from one column
         kernels = [r.kernel for r in disp.SLOT_TABLE if r.kernel and r.models in (
-            "all", "exact" if model == "exact" else "reduced")]
-        assert len(kernels) == len(set(kernels)) == len(mc.kernel_columns(model))
+            "all", entry.dispersion_slots)]
+        assert len(kernels) == len(set(kernels)) == len(mc.kernel_columns(entry.name))
+    # what a model reads follows its capabilities, not its name
+    assert [m.dispersion_slots for m in MODEL_TABLE] == ["attitudes", "pitch_plane", "pitch_plane"]
 
 
 @pytest.mark.parametrize("model", ["exact", "corrected"])

@@ -193,6 +193,96 @@ def test_engine_imports_no_model_and_there_are_no_import_circles():
     assert cycles == []
 
 
+#: The layers, in the order data flows (docs/architecture.md): a module imports only its own
+#: layer and those before it.  The package-top infrastructure (atomicio, signals, exitcodes,
+#: _jit) sits just above inputs/; the package's __init__ and __main__ only re-export.
+LAYERS = ("inputs", "_top", "engine", "models", "runs", "studies", "figures", "cli")
+
+
+def _layer(module: str):
+    parts = module.split(".")
+    if len(parts) == 1 or parts[1] == "__main__":
+        return None                                 # stagesep_core itself: re-exports only
+    if len(parts) == 2 and parts[1] not in LAYERS:
+        return LAYERS.index("_top")
+    return LAYERS.index(parts[1])
+
+
+def test_imports_follow_the_layer_order():
+    """inputs -> engine -> models -> runs -> studies -> figures -> cli, function-local imports
+    included; figures import neither engine nor runs; statistics nothing of runs, engine,
+    models."""
+    graph, _ = _import_graph()
+    against = []
+    for m, es in graph.items():
+        for t, _ in es:
+            lm, lt = _layer(m), _layer(t)
+            if lm is not None and lt is not None and lt > lm:
+                against.append((m, t))
+            if m.startswith("stagesep_core.figures") and t.split(".")[1] in ("engine", "runs"):
+                against.append((m, t))
+            if m.startswith("stagesep_core.studies.statistics") and t.split(".")[1] in (
+                    "runs", "engine", "models"):
+                against.append((m, t))
+    assert against == []
+    # the test sees what it should: a figure's engine import would be caught
+    assert _layer("stagesep_core.figures.plots") > _layer("stagesep_core.engine.build")
+
+
+def test_no_private_name_is_reached_through_a_module_alias():
+    """``_mc._params`` (a module imported, then its private name read) is a private import."""
+    import ast
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1] / "stagesep_core"
+    graph, _ = _import_graph()
+    reached = []
+    for p in root.rglob("*.py"):
+        parts = list(p.relative_to(root.parent).with_suffix("").parts)
+        m = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        tree = ast.parse(p.read_text())
+        aliases = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                for a in node.names:
+                    if any(t.endswith("." + a.name) and n is None for t, n in graph.get(m, ())):
+                        aliases.add(a.asname or a.name)
+            elif isinstance(node, ast.Import):
+                aliases |= {a.asname for a in node.names
+                            if a.asname and a.name.startswith("stagesep_core")}
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                    and node.value.id in aliases and node.attr.startswith("_")
+                    and not node.attr.startswith("__")):
+                reached.append(f"{m}: {node.value.id}.{node.attr}")
+    assert reached == []
+
+
+def test_no_model_named_outside_the_model_table():
+    """What a model can do is read from models/table.py (attitudes, separation system, which
+    dispersion slots apply), never decided by its name: outside models/ no code compares a
+    model name or writes a list of them (docstrings and comments are prose; the default
+    model is models.table.DEFAULT_MODEL)."""
+    import ast
+    import pathlib
+
+    from stagesep_core.models.table import MODELS
+
+    root = pathlib.Path(__file__).resolve().parents[1] / "stagesep_core"
+    found = []
+    for p in sorted(root.rglob("*.py")):
+        if p.relative_to(root).parts[0] == "models":
+            continue
+        tree = ast.parse(p.read_text())
+        docs = {id(n.body[0].value) for n in ast.walk(tree)
+                if isinstance(n, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+                and n.body and isinstance(n.body[0], ast.Expr)
+                and isinstance(n.body[0].value, ast.Constant)}
+        found += [f"{p.relative_to(root)}:{n.lineno}: {n.value!r}" for n in ast.walk(tree)
+                  if isinstance(n, ast.Constant) and n.value in MODELS and id(n) not in docs]
+    assert found == []
+
+
 #: Private imports left in files other helpers own (helper B splits models/exact.py); the
 #: integrator empties this after the merge.
 PENDING_PRIVATE = set()

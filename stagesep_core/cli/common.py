@@ -23,6 +23,7 @@ from ..inputs import parameters as reg
 from ..inputs import units as _units
 from ..atomicio import check_output_path
 from ..signals import reset_in_worker
+from ..models.table import DEFAULT_MODEL
 from ..runs.simulate import MODELS
 from ..inputs.vehicle import InputError, scanner
 from ..inputs.vehicle_io import load_vehicle
@@ -87,7 +88,7 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser, multi: bool = False) 
                         help="instead of --case: phase angle on the Eq. 63 circle, deg")
     for flag, name in VEHICLE_FLAGS.items():
         parser.add_argument(flag, default=None, help=flag_help(name, multi))
-    parser.add_argument("--model", default="exact", choices=MODELS if not multi else None,
+    parser.add_argument("--model", default=DEFAULT_MODEL, choices=MODELS if not multi else None,
                         help="exact | longren | corrected (default exact)")
     parser.add_argument("--units", choices=("us", "si"), default=None,
                         help="the study's units: of the flags above (a plain number), the "

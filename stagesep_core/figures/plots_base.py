@@ -32,6 +32,7 @@ from matplotlib.figure import Figure
 
 from ..inputs import units as _units
 from ..inputs.outputs import OUTPUTS
+from ..models.table import MODELS
 
 __all__ = [
     "DEG",
@@ -85,11 +86,10 @@ CASE_STYLE = {
     3: dict(color="#2ca02c", ls="-."),
 }
 # exact is drawn wide and pale, corrected dashed on top: where they agree both stay visible.
-MODEL_STYLE = {
-    "longren": dict(color="#d62728", ls="-."),
-    "exact": dict(color="#1f77b4", ls="-", lw=2.8, alpha=0.55),
-    "corrected": dict(color="#2ca02c", ls="--", lw=1.3),
-}
+# One style per model, in the model table's order (models/table.py: MODELS).
+MODEL_STYLE = dict(zip(MODELS, (dict(color="#1f77b4", ls="-", lw=2.8, alpha=0.55),
+                                dict(color="#d62728", ls="-."),
+                                dict(color="#2ca02c", ls="--", lw=1.3))))
 PHASE_SHADE = {2: "#f2f2f2"}
 
 
@@ -393,7 +393,7 @@ def summary_table(results: Sequence, labels: Sequence[str], caption: str,
                   keys: Sequence[str] | None = None, label: str | None = None) -> None:
     """Numbered table of headline numbers: one row per key, one column per result,
     in the session's units (the unit in every row)."""
-    from ..runs.result import HEADLINE_KEYS
+    from ..inputs.outputs import HEADLINE_KEYS
 
     sums = [r.summary() if hasattr(r, "summary") else r for r in results]
     if keys is None:     # every key, less those no result gives (clearance without geometry)

@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from ..studies.sampling import SLOT_TABLE
 from ..models.headline import HEADLINE_UNITS
+from ..models.table import DEFAULT_MODEL
 from ..inputs.outputs import OUTPUTS
 from .plots_base import WIDTH, cv, fmt, legend_below, unit
 
@@ -43,7 +44,7 @@ def _factor(key: str, units: str) -> float:
     return factor(HEADLINE_QUANTITY[key], units) if key in HEADLINE_QUANTITY else 1.0
 
 
-def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model="exact",
+def distributions(mc, keys, *, nominal=None, limits=None, bounds=None, model=DEFAULT_MODEL,
                   probability=None, units: str = "US") -> Figure:
     """Histogram and exceedance fraction (log scale, the tail a bound lives in) of each
     output of ``keys`` (completed samples).
@@ -103,7 +104,7 @@ def contributions_chart(regressions: dict, keys, top: int = 6, units: str = "US"
     return fig
 
 
-def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figure:
+def robust_tuning_chart(t, nominal_spacing: float, model: str = DEFAULT_MODEL) -> Figure:
     """Bound and median of the rate at rear release, and the relative angle, over spacing."""
     fig = Figure(figsize=(WIDTH, 4.2), layout="constrained")
     a1, a2 = fig.subplots(2, 1, sharex=True)
@@ -154,7 +155,7 @@ def verdict_rows(verdict, units: str = "US") -> list:
     return rows
 
 
-def excursion_figure(chart, l1: float, model: str = "exact") -> Figure:
+def excursion_figure(chart, l1: float, model: str = DEFAULT_MODEL) -> Figure:
     """Design chart: the aft end's largest radial excursion against its overhang behind the
     upper c.g., one line per bore depth (session units); the rear shoe's station dotted."""
     fig = Figure(figsize=(WIDTH, 3.2), layout="constrained")

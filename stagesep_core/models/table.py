@@ -30,7 +30,8 @@ from .exact_case import ExactPhases
 from .params import params_batch
 from .reduced_case import ReducedPhases
 
-__all__ = ["ModelEntry", "MODEL_TABLE", "MODELS", "BATCH_MODELS", "DEFAULT_MODEL", "model_entry",
+__all__ = ["ModelEntry", "MODEL_TABLE", "MODELS", "BATCH_MODELS", "DEFAULT_MODEL", "PAPER_MODEL",
+           "model_entry",
            "check_model", "available_outputs", "unavailable_outputs", "check_outputs"]
 
 
@@ -54,6 +55,16 @@ class ModelEntry:
         Default relative tolerance of the one-case path (DOP853).
     represents : frozenset of str
         What it tracks beyond the headline basics (:data:`~stagesep_core.inputs.outputs.ATTITUDES`).
+    separation_system : bool
+        It carries a separation system (springs, thrust tables).
+    printed : bool
+        It is the paper's equations as printed (the paper's own studies run it).
+
+    The capabilities the studies read instead of a model's name: :attr:`attitudes` (it
+    integrates both stages' attitudes, so body-axis products of inertia, c.g. offsets and
+    the clearance geometry), :attr:`dispersion_slots` (which Monte Carlo slots apply:
+    ``"attitudes"`` or Longren's ``"pitch_plane"``, the product in the pitch plane and the
+    rates rotated by its azimuth).
     """
 
     name: str
@@ -62,14 +73,26 @@ class ModelEntry:
     batch: Callable | None
     rtol: float = 1e-10
     represents: frozenset = frozenset()
+    separation_system: bool = False
+    printed: bool = False
+
+    @property
+    def attitudes(self) -> bool:
+        """It tracks both stages' attitudes (:data:`~stagesep_core.inputs.outputs.ATTITUDES`)."""
+        return ATTITUDES in self.represents
+
+    @property
+    def dispersion_slots(self) -> str:
+        """The Monte Carlo slots that apply: ``"attitudes"`` or ``"pitch_plane"``."""
+        return "attitudes" if self.attitudes else "pitch_plane"
 
 
 #: Every model, in the order the CLI lists them.
 MODEL_TABLE = (
     ModelEntry("exact", "two rigid bodies by Kane's method, rails enforced exactly",
-               ExactPhases, exact_model, represents=frozenset({ATTITUDES})),
+               ExactPhases, exact_model, represents=frozenset({ATTITUDES}), separation_system=True),
     ModelEntry("longren", "Longren's reduced equations as printed", partial(ReducedPhases, printed=True),
-               None),
+               None, printed=True),
     ModelEntry("corrected", "the reduced equations repaired to agree with exact",
                partial(ReducedPhases, printed=False), corrected_model),
 )
@@ -80,6 +103,8 @@ MODELS = tuple(_BY_NAME)
 BATCH_MODELS = tuple(m.name for m in MODEL_TABLE if m.batch is not None)
 #: The model every path uses unless told otherwise.
 DEFAULT_MODEL = "exact"
+#: The paper's equations as printed (the paper's own studies: ``studies/paper.py``).
+PAPER_MODEL = next(m.name for m in MODEL_TABLE if m.printed)
 
 
 def model_entry(model, what: str = "model") -> ModelEntry:

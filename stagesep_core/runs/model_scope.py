@@ -11,12 +11,14 @@ instead of dying on the InputError.
 from __future__ import annotations
 
 from ..models.params import check_reduced, params_from_vehicle
+from ..models.table import MODEL_TABLE, model_entry
 from ..inputs.vehicle import InputError
 
 __all__ = ["REDUCED_MODELS", "model_refusal", "admitted_values"]
 
-#: Models with Longren's assumptions 1-2 on the mass properties.
-REDUCED_MODELS = ("longren", "corrected")
+#: Models with Longren's assumptions 1-2 on the mass properties (from the model table: those
+#: that do not track the stages' attitudes).
+REDUCED_MODELS = tuple(m.name for m in MODEL_TABLE if not m.attitudes)
 
 
 def model_refusal(vehicles, model: str) -> str:
@@ -29,13 +31,15 @@ def model_refusal(vehicles, model: str) -> str:
     model : str
         A model name (``exact`` takes every valid vehicle).
     """
-    if model not in REDUCED_MODELS:
-        return ""
+    entry = model_entry(model)
     for v in vehicles:
-        if v.has_separation_system:         # one line, not check_reduced's whole list of keys
+        # one line, not check_reduced's whole list of keys
+        if v.has_separation_system and not entry.separation_system:
             return (f"{v.name} has a separation system (springs or thrust tables), which the "
                     f"reduced model {model} does not carry (in Longren's equations the shoes "
                     "are the only forces between the stages).")
+        if entry.attitudes:
+            continue
         try:
             check_reduced(params_from_vehicle(v), model)
         except InputError as exc:

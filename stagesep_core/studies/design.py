@@ -24,6 +24,7 @@ import numpy as np
 
 from ..inputs.outputs import HEADLINE_KEYS
 from ..inputs.vehicle import InputError, Vehicle
+from ..models.table import DEFAULT_MODEL, model_entry
 from .montecarlo import monte_carlo
 from .sampling import default_dispersions, run_vehicles
 from .statistics import orderstats
@@ -103,7 +104,7 @@ def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int
                    scatter=DEFAULT_SCATTER, dispersions=None,
                    probability: float = orderstats.DEFAULT_PROBABILITY,
                    confidence: float = orderstats.DEFAULT_CONFIDENCE,
-                   model: str = "exact", executor=None, progress=None) -> RobustTuning:
+                   model: str = DEFAULT_MODEL, executor=None, progress=None) -> RobustTuning:
     """Order-statistic bounds of the rate at rear release over candidate shoe spacings.
 
     Parameters
@@ -185,7 +186,7 @@ class ExcursionChart:
     t_exit: np.ndarray
 
 
-def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact",
+def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = DEFAULT_MODEL,
                     executor=None) -> ExcursionChart:
     """:class:`ExcursionChart` of ``vehicle`` on the batch engine (exact model).
 
@@ -198,8 +199,8 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
     depths : sequence of float
         Bore depths beyond the aft end's position at rear-shoe release, ft (>= 0).
     """
-    if model != "exact":
-        raise InputError("model", model, "must be exact (the reduced models do not track the "
+    if not model_entry(model).attitudes:
+        raise InputError("model", model, "must track attitudes, e.g. exact (the reduced models do not track the "
                          "stages' attitudes, so they give no excursion)")
     overhang = np.asarray([float(x) for x in overhangs])
     depth = np.asarray([float(x) for x in depths])

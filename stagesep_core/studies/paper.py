@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.table import PAPER_MODEL
 from ..runs.simulate import simulate
 from ..inputs.vehicle import scanner
 
@@ -53,7 +54,7 @@ def compare(summary: dict) -> list[dict]:
     return rows
 
 
-def travel_scan(travels, model: str = "longren", cases=(1, 2, 3), **simulate_kw) -> dict:
+def travel_scan(travels, model: str = PAPER_MODEL, cases=(1, 2, 3), **simulate_kw) -> dict:
     """Headline numbers against phase-1 travel.
 
     Returns ``{"travel": array, key: array (len(travels), len(cases)), ...}``
@@ -87,7 +88,7 @@ def _misfit(scan: dict, keys) -> np.ndarray:
     return total
 
 
-def fit_phase1_travel(model: str = "longren", travels=None, keys=None) -> dict:
+def fit_phase1_travel(model: str = PAPER_MODEL, travels=None, keys=None) -> dict:
     """Phase-1 travel at which ``model`` best reproduces the paper's numbers.
 
     The misfit is Σ ((model − paper)/tolerance)² over cases 1-3 and the stated

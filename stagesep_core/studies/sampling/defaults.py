@@ -10,6 +10,7 @@ import math
 import tomllib
 
 from ...inputs.vehicle import Vehicle, scanner
+from ...models.table import DEFAULT_MODEL, model_entry
 from .dispersions import Dispersion, parse_dispersions
 from .slots import EXACT_ONLY_SLOTS, SEPARATION_SLOTS, VECTOR_SLOTS, present, separation_check
 
@@ -90,7 +91,7 @@ radius    = { dist = "normal", sigma_pct = 10.0, low = 0.0 }
 PRODUCT_TILT_SIGMA_RAD = 5e-4
 
 
-def default_dispersions(model: str = "exact", vehicle: Vehicle | None = None) -> dict:
+def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = None) -> dict:
     """The default dispersions, ``{slot: Dispersion}``, of :data:`DEFAULT_DISPERSIONS_TOML`
     sized by ``vehicle`` (default Scanner case 1).
 
@@ -102,14 +103,16 @@ def default_dispersions(model: str = "exact", vehicle: Vehicle | None = None) ->
     """
     out = parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
     v = vehicle or scanner(1)
-    if model == "exact":
+    entry = model_entry(model)
+    if entry.attitudes:
         sigma = PRODUCT_TILT_SIGMA_RAD * abs(v.upper.iyy - v.upper.ixx)   # tilt ~ I_xz/(I_yy-I_xx)
         for f in ("ixy", "ixz", "iyz"):
             out[f"upper.{f}"] = Dispersion(f"upper.{f}", "normal", sigma=sigma)
         s = math.hypot(v.lower.ixy, v.lower.ixz) * math.sqrt(2.0 / math.pi)  # Rayleigh mean = |I|
         for slot in VECTOR_SLOTS:
             out[slot] = Dispersion(slot, "normal", mean=0.0, sigma=s)
-        out.update(separation_dispersions(v))
+        if entry.separation_system:
+            out.update(separation_dispersions(v))
         return out
     for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:
         out.pop(slot, None)

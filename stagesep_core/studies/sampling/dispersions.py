@@ -34,6 +34,7 @@ import numpy as np
 
 from ...inputs import parameters as _reg
 from ...inputs.vehicle import InputError, Vehicle
+from ...models.table import model_entry
 from .slots import EXACT_ONLY_SLOTS, SEPARATION_SLOTS, SLOTS, VECTOR_SLOTS, present
 
 __all__ = ["Dispersion", "parse_dispersions", "as_dispersion", "check_representable"]
@@ -199,7 +200,7 @@ def check_representable(dispersions: dict, model: str, vehicle: Vehicle) -> None
             raise InputError(f"dispersions: {slot}", dispersions[slot].dist,
                              "the vehicle has no such spring or thrust table (its [[springs]], "
                              "[lower.thrust], [upper.thrust]); disperse only those it has")
-    if model == "exact":
+    if model_entry(model).attitudes:
         return
     for slot in EXACT_ONLY_SLOTS + VECTOR_SLOTS:
         d = dispersions.get(slot)

@@ -9,7 +9,7 @@ import numpy as np
 from ...inputs import parameters as _reg
 from ...inputs.vehicle import Vehicle
 from ...models.params import PARAM_NAMES, PARAM_SOURCES, params_from_vehicle
-from ...models.table import DEFAULT_MODEL
+from ...models.table import DEFAULT_MODEL, model_entry
 from .rows import SEPARATION_ROWS
 from .slots import INPUT_COLUMNS, SLOT_TABLE, SPRING_DISPERSED, THRUST_DISPERSED
 
@@ -17,8 +17,9 @@ __all__ = ["kernel_columns", "kernel_params", "sample_vehicle"]
 
 
 def kernel_columns(model: str) -> dict:
-    """``{kernel parameter: column}`` that ``model`` reads from a sample row."""
-    which = "exact" if model == "exact" else "reduced"
+    """``{kernel parameter: column}`` that ``model`` reads from a sample row (the slots of
+    its :attr:`~stagesep_core.models.table.ModelEntry.dispersion_slots`)."""
+    which = model_entry(model).dispersion_slots
     return {r.kernel: r.column for r in SLOT_TABLE if r.kernel and r.models in ("all", which)}
 
 
@@ -27,20 +28,20 @@ def kernel_params(X: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) 
     reach keep the template's values; I_zz is the sample's: I_yy, or the template's
     I_zz scaled with I_yy)."""
     c = {k: X[:, i] for i, k in enumerate(INPUT_COLUMNS)}
-    exact = model == "exact"
+    attitudes = model_entry(model).attitudes
     rows = kernel_columns(model)
     nominal = params_from_vehicle(template)
     P = np.empty((len(PARAM_NAMES), X.shape[0]))
     for i, name in enumerate(PARAM_NAMES):
         P[i] = c[rows[name]] if name in rows else nominal[i]
-    if not exact:
+    if not attitudes:
         P[PARAM_NAMES.index("ixy2")] = 0.0          # the product lies in the pitch plane
     return P
 
 
 def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODEL) -> Vehicle:
-    """The vehicle that sample ``row`` integrates: for ``exact`` the body-axis products
-    and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates (the
+    """The vehicle that sample ``row`` integrates: for a model with attitudes the body-axis
+    products and rates, for the reduced models the pitch-plane I_xz2 and the rotated rates (the
     columns :func:`kernel_params` reads, set on the vehicle attributes of ``PARAM_SOURCES``)."""
     c = dict(zip(INPUT_COLUMNS, row.tolist()))
     attrs = dict(PARAM_SOURCES)
@@ -54,9 +55,10 @@ def sample_vehicle(row: np.ndarray, template: Vehicle, model: str = DEFAULT_MODE
                 continue
             fname = "izz"
         changes[_reg.get(f"{group}.{fname}").flat] = c[column]
-    if model != "exact":
+    entry = model_entry(model)
+    if not entry.attitudes:
         changes["lower_ixy"] = 0.0          # the product lies in the pitch plane
-    elif template.has_separation_system:
+    elif template.has_separation_system and entry.separation_system:
         changes["separation"] = _sample_separation(template.separation, c)
     return template.replace(**changes, name=f"Monte Carlo sample {int(c['sample'])}")
 

@@ -38,8 +38,10 @@ class SlotRow:
     kernel : str or None
         Kernel parameter (:data:`stagesep_core.models.params.PARAM_NAMES`) the
         column sets; the vehicle attribute follows from ``PARAM_SOURCES``.
-    models : {"all", "exact", "reduced"}
-        Models whose kernel reads the column.
+    models : {"all", "attitudes", "pitch_plane"}
+        Models whose kernel reads the column, by their :attr:`ModelEntry.dispersion_slots`
+        (``models/table.py``): every model, those that track attitudes (body-axis products
+        and rates), or Longren's pitch-plane form.
     check : str or None
         Registry parameter (:mod:`stagesep_core.inputs.parameters`) the column's values
         must satisfy (else the sample is rejected, status 90).
@@ -82,7 +84,7 @@ SLOT_TABLE = (
        check="lower.iyy"),
     # |I_xz2| in the pitch plane (the reduced models'); checked so at any azimuth psi
     _R("lower_ixz_slug_ft2", "lower product of inertia $|I_{xz2}|$", "lower.ixz", 6, "ixz2",
-       "reduced", check="lower.ixz", nominal=False),
+       "pitch_plane", check="lower.ixz", nominal=False),
     _R("lower_ixz_direction_deg", "direction of $I_{xz2}$", "lower.ixz_direction_deg", 7,
        nominal=False, regressor=False),
     _R("l1_ft", "rear-shoe arm $l_1$", "guide.l1", 8, "l1", check="guide.l1"),
@@ -100,13 +102,13 @@ SLOT_TABLE = (
        regressor=False),
     _R("rate_radius_rad_s", "size of the initial rates", "rates.radius", 17, nominal=False,
        regressor=False),
-    _R("q0_rad_s", "initial rate $q_0$", kernel="q0", models="exact", regressor=False),
-    _R("r0_rad_s", "initial rate $r_0$", kernel="r0", models="exact", regressor=False),
+    _R("q0_rad_s", "initial rate $q_0$", kernel="q0", models="attitudes", regressor=False),
+    _R("r0_rad_s", "initial rate $r_0$", kernel="r0", models="attitudes", regressor=False),
     # rotated by -psi: what the reduced models integrate
     _R("q0_model_rad_s", "initial rate $q_0$ (product-of-inertia axes)", kernel="q0",
-       models="reduced", check="conditions.q0"),
+       models="pitch_plane", check="conditions.q0"),
     _R("r0_model_rad_s", "initial rate $r_0$ (product-of-inertia axes)", kernel="r0",
-       models="reduced", check="conditions.r0"),
+       models="pitch_plane", check="conditions.r0"),
     # exact-model mass properties
     _R("upper_cg_offset_y_ft", "upper c.g. offset $y$", "upper.cg_offset_y", 20, "ey1",
        check="upper.cg_offset_y", exact_only=True),
@@ -124,9 +126,9 @@ SLOT_TABLE = (
        check="upper.iyz", exact_only=True),
     # the lower stage's product as a body-axis vector (I_xy2, I_xz2): |I_xz2| at psi
     _R("lower_ixy_body_slug_ft2", "lower product $I_{xy2}$ (body axes)", "lower.ixy_body", 27,
-       "ixy2", "exact", nominal=False, vector=True),
+       "ixy2", "attitudes", nominal=False, vector=True),
     _R("lower_ixz_body_slug_ft2", "lower product $I_{xz2}$ (body axes)", "lower.ixz_body", 28,
-       "ixz2", "exact", nominal=False, vector=True),
+       "ixz2", "attitudes", nominal=False, vector=True),
     # scaled with iyy (one rigid body); checked only when the vehicle gives izz
     _R("upper_izz_slug_ft2", "upper yaw inertia $I_{zz1}$", kernel="izz1", regressor=False),
     _R("lower_izz_slug_ft2", "lower yaw inertia $I_{zz2}$", kernel="izz2", regressor=False),
@@ -151,7 +153,7 @@ _SEP_ROWS += [(f"{g}_thrust_{f}", f"{g}-stage thrust {what}", u)
               for g in ("lower", "upper") for f, u, what in THRUST_DISPERSED]
 # appended (existing draws unchanged): the kernel parameter is the slot's own name; the
 # nominal is the vehicle's parameter vector (0 where the vehicle has no such spring/table)
-SLOT_TABLE += tuple(_R(name + unit, label, f"separation.{name}", 29 + i, name, "exact",
+SLOT_TABLE += tuple(_R(name + unit, label, f"separation.{name}", 29 + i, name, "attitudes",
                        nominal=False) for i, (name, label, unit) in enumerate(_SEP_ROWS))
 del _R, _SEP_ROWS
 #: Dispersable parameters, in slot (variate) order.

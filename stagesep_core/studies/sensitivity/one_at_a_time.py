@@ -14,6 +14,7 @@ import numpy as np
 
 from ...inputs.outputs import HEADLINE_KEYS
 from ...inputs.vehicle import InputError, Vehicle, scanner
+from ...models.table import DEFAULT_MODEL
 from ..sampling import (BASIC_COLUMNS, SLOTS, Dispersion, nominals, resolve_dispersions,
                         run_design, sample_inputs, validity)
 from .common import text_table
@@ -176,7 +177,7 @@ def analyze(design: OATDesign, data: np.ndarray, outputs) -> dict:
 
 
 def one_at_a_time(vehicle: Vehicle | None = None, dispersions=None, outputs=None, *,
-                  model: str = "exact", executor=None, progress=None) -> dict:
+                  model: str = DEFAULT_MODEL, executor=None, progress=None) -> dict:
     """±1σ one-at-a-time sensitivities around the nominal vehicle.
 
     Parameters

@@ -14,6 +14,7 @@ import numpy as np
 
 from ...inputs.outputs import HEADLINE_KEYS
 from ...inputs.vehicle import InputError, Vehicle, scanner
+from ...models.table import DEFAULT_MODEL
 from ..sampling import (SLOTS, check_representable, inputs_from_uniforms, resolve_dispersions,
                         run_design)
 from .common import outputs_given, text_table
@@ -111,7 +112,7 @@ def analyze(problem: dict, data: np.ndarray, ok: np.ndarray, outputs, n: int, se
 
 
 def sobol_indices(vehicle: Vehicle | None = None, dispersions=None, outputs=None, *,
-                  samples: int = 1024, model: str = "exact", seed: int = 1, executor=None,
+                  samples: int = 1024, model: str = DEFAULT_MODEL, seed: int = 1, executor=None,
                   progress=None) -> dict:
     """First-order and total Sobol indices of each output (SALib).
 

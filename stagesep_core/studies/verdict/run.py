@@ -7,7 +7,7 @@ import numpy as np
 
 from ...inputs.vehicle import InputError, Vehicle
 from ...inputs.vehicle_io import load_vehicle
-from ...models.table import check_outputs
+from ...models.table import DEFAULT_MODEL, check_outputs
 from ...runs.runner import check_model
 from ...runs.simulate import SeparationStalled, simulate
 from ..montecarlo import monte_carlo
@@ -20,7 +20,7 @@ __all__ = ["check"]
 
 
 def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
-          model: str = "exact", executor=None, progress=None, rtol=None,
+          model: str = DEFAULT_MODEL, executor=None, progress=None, rtol=None,
           max_samples: int | None = None, chunk_size=None) -> Verdict:
     """Run the nominal separation (and a Monte Carlo) and check requirements.
 
