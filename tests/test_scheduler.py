@@ -4,6 +4,7 @@ LocalCluster started by the test) and gets the same per-index samples and result
 from __future__ import annotations
 
 import json
+import time
 
 import numpy as np
 import pytest
@@ -53,3 +54,74 @@ def test_no_scheduler_there_is_bad_input(capsys, tmp_path, monkeypatch):
     rc = main(["montecarlo", "--model", "corrected", "--samples", "5", "--seed", "1", "--out",
                str(tmp_path / "x.csv"), "--scheduler", "tcp://127.0.0.1:9", "--no-progress"])
     assert rc == 2 and "--scheduler" in capsys.readouterr().err
+
+
+# --- issue 25 (hardening-3): malformed addresses, and peers that are not dask
+@pytest.mark.parametrize("address, fragment", [
+    ("nonsense", "needs a port in [1, 65535]"),                 # "internal error: ValueError" before
+    ("http://127.0.0.1:8786", "scheme 'http' not supported"),
+    ("inproc://x", "is not an in-process address"),
+    ("ucx://127.0.0.1:8786", "scheme 'ucx' not supported"),
+    ("tls://127.0.0.1:8786", "scheme 'tls' not supported"),
+    ("tcp://127.0.0.1:99999", "needs a port in [1, 65535]"),
+])
+def test_a_malformed_scheduler_address_is_bad_input(capsys, tmp_path, address, fragment):
+    rc = main(["sweep", "--model", "corrected", "--spin", "20,30", "--out", str(tmp_path / "s.csv"),
+               "--scheduler", address, "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith(f"stagesep: error: --scheduler = '{address}': ") and fragment in err[0]
+    assert not (tmp_path / "s.csv").exists()
+
+
+@pytest.fixture
+def not_dask(request):
+    """A TCP listener on 127.0.0.1 that accepts and then says nothing ("silent") or answers
+    bytes that are not dask's ("garbage"); it closes after 60 s at most (bounded)."""
+    import socket
+    import threading
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(8)
+    srv.settimeout(0.2)
+    stop, conns = threading.Event(), []
+
+    def serve():
+        deadline = time.monotonic() + 60.0
+        while not stop.is_set() and time.monotonic() < deadline:
+            try:
+                c, _ = srv.accept()
+            except OSError:
+                continue
+            conns.append(c)
+            if request.param == "garbage":
+                c.sendall(b"\xff" * 64 + b"HTTP/1.1 200 OK\r\n\r\n" * 8)
+
+    t = threading.Thread(target=serve, daemon=True)
+    t.start()
+    yield f"tcp://127.0.0.1:{srv.getsockname()[1]}", request.param
+    stop.set()
+    t.join(5)
+    for c in conns:
+        c.close()
+    srv.close()
+
+
+@pytest.mark.parametrize("not_dask", ["silent", "garbage"], indirect=True)
+def test_a_peer_that_is_not_dask_fails_within_the_timeout(not_dask, capsys, tmp_path, monkeypatch):
+    """A port that accepts but is not dask held the command > 120 s (the 10 s timeout did
+    not cover the handshake); one answering garbage was "out of memory" or an internal error."""
+    from stagesep_core.cli import common
+
+    monkeypatch.setattr(common, "SCHEDULER_TIMEOUT_S", 2)
+    address, kind = not_dask
+    t0 = time.monotonic()
+    rc = main(["sweep", "--model", "corrected", "--spin", "20,30", "--out", str(tmp_path / "s.csv"),
+               "--scheduler", address, "--no-progress"])
+    elapsed = time.monotonic() - t0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and f"--scheduler = '{address}'" in err[0], err
+    assert ("within 2 s" if kind == "silent" else "did not answer as a dask scheduler") in err[0]
+    assert "memory" not in err[0] and elapsed < 30, (elapsed, err)    # a hang was > 120 s
+    assert not (tmp_path / "s.csv").exists()

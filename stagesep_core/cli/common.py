@@ -387,6 +387,8 @@ def executor_for(args):
     if getattr(args, "scheduler", None) is not None and not args.scheduler.strip():
         raise InputError("--scheduler", args.scheduler, "must be an address, e.g. tcp://host:8786")
     if getattr(args, "scheduler", None):
+        check_scheduler_address(args.scheduler)
+    if getattr(args, "scheduler", None):
         with _cluster(args.scheduler) as ex:
             yield ex
         return
@@ -419,6 +421,32 @@ def executor_for(args):
 SCHEDULER_TIMEOUT_S = 10
 
 
+#: A ``--scheduler`` address: ``tcp://host:port`` (or ``host:port``, dask's default tcp).
+_ADDRESS = re.compile(r"(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?"
+                      r"(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)(?::(?P<port>\d{1,5}))?")
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` stripped, or InputError naming ``--scheduler``: ``tcp://host:port`` (TLS
+    needs certificates, UCX its own package), or the ``inproc://HOST/PID/N`` of a cluster
+    in this process (the API's and the tests' LocalCluster)."""
+    text = address.strip()
+    example = "must be tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+    if text.startswith("inproc://"):
+        if not re.fullmatch(r"inproc://[^/\s]+/\d+/\d+", text):
+            raise InputError("--scheduler", address, "is not an in-process address "
+                             "(inproc://HOST/PID/N, of this process only); " + example)
+        return text
+    m = _ADDRESS.fullmatch(text)
+    if m is None:
+        raise InputError("--scheduler", address, example)
+    if m["scheme"] not in (None, "tcp"):
+        raise InputError("--scheduler", address, f"scheme {m['scheme']!r} not supported; " + example)
+    if m["port"] is None or not 1 <= int(m["port"]) <= 65535:
+        raise InputError("--scheduler", address, "needs a port in [1, 65535]; " + example)
+    return text
+
+
 @contextmanager
 def _cluster(address: str):
     """A dask ``distributed.Client`` of ``--scheduler`` as an Executor."""
@@ -427,14 +455,42 @@ def _cluster(address: str):
     except ImportError:
         raise InputError("--scheduler", address, "needs dask distributed: pip install "
                          "'stagesep[dask]'") from None
-    try:
-        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
-    except (OSError, TimeoutError) as exc:
-        raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
+    text = check_scheduler_address(address)
+    client = _connect(Client, text, address)
     try:
         yield client.get_executor()
     finally:
         client.close()
+
+
+def _connect(Client, text: str, address: str):
+    """``Client(text)`` within :data:`SCHEDULER_TIMEOUT_S`, dask's handshake included (a TCP
+    peer that accepts and never answers held ``Client`` far longer than its ``timeout``):
+    the connection is made in a daemon thread, given up on after the deadline."""
+    import threading
+
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = Client(text, timeout=SCHEDULER_TIMEOUT_S)
+        except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
+            box["error"] = exc
+
+    worker = threading.Thread(target=connect, name="stagesep-scheduler-connect", daemon=True)
+    worker.start()
+    worker.join(SCHEDULER_TIMEOUT_S)
+    if worker.is_alive():
+        raise InputError("--scheduler", address, f"no dask scheduler answered within "
+                         f"{SCHEDULER_TIMEOUT_S:g} s (something accepted the connection "
+                         "but did not speak dask's protocol)")
+    exc = box.get("error")
+    if isinstance(exc, (OSError, TimeoutError)):
+        raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
+    if exc is not None:              # a peer answering garbage: ValueError, MemoryError, ...
+        raise InputError("--scheduler", address, "did not answer as a dask scheduler "
+                         f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
+    return box["client"]
 
 
 def failure_counts(table) -> str:
