@@ -11,6 +11,7 @@ import json
 from ..studies.requirements import load_requirements
 from ..studies.verdict import check
 from ..studies.dispersions import vehicle_dispersions
+from ..trajectory.state import add_staging_state_option, staged_vehicle
 from .dispersion_flags import add_dispersions_option, dispersions_of
 from .common import (MAX_COUNT, add_run_options, add_vehicle_arguments, batch_model_help,
                      check_run_options, executor_for, output_units, vehicle_from_args)
@@ -58,7 +59,7 @@ def _samples(text: str):
 
 def _cmd_check(args) -> int:
     check_run_options(args)
-    vehicle = vehicle_from_args(args)
+    vehicle = staged_vehicle(vehicle_from_args(args), args)
     requirements = load_requirements(args.requirements)
     samples = _samples(args.samples)
     if samples:
@@ -98,6 +99,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=1, metavar="S",
                    help="seed; sample k draws from numpy.random.default_rng([S, k]) (default 1)")
     add_dispersions_option(p)
+    add_staging_state_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=_cmd_check)

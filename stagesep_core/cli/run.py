@@ -9,6 +9,7 @@ from ..runs.result import HEADLINE_KEYS, HEADLINE_UNITS
 from ..runs.simulate import SeparationStalled, simulate
 from .common import add_vehicle_arguments, output_units, units_note, vehicle_from_args
 from .errors import NoResult
+from ..trajectory.state import add_staging_state_option, staged_vehicle
 
 __all__ = ["register", "table"]
 
@@ -53,7 +54,7 @@ def table(summary: dict, vehicle, units: str = "US", note: str = "") -> str:
 
 
 def _cmd_run(args) -> int:
-    vehicle = vehicle_from_args(args)
+    vehicle = staged_vehicle(vehicle_from_args(args), args)
     try:
         result = simulate(vehicle, model=args.model)
     except SeparationStalled:
@@ -76,4 +77,5 @@ def register(sub) -> None:
     run = sub.add_parser("run", help="simulate one separation and print its headline numbers")
     add_vehicle_arguments(run)
     run.add_argument("--json", action="store_true", help="print one JSON object")
+    add_staging_state_option(run)
     run.set_defaults(func=_cmd_run)
