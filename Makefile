@@ -171,3 +171,27 @@ golden: $(STAMP)
 
 clean:
 	rm -rf .build reports/*-study.html reports/*-study.pdf reports/*.tmp notebooks/.ipynb_checkpoints
+
+# --- issue 26: staging inside a trajectory (RocketPy, the extra stagesep[trajectory]) ------
+# make trajectory   install the extra into the venv (requirements-trajectory.lock, on top of
+#                   requirements.lock), execute notebooks/07_staging_in_trajectory.ipynb and
+#                   write reports/trajectory-example.html (an example document of its own)
+TRAJECTORY_STAMP := $(VENV)/.trajectory-installed
+TRAJECTORY_NB := notebooks/07_staging_in_trajectory.ipynb
+TRAJECTORY_HTML := reports/trajectory-example.html
+.PHONY: trajectory trajectory-venv
+
+trajectory-venv: $(TRAJECTORY_STAMP)
+
+$(TRAJECTORY_STAMP): $(STAMP) requirements-trajectory.lock
+	$(BIN)/python -m pip install -q -r requirements.lock -r requirements-trajectory.lock
+	touch $@
+
+trajectory: $(TRAJECTORY_HTML)
+
+$(TRAJECTORY_HTML): $(TRAJECTORY_STAMP) $(TRAJECTORY_NB) $(shell find stagesep_core -type f -name "*.py")
+	@mkdir -p $(JUPYTER_DIRS) .build/trajectory
+	$(BIN)/python reports/run_notebook.py $(TRAJECTORY_NB) .build/trajectory/07_executed.ipynb
+	$(BIN)/jupyter nbconvert --to html --output-dir reports --output trajectory-example \
+		.build/trajectory/07_executed.ipynb
+	@echo "wrote $@"

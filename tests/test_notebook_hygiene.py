@@ -18,7 +18,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 NB_DIR = ROOT / "notebooks"
-NOTEBOOKS = sorted(NB_DIR.glob("[0-9]*.ipynb"))
+#: Example documents of their own (own HTML, not the study report; their hygiene:
+#: tests/test_trajectory_notebook.py): notebook 07 needs the extra stagesep[trajectory].
+EXAMPLE_NOTEBOOKS = ("07_staging_in_trajectory.ipynb",)
+NOTEBOOKS = sorted(p for p in NB_DIR.glob("[0-9]*.ipynb") if p.name not in EXAMPLE_NOTEBOOKS)
 MARK = "# NBVAL_CHECK_OUTPUT"
 ALLOW = "# HYGIENE-ALLOW:"
 
