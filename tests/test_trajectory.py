@@ -250,3 +250,20 @@ def test_handover_translation_momentum_share():
     assert 0.5 * v.reduced_mass * r.dx[-1] ** 2 == pytest.approx(v.separation.spring_work(), rel=1e-6)
     moved = np.asarray(ini[1:4]) - np.asarray(s.position_m) - np.asarray(s.velocity_m_s) * dt
     assert np.allclose(moved, axis * share * (v.guide.l1 + r.l3[-1]) * FT_M, atol=1e-12)
+
+
+# ------------------------------------------------------------------ a set of states (item 6)
+def test_a_set_of_states_round_trips_and_names_a_bad_one(tmp_path):
+    from stagesep_core.trajectory import read_staging_states, write_staging_states
+
+    states = [_state(body_rates_rad_s=(0.0, 0.01 * k, 20.0 + k)) for k in range(4)]
+    path = tmp_path / "set.json"
+    write_staging_states(states, path)
+    assert read_staging_states(path) == states
+    data = json.loads(path.read_text())
+    del data["states"][2]["mach"]
+    path.write_text(json.dumps(data))
+    with pytest.raises(InputError, match=r"set\.json: states\[2\]\.mach = None: missing"):
+        read_staging_states(path)
+    with pytest.raises(InputError, match="at least one"):
+        write_staging_states([])

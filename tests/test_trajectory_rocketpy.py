@@ -136,3 +136,10 @@ def test_end_state_from_the_continued_combined_flight(flight, handed_over):
     assert 0.0 < dv < 0.05 * np.linalg.norm(ini[4:7])
     with pytest.raises(InputError, match="end_state.time_s"):
         T.upper_stage_initial_solution(r, s, end_state=s)
+
+
+def test_states_of_a_set_of_flights(flight, tmp_path):
+    states = T.staging_states([flight, flight], [4.0, 4.2])
+    assert states == [T.staging_state(flight, 4.0), T.staging_state(flight, 4.2)]
+    T.write_staging_states(states, tmp_path / "set.json")
+    assert T.read_staging_states(tmp_path / "set.json") == states

@@ -10,10 +10,13 @@ at import time (a ``Flight`` is read through its public callables), so the CLI's
 from .frames import (attitude_history, matrix_to_quat, project_to_rocketpy, quat_multiply,
                      quat_to_matrix, to_project_body, to_rocketpy_body)
 from .handover import (STANDARD_GRAVITY, rocketpy_mass_properties, separation_end_time,
-                       staging_state, upper_attitude, upper_stage_initial_solution)
-from .state import StagingState, at_staging, read_staging_state
+                       staging_state, staging_states, upper_attitude,
+                       upper_stage_initial_solution)
+from .state import (StagingState, at_staging, read_staging_state, read_staging_states,
+                    write_staging_states)
 
 __all__ = ["StagingState", "at_staging", "read_staging_state", "staging_state",
+           "staging_states", "write_staging_states", "read_staging_states",
            "upper_stage_initial_solution", "separation_end_time", "upper_attitude",
            "rocketpy_mass_properties", "require_rocketpy", "EXTRA_HINT", "STANDARD_GRAVITY",
            "project_to_rocketpy", "to_project_body", "to_rocketpy_body", "quat_to_matrix",

@@ -18,7 +18,7 @@ from ..inputs.units import LBF_N
 from .frames import (attitude_history, matrix_to_quat, project_to_rocketpy, quat_to_matrix)
 from .state import StagingState
 
-__all__ = ["staging_state", "upper_stage_initial_solution", "separation_end_time",
+__all__ = ["staging_states", "staging_state", "upper_stage_initial_solution", "separation_end_time",
            "upper_attitude", "rocketpy_mass_properties", "STANDARD_GRAVITY"]
 
 #: m/s² (the system c.g.'s fall during the separation, unless an ``end_state`` is given)
@@ -59,6 +59,14 @@ def staging_state(flight, t: float, roll_offset_deg: float = 0.0) -> StagingStat
                         roll_offset_deg=float(roll_offset_deg),
                         dynamic_pressure_pa=float(flight.dynamic_pressure(t)),
                         mach=float(flight.mach_number(t)), source=source)
+
+
+def staging_states(flights, t, roll_offset_deg: float = 0.0) -> list:
+    """:func:`staging_state` of each flight of a set (e.g. a trajectory Monte Carlo's) at the
+    staging time ``t`` (one time for all, or one per flight, e.g. each one's burnout)."""
+    flights = list(flights)
+    times = np.broadcast_to(np.asarray(t, dtype=float), (len(flights),))
+    return [staging_state(f, x, roll_offset_deg) for f, x in zip(flights, times)]
 
 
 def separation_end_time(result) -> float:

@@ -26,7 +26,8 @@ from ..inputs.parameters import FT_M, InputError
 from .frames import quat_normalized, quat_to_matrix, to_project_body
 
 __all__ = ["StagingState", "FORMAT", "VERSION", "read_staging_state", "at_staging",
-           "staged_vehicle", "add_staging_state_option", "STATE_FLAGS"]
+           "staged_vehicle", "add_staging_state_option", "STATE_FLAGS", "SET_FORMAT",
+           "write_staging_states", "read_staging_states"]
 
 FORMAT = "stagesep-staging-state"
 VERSION = 1
@@ -95,7 +96,11 @@ class StagingState:
     def __post_init__(self):
         for key in _KEYS:
             object.__setattr__(self, key, _checked(key, getattr(self, key)))
-        object.__setattr__(self, "quaternion", tuple(float(x) for x in quat_normalized(self.quaternion)))
+        unit = quat_normalized(self.quaternion)
+        if abs(float(np.linalg.norm(self.quaternion)) - 1.0) > 4e-16:    # a unit one is kept as
+            object.__setattr__(self, "quaternion", tuple(float(x) for x in unit))   # read
+        else:
+            object.__setattr__(self, "quaternion", tuple(float(x) for x in self.quaternion))
         if abs(self.roll_offset_deg) > 360.0:
             raise InputError("roll_offset_deg", self.roll_offset_deg, "must be in [-360, 360] deg")
         if not isinstance(self.source, str):
@@ -164,24 +169,65 @@ class StagingState:
         return cls(**values, source=str(data.get("source", "")))
 
 
-def read_staging_state(path) -> StagingState:
-    """A staging state from its JSON file (:meth:`StagingState.to_json`); a missing, unreadable
-    or malformed file, or a bad key, is an :class:`InputError` naming ``--staging-state`` or the key."""
+#: a set of staging states (one per flight of a trajectory Monte Carlo), in one file
+SET_FORMAT = "stagesep-staging-states"
+
+
+def write_staging_states(states, path=None) -> str:
+    """The JSON text of a set of staging states, ``{"format": "stagesep-staging-states",
+    "version": 1, "states": [each state's JSON form]}``, written to ``path`` if given: the
+    rows a Monte Carlo would draw whole (each flight's spin, rates and speed together)."""
+    states = list(states)
+    for i, s in enumerate(states):
+        if not isinstance(s, StagingState):
+            raise InputError(f"states[{i}]", type(s).__name__, "must be a StagingState")
+    if not states:
+        raise InputError("states", [], "must hold at least one staging state")
+    text = json.dumps({"format": SET_FORMAT, "version": VERSION,
+                       "states": [s.to_dict() for s in states]}, indent=1)
+    if path is not None:
+        Path(path).write_text(text + "\n", encoding="utf-8")
+    return text
+
+
+def _read_json(path, flag: str):
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise InputError("--staging-state", str(path), "file not found") from None
+        raise InputError(flag, str(path), "file not found") from None
     except UnicodeDecodeError:
-        raise InputError("--staging-state", str(path), "not UTF-8 text (a JSON file?)") from None
+        raise InputError(flag, str(path), "not UTF-8 text (a JSON file?)") from None
     except OSError as exc:
-        raise InputError("--staging-state", str(path), f"cannot be read ({exc.strerror})") from None
+        raise InputError(flag, str(path), f"cannot be read ({exc.strerror})") from None
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
-        raise InputError("--staging-state", str(path),
+        raise InputError(flag, str(path),
                          f"not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
-    return StagingState.from_dict(data, where=f"{p.name}: ")
+
+
+def read_staging_states(path) -> list:
+    """The set of staging states of :func:`write_staging_states`; a bad one is an InputError
+    naming it (``FILE: states[3].mach``)."""
+    data = _read_json(path, "staging states")
+    name = Path(path).name
+    if not isinstance(data, dict) or data.get("format") != SET_FORMAT:
+        raise InputError(f"{name}: format", data.get("format") if isinstance(data, dict) else data,
+                         f"must be {SET_FORMAT!r}")
+    if data.get("version") != VERSION:
+        raise InputError(f"{name}: version", data.get("version"), f"must be {VERSION}")
+    states = data.get("states")
+    if not isinstance(states, list) or not states:
+        raise InputError(f"{name}: states", states, "must be a non-empty list of staging states")
+    return [StagingState.from_dict(s, where=f"{name}: states[{i}].") for i, s in enumerate(states)]
+
+
+def read_staging_state(path) -> StagingState:
+    """A staging state from its JSON file (:meth:`StagingState.to_json`); a missing, unreadable
+    or malformed file, or a bad key, is an :class:`InputError` naming ``--staging-state`` or the key."""
+    data = _read_json(path, "--staging-state")
+    return StagingState.from_dict(data, where=f"{Path(path).name}: ")
 
 
 def at_staging(vehicle, state: StagingState):
