@@ -120,3 +120,27 @@ def test_models_and_engine_that_cannot_take_compliant_shoes_say_so():
     with pytest.raises(InputError, match="batch engine"):
         check_rigid_shoes(params_batch([_scanner(), v]))
     check_rigid_shoes(params_batch([_scanner()]))          # rigid shoes pass
+
+
+def test_free_play_scan_and_its_figures():
+    """The study behind notebook 01's and the report's shoe figures: a vehicle without a
+    stated stiffness takes the illustrative one and says so; the tip-off rate rises with
+    play from the rigid number; the figures draw (Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from stagesep_core.figures.plots_shoes import free_play_figure, shoe_forces_figure
+    from stagesep_core.studies import shoes
+
+    v = _scanner()
+    setting = shoes.shoe_setting(v)
+    assert setting[3] and setting[0] == shoes.ILLUSTRATIVE_STIFFNESS
+    assert not shoes.shoe_setting(v.replace(shoe_stiffness=2e6))[3]
+    scan = shoes.free_play_scan(v, [0.0, 0.001])
+    rate = scan["upper_lateral_rate_at_rear_release_deg_s"]
+    rigid = scan["rigid"]["upper_lateral_rate_at_rear_release_deg_s"]
+    assert abs(rate[0] - rigid) < 0.01 * rigid < rate[1] - rigid
+    assert "illustrative" in free_play_figure(scan, setting)._suptitle.get_text()
+    runs = [simulate(v, free_flight_time=0.0), simulate(shoes.with_play(v, 0.001),
+                                                        free_flight_time=0.0)]
+    assert len(shoe_forces_figure(runs, ["rigid", "0.30 mm"], setting).axes) == 2
