@@ -367,3 +367,43 @@ def test_an_untrusted_nominal_is_never_a_pass(capsys):
     req = Path(__file__).resolve().parents[1] / "examples" / "scanner-requirements.toml"
     rc = main(["check", "--requirements", str(req), "--spin", "1e-3", "--model", "corrected"])
     assert rc == 4 and "PASS" not in capsys.readouterr().out
+
+
+def test_one_numba_switch_runs_the_batch_engine_as_plain_python():
+    """STAGESEP_NO_NUMBA=1 is the one switch: the kernels (_jit) and the batch engine
+    (BatchEngine's default) both stay plain Python; was a numba TypingError (compiled engine
+    functions calling plain kernels).  Same numbers as the compiled engine to round-off
+    (measured: 3e-14 relative for corrected; exact 3.3e-11 on separation_velocity_decrease_pct,
+    a difference of two velocities, others <= 6e-12)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from stagesep_core import engine, scanner
+    import stagesep_core.models.table  # noqa: F401 - registers the batch plug-ins
+
+    code = """
+import json
+from stagesep_core import engine, scanner, _jit
+import stagesep_core.models.table
+assert not _jit.HAVE_NUMBA and not engine.get_engine("exact").compiled
+out = {}
+for m in ("corrected", "exact"):
+    r = engine.simulate_batch([scanner(1), scanner(2, spin=14.0)], model=m)
+    out[m] = [r.data.tolist(), r.status.tolist()]
+print(json.dumps(out))
+"""
+    env = dict(os.environ, STAGESEP_NO_NUMBA="1")
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    plain = json.loads(proc.stdout)
+    for m in ("corrected", "exact"):
+        r = engine.simulate_batch([scanner(1), scanner(2, spin=14.0)], model=m)
+        assert engine.get_engine(m).compiled
+        assert plain[m][1] == r.status.tolist() == [0, 0]
+        np.testing.assert_allclose(np.array(plain[m][0], dtype=float), r.data, rtol=1e-10,
+                                   atol=0.0, equal_nan=True)

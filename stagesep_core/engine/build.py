@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import control, dense, events, jumps, peaks, phase, plugin, solve, step, tableau
+from .._jit import HAVE_NUMBA
 from ..inputs.parameters import InputError
 from ..inputs.statuses import RECONTACT
 from .model import BatchModel, never_stall, no_break, noop_handoff, noop_obs
@@ -201,12 +202,8 @@ class BatchEngine:
 
     def __init__(self, model: BatchModel, compiled: bool | None = None):
         self.model = model
-        if compiled is None:
-            try:
-                import numba  # noqa: F401
-                compiled = True
-            except ImportError:  # pragma: no cover
-                compiled = False
+        if compiled is None:        # the one numba switch (STAGESEP_NO_NUMBA=1: plain Python)
+            compiled = HAVE_NUMBA
         self.compiled = bool(compiled)
         self._solve = None
         self._lock = threading.Lock()

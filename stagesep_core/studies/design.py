@@ -5,7 +5,7 @@ after Eq. 63): a spacing that makes the rate at rear release small for one spin
 can be poor for the next.  Here each candidate spacing gets a Monte Carlo of the
 scatter the designer cannot control (by default spin and Δẋ0, as issue "design"
 asks), and its figure of merit is the order-statistic upper bound
-(:func:`stagesep_core.studies.orderstats.bound`) of the rate at rear release at the
+(:func:`stagesep_core.studies.statistics.orderstats.bound`) of the rate at rear release at the
 study's probability and confidence.  The relative angle at rear release, which
 the same spacing changes, is reported beside it as the price paid.
 
@@ -26,7 +26,7 @@ from ..inputs.outputs import HEADLINE_KEYS
 from ..inputs.vehicle import InputError, Vehicle
 from ..models.table import DEFAULT_MODEL, model_entry
 from .montecarlo import monte_carlo
-from .sampling import default_dispersions, run_vehicles
+from .sampling import resolve_dispersions, run_vehicles
 from .statistics import orderstats
 
 __all__ = ["RobustTuning", "robust_spacing", "DEFAULT_SCATTER"]
@@ -133,7 +133,7 @@ def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int
     spacing = np.asarray([float(s) for s in spacings], dtype=float)
     if spacing.size < 2:
         raise InputError("spacings", list(spacing), "must hold at least 2 candidate spacings")
-    source = default_dispersions() if dispersions is None else dispersions
+    source = resolve_dispersions(dispersions, model, vehicle)
     unknown = [s for s in scatter if s not in source]
     if unknown:
         raise InputError("scatter", unknown, f"must be slots with a dispersion: {sorted(source)}")

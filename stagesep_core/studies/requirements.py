@@ -20,7 +20,7 @@ Each limit is an inline table with ``max`` and/or ``min`` (finite numbers;
 the limit comes from, or why).  Keys must be known outputs
 (:data:`KNOWN_OUTPUT_KEYS` by default).  ``probability`` is the coverage of
 the statistical bound and ``confidence`` its confidence level
-(:mod:`stagesep_core.studies.orderstats`), each in (0, 1).
+(:mod:`stagesep_core.studies.statistics.orderstats`), each in (0, 1).
 
 Bad input raises :class:`stagesep_core.inputs.vehicle.InputError` naming the file,
 the key, the value and what is allowed.

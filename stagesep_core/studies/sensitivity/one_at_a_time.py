@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...atomicio import json_safe
 from ...inputs.outputs import HEADLINE_KEYS
 from ...inputs.vehicle import InputError, Vehicle, scanner
 from ...models.table import DEFAULT_MODEL
@@ -102,12 +103,10 @@ class OneAtATime:
     skipped: list
 
     def to_json(self) -> dict:
-        """Plain dict (inf/NaN -> None)."""
-        def clean(x):
-            return x if isinstance(x, str) or math.isfinite(x) else None
-        return {"output": self.output, "nominal": clean(self.nominal),
-                "rows": [{k: clean(v) for k, v in vars(r).items()} for r in self.rows],
-                "skipped": list(self.skipped)}
+        """Plain dict (inf/NaN -> None: :func:`~stagesep_core.atomicio.json_safe`)."""
+        return json_safe({"output": self.output, "nominal": self.nominal,
+                          "rows": [vars(r).copy() for r in self.rows],
+                          "skipped": list(self.skipped)})
 
     def format_table(self) -> str:
         """Aligned text, one line per dispersion."""

@@ -7,11 +7,11 @@ design's rows of inputs, :mod:`..sampling` runs them, :func:`analyze` estimates 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ...atomicio import json_safe
 from ...inputs.outputs import HEADLINE_KEYS
 from ...inputs.vehicle import InputError, Vehicle, scanner
 from ...models.table import DEFAULT_MODEL
@@ -44,10 +44,9 @@ class SobolIndices:
     failed: int
 
     def to_json(self) -> dict:
-        return {"output": self.output, "base_samples": self.base_samples, "runs": self.runs,
-                "failed": self.failed, "rows": [{k: (None if isinstance(v, float) and not
-                                                     math.isfinite(v) else v)
-                                                 for k, v in r.items()} for r in self.rows]}
+        """Plain dict (inf/NaN -> None: :func:`~stagesep_core.atomicio.json_safe`)."""
+        return json_safe({"output": self.output, "base_samples": self.base_samples,
+                          "runs": self.runs, "failed": self.failed, "rows": self.rows})
 
     def format_table(self) -> str:
         body = [(r["input"], f"{r['first_order']:.3f} ± {r['first_order_conf']:.3f}",

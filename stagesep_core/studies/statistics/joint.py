@@ -3,7 +3,7 @@
 A sample *exceeds jointly* when it is beyond at least one limit (a failed
 sample always is).  The count over N samples gives the one-sided
 Clopper-Pearson bounds on P(any requirement violated) and the same three
-outcomes as one requirement (:func:`stagesep_core.studies.orderstats.decide`).  Beside
+outcomes as one requirement (:func:`stagesep_core.studies.statistics.orderstats.decide`).  Beside
 it, Bonferroni: if each of m requirement sides passes at confidence c, all
 hold together with confidence at least 1 - m (1 - c).
 """

@@ -7,7 +7,7 @@ The rule (a group-sequential design with Bonferroni alpha spending)
     requirement, then doubling, the last look at the maximum M.  At each look
     every requirement is tested with the one-sided Clopper-Pearson bounds at
     the per-look confidence ``c_K = 1 - (1 - c) / K``
-    (:func:`stagesep_core.studies.orderstats.decide`): *pass* when the upper bound on
+    (:func:`stagesep_core.studies.statistics.orderstats.decide`): *pass* when the upper bound on
     P(exceed) is <= 1 - p, *fail* when the lower bound is > 1 - p.  A decided
     requirement stays decided; sampling stops when all are decided or at M.
 

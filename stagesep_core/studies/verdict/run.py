@@ -47,7 +47,7 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
         path's default).
     max_samples : int, optional
         Largest N of ``samples="auto"`` (default
-        :data:`~stagesep_core.studies.sequential.DEFAULT_MAX_SAMPLES`).
+        :data:`~stagesep_core.studies.statistics.sequential.DEFAULT_MAX_SAMPLES`).
 
     Returns
     -------

@@ -83,13 +83,13 @@ class StatisticalCheck:
         is <= 1 - probability).
     outcome : str
         ``"pass"`` (upper bound <= 1 - p), ``"fail"`` (lower bound > 1 - p)
-        or ``"undetermined"`` (:func:`stagesep_core.studies.orderstats.decide`).
+        or ``"undetermined"`` (:func:`stagesep_core.studies.statistics.orderstats.decide`).
     samples_to_decide : int or None
         For an undetermined row, the N at which the observed exceedance rate
-        would decide it (:func:`~stagesep_core.studies.orderstats.samples_to_decide`).
+        would decide it (:func:`~stagesep_core.studies.statistics.orderstats.samples_to_decide`).
     scatter : tuple
         (low, high) 90 % range of the bound over repeated Monte Carlos of n
-        samples (:func:`~stagesep_core.studies.orderstats.bound_scatter`; None ends
+        samples (:func:`~stagesep_core.studies.statistics.orderstats.bound_scatter`; None ends
         lie beyond the samples).
     confidence : float
         Confidence the outcome and the one-sided bounds use (the requirements'
@@ -267,8 +267,7 @@ class Verdict:
                     "statistics_outcome": st.outcome, "statistics_note": st.note,
                     "p_exceed_two_sided": [json_float(st.ci_low), json_float(st.ci_high)]})
             rows.append(d)
-        joint = None if self.joint is None else {k: (json_float(v) if isinstance(v, float) else v)
-                                                 for k, v in self.joint.items()}
+        joint = None if self.joint is None else json_safe(self.joint)
         return {"requirements": req.source, "vehicle": self.vehicle, "model": self.model,
                 "units": self.units, "probability": req.probability, "confidence": req.confidence,
                 "samples": self.n_samples, "seed": self.seed, "failed_samples": self.n_failed,
