@@ -174,3 +174,33 @@ def test_bad_counts_values_and_side():
         os_.bound([1.0, 2.0], 0.5, 0.5, side="both")
     with pytest.raises(InputError, match="k = 3"):
         os_.exceedance_upper_bound(3, 2, 0.9)
+
+
+def _brute_samples_to_decide(k, n, p, c, limit=60_000):
+    """The definition read literally: the first N >= max(n, 1) at which round(q N) decides."""
+    if os_.decide(k, n, p, c) != "undetermined":
+        return None
+    q = k / n if n else 0.0
+    for m in range(max(n, 1), limit):
+        if os_.decide(min(m, int(round(q * m))), m, p, c) != "undetermined":
+            return m
+    return "beyond"
+
+
+def test_samples_to_decide_is_the_minimum_of_its_definition():
+    """Issue 22: 1/2,000 at 90 % (p = 0.99865) gave 3,942; the first N that decides is 2,880
+    (the rule is not monotone in N, the old bisection assumed it was)."""
+    assert os_.samples_to_decide(1, 2000, 0.99865, 0.90) == 2880
+    rng = np.random.default_rng(22)
+    checked = 0
+    for _ in range(60):
+        p = float(rng.choice([0.99, 0.995, 0.999, 0.99865]))
+        c = float(rng.choice([0.90, 0.95, 0.9833]))
+        n = int(rng.integers(0, 3000))
+        k = int(rng.integers(0, 6)) if n else 0
+        want = _brute_samples_to_decide(k, n, p, c)
+        if want == "beyond":
+            continue
+        assert os_.samples_to_decide(k, n, p, c) == want, (k, n, p, c)
+        checked += 1
+    assert checked >= 40

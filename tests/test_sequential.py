@@ -138,3 +138,74 @@ def test_auto_stops_at_the_maximum_when_undecidable():
     assert st.outcome == "undetermined"
     assert st.p_exceed_lower < 0.01 < st.p_exceed_upper
     assert st.samples_to_decide is None or st.samples_to_decide > n_max
+
+
+def _stream_requirements():
+    return parse_requirements({"limits": {RATE: {"max": 1.0},
+                                          "coning_angle_at_rear_release_deg": {"max": 1.0}}})
+
+
+def _synthetic_draw(n_total):
+    """Samples of two outputs as streams: the rate exceeds its limit 12 times in the first
+    4000 samples and never after; the coning angle exceeds at about the limit rate 1 - p
+    (every 741st sample), so it stays undecided and keeps the sampling going."""
+    from stagesep_core.studies.montecarlo import MonteCarloResult
+
+    k = np.arange(n_total)
+    rate = np.where((k < 4000) & (k % 333 == 0) & (k > 0), 2.0, 0.5)
+    coning = np.where(k % 741 == 740, 2.0, 0.5)
+    data = np.stack([k.astype(float), rate, coning], axis=1)
+
+    def draw(first, n):
+        return MonteCarloResult(columns=("sample", RATE, "coning_angle_at_rear_release_deg"),
+                                data=data[first:first + n].copy(),
+                                status=np.zeros(n, np.int64), model="exact", int_columns=("sample",),
+                                n_inputs=1, reasons={}, seed=0)
+    return draw
+
+
+def test_a_row_decided_at_a_look_stays_decided_on_the_multi_row_path():
+    """Issue 22: fed these streams, the rate row failed at 4,000 (12/4,000) and ended PASS at
+    32,000 because the other row kept the sampling going.  Through the function check()
+    uses, the row keeps the look it was decided at: its counts, bound and outcome."""
+    from stagesep_core.studies.verdict.run import sequential_verdict
+
+    req = _stream_requirements()
+    looks, c_look = sequential.look_schedule(req.probability, req.confidence)
+    assert looks[0] == 4000
+    draw = _synthetic_draw(looks[-1])
+    k_rate_first = int(np.sum(draw(0, 4000).column(RATE) > 1.0))
+    assert k_rate_first == 12 and orderstats.decide(12, 4000, req.probability, c_look) == "fail"
+    nominal = {RATE: 0.5, "coning_angle_at_rear_release_deg": 0.5}
+    v = sequential_verdict(req, nominal, draw, seed=0, vehicle="synthetic", model="exact")
+    rate, coning = v.rows
+    assert rate.outcome == "fail" and rate.decided_at == 4000
+    assert rate.statistics.n == 4000 and rate.statistics.exceed == 12
+    assert v.sequential["stopped_at"] > 4000 and coning.decided_at != 4000
+    # re-deciding from the cumulative counts (the old rule) would not keep the FAIL
+    n = v.sequential["stopped_at"]
+    assert orderstats.decide(12, n, req.probability, c_look) != "fail"
+    assert v.outcome == "fail"
+    doc = v.to_json()
+    assert doc["rows"][0]["decided_at"] == 4000 and doc["rows"][0]["samples"] == 4000
+    assert doc["rows"][0]["bound_confidence"] == c_look
+    # the history shows the frozen row at every later look
+    assert all(h["rows"][0]["exceedances"] == 12 for h in v.sequential["history"])
+
+
+def test_bound_confidence_is_the_requirements_for_a_fixed_n_and_the_per_look_one_sequential():
+    from stagesep_core.studies.verdict import evaluate
+
+    req = _stream_requirements()
+    table = _synthetic_draw(4000)(0, 4000)
+    nominal = {RATE: 0.5, "coning_angle_at_rear_release_deg": 0.5}
+    fixed = evaluate(req, nominal, table)
+    assert {r.statistics.bound_confidence for r in fixed.rows} == {req.confidence}
+    # the rank is the one at that confidence: 4000/4000 at 98.33 %, 3998 at 90 %
+    assert fixed.rows[1].statistics.rank == orderstats.upper_bound_rank(4000, req.probability,
+                                                                         req.confidence)
+    assert "at 90 % confidence" in fixed.format_table()
+    _, c_look = sequential.look_schedule(req.probability, req.confidence)
+    seq = evaluate(req, nominal, table, confidence=c_look)
+    assert {r.statistics.bound_confidence for r in seq.rows} == {c_look}
+    assert f"at {100 * c_look:.4g} % confidence" in seq.format_table()

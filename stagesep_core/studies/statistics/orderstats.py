@@ -198,12 +198,18 @@ def decide(k: int, n: int, p: float, c: float) -> str:
 
 
 def samples_to_decide(k: int, n: int, p: float, c: float, cap: int = 10**9) -> int | None:
-    """The N that would likely decide an undetermined requirement.
+    """The smallest N that would decide an undetermined requirement at the observed rate.
 
-    The smallest N at which the expected count ``round(q N)``, with q the
-    observed rate k/n, decides it (:func:`decide`); with k = 0 that is
-    :func:`min_samples`.  None when already decided, when q = 1 - p exactly
-    (no N decides), or beyond ``cap``.
+    Definition (``docs/verdicts.md``): with q = k/n the observed exceedance rate (0 when
+    n = 0), the smallest N >= max(n, 1) at which ``k_N = min(N, round(q N))`` exceedances
+    decide it (:func:`decide` gives pass or fail); with k = 0 that is :func:`min_samples`.
+    None when already decided, when q = 1 - p exactly (no N decides), or when no N <= ``cap``
+    does.
+
+    The rule is not monotone in N (k_N steps by whole counts), so no bisection over N: over
+    a run of N with the same k_N, *fail* holds on a prefix (the lower bound falls as N
+    grows) and *pass* on a suffix (the upper bound falls), so each run's first decided N
+    is its first N or found by bisection inside the run (tested against brute force).
     """
     p, c = _level("probability", p), _level("confidence", c)
     if decide(k, n, p, c) != "undetermined":
@@ -212,19 +218,35 @@ def samples_to_decide(k: int, n: int, p: float, c: float, cap: int = 10**9) -> i
     if q == 1.0 - p:
         return None
 
-    def decided(m: int) -> bool:
-        return decide(min(m, int(round(q * m))), m, p, c) != "undetermined"
+    def count(m: int) -> int:
+        return min(m, int(round(q * m)))
 
-    hi = max(n, 1)
-    while not decided(hi):
+    def outcome(m: int) -> str:
+        return decide(count(m), m, p, c)
+
+    hi = max(n, 1)                     # a decided N (the first doubling that decides) bounds the scan
+    while outcome(hi) == "undetermined":
         hi *= 2
         if hi > cap:
             return None
-    lo = max(n, 1)                      # undecided here (or n = 0)
-    while hi - lo > max(1, lo // 1000):     # to 0.1 %: the count is rounded anyway
-        mid = (lo + hi) // 2
-        lo, hi = (lo, mid) if decided(mid) else (mid, hi)
-    return int(hi)
+    m = max(n, 1)
+    while m <= hi:
+        kk = count(m)
+        end = hi if q == 0.0 else min(hi, max(m, int((kk + 0.5) / q) + 1))
+        while end > m and count(end) != kk:
+            end -= 1
+        while end < hi and count(end + 1) == kk:
+            end += 1
+        if outcome(m) != "undetermined":
+            return int(m)
+        if outcome(end) == "pass":     # pass is a suffix of the run: bisect for its start
+            lo_, hi_ = m, end
+            while hi_ - lo_ > 1:
+                mid = (lo_ + hi_) // 2
+                lo_, hi_ = (lo_, mid) if outcome(mid) == "pass" else (mid, hi_)
+            return int(hi_)
+        m = end + 1
+    return int(hi)  # pragma: no cover - hi is decided, so the scan returns before
 
 
 def bound_scatter(sorted_values, rank: int, level: float = 0.90) -> tuple:

@@ -49,7 +49,7 @@ def _statistics(side: str, limit: float, values: np.ndarray, failed: np.ndarray,
     outcome = orderstats.decide(k, n, p, c_decide)
     to_decide = orderstats.samples_to_decide(k, n, p, c_decide)
     common = dict(p_exceed_lower=down, outcome=outcome, samples_to_decide=to_decide,
-                  confidence=c_decide)
+                  confidence=c_decide, bound_confidence=c_decide)
     rank = (orderstats.upper_bound_rank if side == "max" else orderstats.lower_bound_rank)(
         n, p, c_decide)
     if rank is None:

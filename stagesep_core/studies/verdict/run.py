@@ -16,7 +16,7 @@ from ..statistics import sequential
 from .evaluate import evaluate
 from .types import Verdict, VerdictRow, json_float
 
-__all__ = ["check"]
+__all__ = ["check", "sequential_verdict"]
 
 
 def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
@@ -80,12 +80,17 @@ def check(vehicle, requirements, samples=0, seed: int = 0, dispersions=None,
     run = dict(dispersions=dispersions, vehicle=vehicle, model=model, executor=executor,
                progress=progress, rtol=rtol, chunk_size=chunk_size)
     if auto:
-        return _check_sequential(requirements, nominal, error, seed, run, max_samples)
+        return sequential_verdict(
+            requirements, nominal, lambda first, n: monte_carlo(n, seed, first_sample=first, **run),
+            seed=seed, vehicle=vehicle.name, model=model, error=error, max_samples=max_samples)
     mc = None
     if samples:
         mc = monte_carlo(int(samples), seed, **run)
     v = evaluate(requirements, nominal, mc, vehicle=vehicle.name, model=model,
                  seed=seed if samples else None, nominal_error=error)
+    for r in v.rows:                # one look: a decided row is decided at N
+        if r.statistics is not None and r.outcome != "undetermined":
+            r.decided_at = r.statistics.n
     v.samples = mc
     return v
 
@@ -98,25 +103,39 @@ def _look_row(r: VerdictRow) -> dict:
             "p_exceed_upper": json_float(st.p_exceed_upper)}
 
 
-def _check_sequential(requirements, nominal, error, seed, run, max_samples) -> Verdict:
-    """``check(samples="auto")``: the looks of :func:`sequential.look_schedule`."""
+def sequential_verdict(requirements, nominal, draw, *, seed=None, vehicle: str = "",
+                       model: str = "", error: str = "", max_samples=None) -> Verdict:
+    """``check(samples="auto")``: the looks of :func:`sequential.look_schedule`.
+
+    ``draw(first, n)`` gives the samples first..first+n-1 (a
+    :class:`~stagesep_core.studies.montecarlo.MonteCarloResult`).  A row decided at a look
+    keeps that look's counts, bound and outcome (:attr:`VerdictRow.decided_at`); only the
+    undecided rows see the later samples, and the verdict comes from the frozen rows.
+    Sampling stops when every row is decided or at the last look.
+    """
     looks, c_look = sequential.look_schedule(
         requirements.probability, requirements.confidence,
         sequential.DEFAULT_MAX_SAMPLES if max_samples is None else max_samples)
-    parts, done, v = [], 0, None
+    parts, done, frozen, history = [], 0, {}, []
     for n in looks:
-        parts.append(monte_carlo(n - done, seed, first_sample=done, **run))
+        parts.append(draw(done, n - done))
         done = n
         mc = sequential.concatenate(parts) if len(parts) > 1 else parts[0]
         info = {"looks": list(looks), "confidence_per_look": c_look, "stopped_at": n,
-                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending",
-                "history": [] if v is None else v.sequential["history"]}
-        v = evaluate(requirements, nominal, mc, vehicle=run["vehicle"].name, model=run["model"],
-                     seed=seed, nominal_error=error, confidence=c_look, sequential=info)
+                "max_samples": looks[-1], "rule": "group-sequential, Bonferroni alpha spending; "
+                "a decided requirement keeps the look it was decided at", "history": history}
+        v = evaluate(requirements, nominal, mc, vehicle=vehicle, model=model, seed=seed,
+                     nominal_error=error, confidence=c_look, sequential=info)
+        for i, r in enumerate(v.rows):
+            if i in frozen:
+                v.rows[i] = frozen[i]
+            elif r.outcome != "undetermined":
+                r.decided_at = n
+                frozen[i] = r
         v.samples = mc
-        info["history"].append({"samples": n, "rows": [_look_row(r) for r in v.rows]})
-        if all(r.outcome != "undetermined" for r in v.rows):
+        history.append({"samples": n, "rows": [_look_row(r) for r in v.rows]})
+        if len(frozen) == len(v.rows):
             info["reason"] = "every requirement decided"
             return v
-    v.sequential["reason"] = "maximum samples reached"
+    info["reason"] = "maximum samples reached"
     return v

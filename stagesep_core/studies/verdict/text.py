@@ -77,7 +77,8 @@ def format_verdict(v, label_unit) -> str:
     lines = [f"Separation verdict: {v.vehicle}, model {v.model}, requirements {req.source}"]
     if with_stats:
         seed = "" if v.seed is None else f", seed {v.seed}"
-        lines.append(f"Bound: {100 * req.probability:g} % coverage at {100 * req.confidence:g} % "
+        cb = next(r.statistics.bound_confidence for r in v.rows if r.statistics is not None)
+        lines.append(f"Bound: {100 * req.probability:g} % coverage at {100 * cb:.4g} % "
                      f"confidence (order statistics); {v.n_samples} samples{seed}, "
                      f"{v.n_failed} failed")
     for row in table:

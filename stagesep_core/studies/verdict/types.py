@@ -95,6 +95,10 @@ class StatisticalCheck:
         Confidence the outcome and the one-sided bounds use (the requirements'
         own, or the per-look confidence of a sequential run).
     note : str
+    bound_confidence : float
+        Confidence the order-statistic bound's rank was computed at (the same as
+        ``confidence``: the requirements' for a fixed N, the per-look one in a sequential
+        run).
     """
 
     n: int
@@ -116,6 +120,7 @@ class StatisticalCheck:
     scatter: tuple = (None, None)
     confidence: float = math.nan
     note: str = ""
+    bound_confidence: float = math.nan
 
 
 @dataclass
@@ -147,6 +152,9 @@ class VerdictRow:
     statistics: StatisticalCheck | None = None
     note: str = ""
     written: str = ""               # the key as written in the requirements file
+    #: samples at which the outcome was decided (a sequential run freezes the row there;
+    #: a fixed N: N); None while undecided or without samples
+    decided_at: int | None = None
 
     @property
     def outcome(self) -> str:
@@ -249,7 +257,7 @@ class Verdict:
                  "margin": json_float(r.margin), "nominal_margin": json_float(r.margin),
                  "relative_margin": json_float(r.relative_margin),
                  "nominal_passed": r.nominal_passed, "outcome": r.outcome, "passed": r.passed,
-                 "note": r.note}
+                 "note": r.note, "decided_at": r.decided_at}
             st = r.statistics
             if st is not None:
                 d.update({
@@ -257,6 +265,7 @@ class Verdict:
                     "bound_infinite": st.value is not None and not math.isfinite(st.value),
                     "bound_scatter": [json_float(x) for x in st.scatter],
                     "bound_within_limit": st.passed, "min_samples": st.min_samples,
+                    "bound_confidence": st.bound_confidence,
                     "margin": json_float(st.margin),
                     "relative_margin": json_float(st.relative_margin),
                     "exceedances": st.exceed, "samples": st.n, "failed_samples": st.n_failed,
