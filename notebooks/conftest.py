@@ -1,4 +1,5 @@
-"""nbval: the notebooks' findings compared to round-off, their text to the character.
+"""nbval: the notebooks' findings compared to round-off, their text to the character; notebook 07
+left out.
 
 The findings (``application/vnd.stagesep.findings+json``, the numbers the report's summary
 is written from) carry full floats.  The one-case path's last digits depend on which
@@ -6,6 +7,10 @@ OpenBLAS kernels the machine runs (Haswell or AVX-512's SkylakeX: 12.86366706851
 12.863667071710 deg for Scanner's nominal pointing), so those numbers are compared with a
 relative tolerance; every other output of a ``# NBVAL_CHECK_OUTPUT`` cell, and every string,
 boolean and count inside the findings, is compared exactly, as nbval does.
+
+Notebook 07 (staging inside a RocketPy trajectory, issue 26) needs the optional extra
+stagesep[trajectory]; it is an example document of its own, executed by ``make trajectory``
+(and in CI by .ci/run), not by nbval: ``make test`` must not need RocketPy.
 """
 
 from __future__ import annotations
@@ -14,6 +19,9 @@ import copy
 import math
 
 from nbval.plugin import IPyNbCell
+
+#: not collected by make test's nbval run (see above)
+collect_ignore = ["07_staging_in_trajectory.ipynb"]
 
 FINDINGS_MIME = "application/vnd.stagesep.findings+json"
 #: Far above the kernels' round-off (1e-10 measured), far below any change of the physics.
