@@ -182,7 +182,9 @@ def test_flag_moves_the_default_dispersion_of_its_parameter(tmp_path, capsys):
     assert main(["montecarlo", "--samples", "4", "--seed", "1", "--mu", "0.5", "--model", "corrected",
                  "--out", str(out), "--no-progress", "--workers", "1"]) == 0
     mu = [float(r["mu"]) for r in csv.DictReader(out.open())]
-    assert all(0.45 <= x <= 0.55 for x in mu), mu       # before: 0.05-0.15, the flag ignored
+    # the default is uniform on [0.5 mu, 1.5 mu] about the flag's mu (issue 22; before the
+    # flag: 0.05-0.15, the flag ignored)
+    assert all(0.25 <= x <= 0.75 for x in mu), mu
 
 
 def test_flag_and_relative_dispersion_centre_on_the_flag(files2, tmp_path):
@@ -213,9 +215,9 @@ def test_contributions_centres_the_dispersions_on_the_flags(tmp_path, capsys, mo
                  "--tail-samples", "40", "--json", "--no-progress", "--workers", "1"]) == 1
     # 1: the fake Sobol design gives no output, and contributions never exits 0 with nothing
     mu = seen["mc"].column("mu")
-    assert np.all((mu >= 0.45) & (mu <= 0.55)), mu          # sampled about the flag
+    assert np.all((mu >= 0.25) & (mu <= 0.75)), mu          # [0.5, 1.5] x the flag's mu
     d = seen["sobol"]["conditions.mu"]
-    assert (d.low, d.high) == pytest.approx((0.45, 0.55))   # the Sobol design too
+    assert (d.low, d.high) == pytest.approx((0.25, 0.75))   # the Sobol design too
     capsys.readouterr()
 
 

@@ -13,6 +13,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from stagesep_core import montecarlo as mc
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 from stagesep_core import scanner, simulate
 from stagesep_core.cli import main
 from stagesep_core.runs.result import HEADLINE_KEYS
@@ -382,3 +385,38 @@ def test_psi_rotation_leaves_every_scalar_output_unchanged(model, rel):
         assert np.ptp(x) <= rel * max(1.0, np.max(np.abs(x))), (key, x)
     front = res.column("upper_lateral_rate_at_front_release_deg_s")
     assert np.ptp(front) <= 1e-9 * np.max(front)
+
+
+def test_defaults_are_sized_by_the_vehicle():
+    """Issue 22 item 6: mu uniform on [0.5 mu, 1.5 mu] about the vehicle's mu (Scanner's
+    0.05-0.15 unchanged), mu = 0 not dispersed, a zero nominal not dispersed by a percentage
+    (Kestrel's dx0 = 0: was 5 % of 0) and no Sobol input."""
+    from stagesep_core.inputs.vehicle_io import load_vehicle
+    from stagesep_core.studies.sampling import nominals
+    from stagesep_core.studies.sensitivity.sobol import sobol_inputs
+
+    d = mc.default_dispersions("exact", scanner(1))["conditions.mu"]
+    assert (d.dist, d.low, d.high) == ("uniform", 0.05, 0.15)
+    d = mc.default_dispersions("exact", scanner(1, mu=0.3))["conditions.mu"]
+    assert (d.low, d.high) == (0.15, 0.45)
+    assert "conditions.mu" not in mc.default_dispersions("corrected", scanner(1, mu=0.0))
+    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
+    dk = mc.default_dispersions("exact", k)
+    assert k.conditions.dx0 == 0.0 and "conditions.dx0" not in dk
+    assert (dk["conditions.mu"].low, dk["conditions.mu"].high) == (0.075, 0.225)
+    # a file's percentage of a zero nominal draws the nominal: no Sobol input either
+    given = dict(dk, **{"conditions.dx0": mc.Dispersion("conditions.dx0", "normal", sigma_pct=5.0)})
+    assert "conditions.dx0" not in sobol_inputs(given, nominals(k))
+    assert "conditions.spin" in sobol_inputs(given, nominals(k))
+
+
+def test_mu_flag_moves_the_default_friction_as_the_vehicle_file_does(tmp_path):
+    """--mu 0.2 and a vehicle whose mu is 0.2 get the same default dispersion [0.1, 0.3]."""
+    import argparse
+
+    from stagesep_core.cli.dispersion_flags import dispersions_of
+
+    args = argparse.Namespace(dispersions=None, vehicle=None, model="exact", units=None, mu="0.2")
+    by_flag = dispersions_of(args, scanner(1, mu=0.2))["conditions.mu"]
+    by_file = mc.default_dispersions("exact", scanner(1, mu=0.2))["conditions.mu"]
+    assert by_flag == by_file and (by_flag.low, by_flag.high) == (0.1, 0.3)

@@ -26,8 +26,9 @@ def dispersions_of(args, vehicle) -> dict:
     ``args.model`` for ``vehicle``; the vehicle flags then centre them
     (:func:`centre_on_flags`)."""
     own = vehicle_dispersions(args.dispersions, getattr(args, "vehicle", None), study_units(args))
-    return centre_on_flags(args, default_dispersions(args.model, vehicle) if own is None
-                           else own, own is None)
+    if own is None:     # the defaults are sized by the vehicle, the flags' values included
+        return default_dispersions(args.model, vehicle)
+    return centre_on_flags(args, own, False)
 
 
 def _absolute(d) -> bool:

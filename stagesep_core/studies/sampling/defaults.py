@@ -12,6 +12,7 @@ import tomllib
 from ...inputs.vehicle import Vehicle, scanner
 from ...models.table import DEFAULT_MODEL, model_entry
 from .dispersions import Dispersion, parse_dispersions
+from .rows import nominals
 from .slots import EXACT_ONLY_SLOTS, SEPARATION_SLOTS, VECTOR_SLOTS, present, separation_check
 
 __all__ = ["DEFAULT_DISPERSIONS_TOML", "PRODUCT_TILT_SIGMA_RAD", "SEPARATION_SIGMAS",
@@ -64,7 +65,13 @@ ixz_body = { dist = "normal", mean = 0.0, sigma = 2.7128 }
 # spin 7 %: a fin-spun stage's spin varies widely (the paper stresses it; notebook 3 scans
 # +-33 %); 7 % puts +-21 % at 3 sigma
 spin = { dist = "normal", sigma_pct = 7.0 }                 # p0, rad/s
+# dx0 5 %: the velocity a separation system or a spin-up gives is known to a few percent;
+# a vehicle released from rest (dx0 = 0) has none to disperse (a zero nominal is never
+# dispersed by a percentage)
 dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocity, ft/s
+# mu uniform on [0.5 mu, 1.5 mu] about the vehicle's mu (sized by the vehicle; Scanner 0.1):
+# sliding friction of a shoe on its rail is known to a factor of about 1.5 either way, and
+# uniform because nothing favours a value inside; mu = 0 (no friction) is not dispersed
 mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction (unknown)
 
 [rates]
@@ -72,7 +79,9 @@ mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction
 # spin and imbalance direction; Scanner: the Eq. (63) centre (0, 0.0285) at the nominal)
 # + a nutation vector of amplitude `radius` and phase `phase_deg` measured from the
 # imbalance's direction.  radius: mean = the vehicle's own nominal amplitude (its (q0, r0)
-# about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter.
+# about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter: the
+# nutation left by the spin-up and burnout is a measured or simulated amplitude known to
+# about 10 %, and its phase at separation is unknown (uniform).
 phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
 radius    = { dist = "normal", sigma_pct = 10.0, low = 0.0 }
 
@@ -103,6 +112,7 @@ def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = No
     """
     out = parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
     v = vehicle or scanner(1)
+    _size_by_vehicle(out, v)
     entry = model_entry(model)
     if entry.attitudes:
         sigma = PRODUCT_TILT_SIGMA_RAD * abs(v.upper.iyy - v.upper.ixx)   # tilt ~ I_xz/(I_yy-I_xx)
@@ -118,6 +128,28 @@ def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = No
         out.pop(slot, None)
     out["lower.ixz"] = Dispersion("lower.ixz", "normal", sigma_pct=30.0, low=0.0)
     return out
+
+
+def _written(x: float) -> float:
+    """``x`` to 12 significant digits, as a bound would be written (0.5 x 0.1 = 0.05 and
+    1.5 x 0.1 = 0.15, not 0.15000000000000002: Scanner's draws stay the same)."""
+    return float(f"{x:.12g}")
+
+
+def _size_by_vehicle(out: dict, v: Vehicle) -> None:
+    """The defaults that depend on the vehicle's nominals (issue 22 item 6): mu uniform on
+    [0.5 mu, 1.5 mu] (mu = 0: none), and no percentage scatter of a zero nominal."""
+    mu = v.conditions.mu
+    if mu == 0.0:
+        out.pop("conditions.mu", None)
+    else:
+        out["conditions.mu"] = Dispersion("conditions.mu", "uniform", low=_written(0.5 * mu),
+                                          high=_written(1.5 * mu))
+    nominal = nominals(v)
+    for slot, d in list(out.items()):
+        if d.dist == "normal" and d.sigma_pct is not None and d.mean is None \
+                and nominal[slot] == 0.0:
+            del out[slot]
 
 
 #: Default scatter of a separation system's fields (issue 16 item 4): (kind, sigma) in core

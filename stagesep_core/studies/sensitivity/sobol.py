@@ -15,8 +15,8 @@ from ...atomicio import json_safe
 from ...inputs.outputs import HEADLINE_KEYS
 from ...inputs.vehicle import InputError, Vehicle, scanner
 from ...models.table import DEFAULT_MODEL
-from ..sampling import (SLOTS, check_representable, inputs_from_uniforms, resolve_dispersions,
-                        run_design)
+from ..sampling import (SLOTS, check_representable, inputs_from_uniforms, nominals,
+                        resolve_dispersions, run_design)
 from .common import outputs_given, text_table
 
 __all__ = ["SobolIndices", "sobol_inputs", "sample", "analyze", "sobol_indices"]
@@ -56,8 +56,9 @@ class SobolIndices:
                            ("input", "first order", "total"), body)
 
 
-def sobol_inputs(dispersions: dict) -> list:
-    """Slots that vary (normal with sigma > 0, uniform with high > low)."""
+def sobol_inputs(dispersions: dict, nominal: dict | None = None) -> list:
+    """Slots that vary: normal with sigma > 0 (a percentage of a zero mean or nominal does
+    not vary: no input), uniform with high > low."""
     out = []
     for slot in SLOTS:
         d = dispersions.get(slot)
@@ -66,6 +67,9 @@ def sobol_inputs(dispersions: dict) -> list:
         if d.dist == "uniform" and not d.high > d.low:
             continue
         if d.dist == "normal" and (d.sigma == 0.0 or d.sigma_pct == 0.0):
+            continue
+        if d.dist == "normal" and d.sigma_pct is not None and nominal is not None and \
+                (nominal[slot] if d.mean is None else d.mean) == 0.0:
             continue
         out.append(slot)
     return out
@@ -77,7 +81,7 @@ def sample(vehicle: Vehicle, dispersions: dict, n: int, seed: int) -> tuple:
     dispersion's inverse CDF as in the Monte Carlo (undispersed slots at u = 0.5)."""
     from SALib.sample import sobol as sobol_sample
 
-    names = sobol_inputs(dispersions)
+    names = sobol_inputs(dispersions, nominals(vehicle))
     if not names:
         raise InputError("dispersions", "none vary", "need at least one dispersed input")
     problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
