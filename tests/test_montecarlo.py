@@ -420,3 +420,41 @@ def test_mu_flag_moves_the_default_friction_as_the_vehicle_file_does(tmp_path):
     by_flag = dispersions_of(args, scanner(1, mu=0.2))["conditions.mu"]
     by_file = mc.default_dispersions("exact", scanner(1, mu=0.2))["conditions.mu"]
     assert by_flag == by_file and (by_flag.low, by_flag.high) == (0.1, 0.3)
+
+
+def test_imbalance_readings_give_the_stated_distributions():
+    """Issue 22 item 1 (the readings as an API): |I| and its direction as each reading
+    states them, from the Monte Carlo's own rows (Scanner: |I_xz2| = 3.4 slug ft^2)."""
+    from stagesep_core.studies.sampling import with_imbalance
+
+    v = scanner(1)
+    base = mc.default_dispersions("exact", v)
+    n = 20000
+
+    def drawn(reading, **kw):
+        X = mc.sample_inputs(11, 0, n, with_imbalance(base, v, reading, **kw), v)
+        c = {k: X[:, i] for i, k in enumerate(mc.INPUT_COLUMNS)}
+        return np.hypot(c["lower_ixy_body_slug_ft2"], c["lower_ixz_body_slug_ft2"]), \
+            c["lower_ixz_direction_deg"]
+
+    size, psi = drawn("magnitude")                     # normal 30 % about 3.4, psi uniform
+    assert abs(size.mean() - 3.4) < 4 * 1.02 / np.sqrt(n)
+    assert abs(size.std() - 1.02) < 0.03
+    assert abs(psi.mean() - 180.0) < 4 * 104 / np.sqrt(n) and psi.min() < 5 and psi.max() > 355
+    size, _ = drawn("magnitude", sigma_pct=0.0)        # |I| exactly, direction uniform
+    np.testing.assert_allclose(size, 3.4, rtol=1e-12)
+    size, _ = drawn("spec_max", probability=0.99865)   # |I| <= 3.4 with P = 0.99865
+    inside = np.mean(size <= 3.4)
+    assert abs(inside - 0.99865) < 4 * np.sqrt(0.00135 * 0.99865 / n)
+    size, _ = drawn("rayleigh_mean")                   # today's default: mean |I| = 3.4
+    assert abs(size.mean() - 3.4) < 4 * 3.4 * 0.52 / np.sqrt(n)
+    size, psi = drawn("fixed")                         # the stated vector as it is
+    np.testing.assert_allclose(size, 3.4, rtol=1e-12)
+    assert np.all(psi == psi[0])
+    size, _ = drawn("measured", sigma=0.1)
+    assert abs(size.std() - 0.1) < 0.005
+    for bad, kw, key in (("nonesuch", {}, "imbalance.reading"), ("spec_max", {"probability": 1.0},
+                         "imbalance.probability"), ("fixed", {"sigma": 0.1}, "imbalance.sigma"),
+                         ("measured", {}, "imbalance.sigma")):
+        with pytest.raises(InputError, match=key):
+            with_imbalance(base, v, bad, **kw)

@@ -18,8 +18,10 @@ Contract
 """
 
 from .blocks import BASIC_COLUMNS, run_block, run_design, run_rows, run_vehicles
-from .defaults import (DEFAULT_DISPERSIONS_TOML, PRODUCT_TILT_SIGMA_RAD, SEPARATION_SIGMAS,
-                       default_dispersions, separation_dispersions)
+from .defaults import (DEFAULT_DISPERSIONS_TOML, IMBALANCE_READINGS, IMBALANCE_SLOTS,
+                       MAGNITUDE_SIGMA_PCT, PRODUCT_TILT_SIGMA_RAD, SEPARATION_SIGMAS,
+                       default_dispersions, imbalance_dispersions, separation_dispersions,
+                       with_imbalance)
 from .dispersions import Dispersion, as_dispersion, check_representable, parse_dispersions
 from .files import dispersions_beside, load_dispersions, resolve_dispersions, vehicle_dispersions
 from .packing import kernel_columns, kernel_params, sample_vehicle
@@ -32,7 +34,8 @@ from .validity import Reason, validity
 __all__ = [
     "BASIC_COLUMNS", "run_block", "run_design", "run_rows", "run_vehicles",
     "DEFAULT_DISPERSIONS_TOML", "PRODUCT_TILT_SIGMA_RAD", "SEPARATION_SIGMAS",
-    "default_dispersions", "separation_dispersions",
+    "default_dispersions", "separation_dispersions", "IMBALANCE_READINGS", "IMBALANCE_SLOTS",
+    "MAGNITUDE_SIGMA_PCT", "imbalance_dispersions", "with_imbalance",
     "Dispersion", "as_dispersion", "check_representable", "parse_dispersions",
     "dispersions_beside", "load_dispersions", "resolve_dispersions", "vehicle_dispersions",
     "kernel_columns", "kernel_params", "sample_vehicle",

@@ -9,14 +9,15 @@ from __future__ import annotations
 import math
 import tomllib
 
-from ...inputs.vehicle import Vehicle, scanner
+from ...inputs.vehicle import InputError, Vehicle, scanner
 from ...models.table import DEFAULT_MODEL, model_entry
 from .dispersions import Dispersion, parse_dispersions
 from .rows import nominals
 from .slots import EXACT_ONLY_SLOTS, SEPARATION_SLOTS, VECTOR_SLOTS, present, separation_check
 
 __all__ = ["DEFAULT_DISPERSIONS_TOML", "PRODUCT_TILT_SIGMA_RAD", "SEPARATION_SIGMAS",
-           "default_dispersions", "separation_dispersions"]
+           "default_dispersions", "separation_dispersions", "IMBALANCE_READINGS",
+           "MAGNITUDE_SIGMA_PCT", "IMBALANCE_SLOTS", "imbalance_dispersions", "with_imbalance"]
 
 
 #: The default dispersions; numbers shown for Scanner case 1 (vehicle-sized entries say so).
@@ -176,4 +177,72 @@ def separation_dispersions(vehicle: Vehicle | None) -> dict:
         kind, sigma = SEPARATION_SIGMAS[field_]
         low = 0.0 if field_ in ("force", "radius", "level") else None
         out[slot] = Dispersion(slot, "normal", low=low, **{kind: sigma})
+    return out
+
+
+#: The readings of a stated imbalance |I| (issue 22 item 1; docs/sweeps.md): what the
+#: lower stage's stated product of inertia is taken to mean.
+IMBALANCE_READINGS = ("measured", "magnitude", "spec_max", "rayleigh_mean", "fixed")
+#: Default scatter of the ``magnitude`` reading, %: a product of inertia estimated, not
+#: measured, is known to about 30 % (the paper: it "cannot be determined a priori").
+MAGNITUDE_SIGMA_PCT = 30.0
+
+
+def imbalance_dispersions(vehicle: Vehicle, reading: str, *, sigma=None, sigma_pct=None,
+                          probability=None) -> dict:
+    """The lower stage's imbalance dispersions of one reading, ``{slot: Dispersion}``
+    (the slots it leaves out are not dispersed).
+
+    ``measured``: the stated vector (I_xy2, I_xz2), each component normal with the absolute
+    ``sigma``; ``magnitude``: |I| normal about the stated |I| (``sigma_pct``, default
+    :data:`MAGNITUDE_SIGMA_PCT`; 0: |I| exactly), direction uniform; ``spec_max``: |I| <= the
+    stated value with ``probability`` P, direction uniform: Rayleigh, σ = |I|/√(−2 ln(1−P));
+    ``rayleigh_mean``: Rayleigh with mean |I| (σ = |I| √(2/π)); ``fixed``: the stated vector
+    as it is.  The vector readings need a model with attitudes (the body-axis slots).
+    """
+    if reading not in IMBALANCE_READINGS:
+        raise InputError("imbalance.reading", reading, "must be one of "
+                         + ", ".join(IMBALANCE_READINGS))
+    lo = vehicle.lower
+    size = math.hypot(lo.ixy, lo.ixz)
+    if reading == "fixed":
+        if sigma is not None or sigma_pct is not None:
+            raise InputError("imbalance.sigma", sigma if sigma is not None else sigma_pct,
+                             "reading 'fixed' has no scatter")
+        return {}
+    if reading == "measured":
+        if sigma is None or not sigma >= 0.0:
+            raise InputError("imbalance.sigma", sigma, "reading 'measured' needs an absolute "
+                             "sigma >= 0 (slug ft^2; a stated component may be 0)")
+        return {"lower.ixy_body": Dispersion("lower.ixy_body", "normal", sigma=float(sigma)),
+                "lower.ixz_body": Dispersion("lower.ixz_body", "normal", sigma=float(sigma))}
+    direction = {"lower.ixz_direction_deg": Dispersion("lower.ixz_direction_deg", "uniform",
+                                                       low=0.0, high=360.0)}
+    if reading == "magnitude":
+        pct = MAGNITUDE_SIGMA_PCT if sigma_pct is None else float(sigma_pct)
+        if not pct >= 0.0:
+            raise InputError("imbalance.sigma_pct", sigma_pct, "must be >= 0")
+        if size == 0.0 and pct > 0.0:
+            return {}           # a percentage of a zero imbalance disperses nothing
+        return {"lower.ixz": Dispersion("lower.ixz", "normal", sigma_pct=pct, low=0.0),
+                **direction}
+    if reading == "spec_max":
+        if probability is None or not 0.0 < probability < 1.0:
+            raise InputError("imbalance.probability", probability, "must be in (0, 1): the "
+                             "probability that |I| stays within the stated value")
+        s = size / math.sqrt(-2.0 * math.log1p(-probability))
+    else:                                                   # rayleigh_mean
+        s = size * math.sqrt(2.0 / math.pi)
+    return {slot: Dispersion(slot, "normal", mean=0.0, sigma=s) for slot in VECTOR_SLOTS}
+
+
+#: The slots an imbalance reading sets (the others' dispersions are kept).
+IMBALANCE_SLOTS = VECTOR_SLOTS + ("lower.ixz", "lower.ixz_direction_deg")
+
+
+def with_imbalance(dispersions: dict, vehicle: Vehicle, reading: str, **kw) -> dict:
+    """``dispersions`` with the lower stage's imbalance stated by ``reading``
+    (:func:`imbalance_dispersions`) instead of theirs."""
+    out = {k: d for k, d in dispersions.items() if k not in IMBALANCE_SLOTS}
+    out.update(imbalance_dispersions(vehicle, reading, **kw))
     return out
