@@ -62,6 +62,7 @@ def widened(shares: list[float], least: list[float]) -> list[float]:
 
 def latex_table(md: str) -> str:
     """A generated Markdown table as a LaTeX ``table`` float (caption above)."""
+    # here, not at the top: build_report.py --print-slug imports this module before the venv
     from nbconvert.filters.pandoc import convert_pandoc
 
     cap, _, table = md.strip().partition("\n\n")

@@ -24,7 +24,11 @@ import sys
 import time
 from pathlib import Path
 
+import nbformat
+
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "reports"))
+import run_notebook  # noqa: E402  (reports/ is no package)
 NOTEBOOK_DIR = ROOT / "notebooks"
 MARK = "# NBVAL_CHECK_OUTPUT"
 KERNEL = "python3"
@@ -75,15 +79,10 @@ def normalise(nb, executed=None):
 
 
 def execute(path: Path):
-    sys.path.insert(0, str(ROOT / "reports"))
-    import run_notebook
-
     return run_notebook.execute(path, None, {})
 
 
 def main(argv=None) -> int:
-    import nbformat
-
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("notebooks", nargs="*", help="notebook names (default: all)")
     ap.add_argument("--check", action="store_true",

@@ -7,6 +7,10 @@ Used by :mod:`build_report` (``merge``, ``markdown_cell``, ``appendix`` and the 
 
 from __future__ import annotations
 
+# The third-party and stagesep_core imports are inside the functions that use them, and only
+# there: build_report.py imports this module for ``--print-slug``, which the Makefile runs
+# with the system Python before the venv exists (standard library only).
+import ast
 import copy
 import datetime as _dt
 import re
@@ -83,7 +87,8 @@ def markdown_cell(source: str, tags: list[str] | None = None):
 
 
 def _clean_outputs(cell, where: str, findings: dict) -> list:
-    """Outputs kept for the report; findings outputs go to ``findings``."""
+    """Outputs kept for the report; findings outputs go to ``findings`` (section -> its
+    JSON data, read into typed records by :func:`load_findings`)."""
     keep = []
     for out in cell.get("outputs", []):
         if out.get("output_type") == "stream" and out.get("name") == "stderr":
@@ -237,8 +242,6 @@ def _front(study, title: str, commit: str, date: str, findings: dict) -> list:
 def _used_values(nb) -> dict:
     """Parameter -> value papermill injected into the executed notebook (its
     ``injected-parameters`` cell), as source text."""
-    import ast
-
     used = {}
     for c in nb.cells:
         if "injected-parameters" in c.metadata.get("tags", []):
@@ -250,11 +253,9 @@ def _used_values(nb) -> dict:
 
 def _shown_value(name: str, text: str) -> str:
     """A parameter value as the appendix shows it (a vehicle path relative to the project)."""
-    from stagesep_core.studies.study import shown_path
+    from stagesep_core.studies.workbook.study import shown_path
 
     if name in ("vehicle", "requirements") and text not in ("None", ""):
-        import ast
-
         return repr(shown_path(ast.literal_eval(text)))
     return text
 
@@ -308,9 +309,9 @@ def merge(executed: list, *, epoch: int, commit: str, study, vehicle_arg: str = 
     body, secmap, sec = _sections(executed, 1, toc, findings,
                                   has_separation=study.base.has_separation_system,
                                   is_paper=study.is_paper)
-    missing = {"phase1", "phase2", "sensitivity", "physics"} - set(findings)
-    if missing:
-        raise RuntimeError(f"findings missing from the notebooks: {sorted(missing)}")
+    from stagesep_core.studies.workbook.findings import load as load_findings
+
+    findings = load_findings(findings)     # typed: a missing or misspelled finding fails here
     head, front = _front(study, title, commit, date, findings)
     sec += 1
     conclusions = markdown_cell(f"# {sec} Conclusions\n\n"

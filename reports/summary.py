@@ -1,12 +1,17 @@
 """The report's summary page and conclusions, written from the notebooks' findings.
 
-Every number here comes from the ``findings`` outputs of the executed notebooks
-(:func:`stagesep_core.figures.plots.findings`); this module only chooses words and
-formats.  References ``{fig:NAME}``, ``{tab:NAME}``, ``{sec:NN}`` are resolved
+Every number here comes from the typed findings records of the executed notebooks
+(:mod:`stagesep_core.studies.workbook.findings`, read by attribute: a finding missing or
+misspelled fails the build naming it); this module only chooses words and formats.  References ``{fig:NAME}``, ``{tab:NAME}``, ``{sec:NN}`` are resolved
 by the build like those of the notebooks.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # annotations only: build_report.py --print-slug imports this module
+    from stagesep_core.studies.workbook.findings import Findings, Margins, Physics   # before the venv
 
 RATE = "upper_lateral_rate_at_rear_release_deg_s"
 PEAK = "upper_lateral_rate_peak_deg_s"
@@ -34,31 +39,31 @@ def _span(values) -> tuple[float, float]:
     return min(values), max(values)
 
 
-def _u1_facts(phys: dict) -> dict:
+def _u1_facts(phys: Physics) -> dict:
     """Rates of each model at u1 = 0 and at the vehicle's u1, and the spread over u1."""
     out = {}
-    for m, d in phys["u1"].items():
-        u1, rate = d["u1"], d["rate"]
+    for m, d in phys.u1.items():
+        u1, rate = d.u1, d.rate
         at0 = rate[u1.index(0.0)] if 0.0 in u1 else None
-        nom = min(range(len(u1)), key=lambda i: abs(u1[i] - phys["u1_nominal"]))
+        nom = min(range(len(u1)), key=lambda i: abs(u1[i] - phys.u1_nominal))
         out[m] = dict(at0=at0, nominal=rate[nom], spread=max(rate) - min(rate))
     return out
 
 
-def facts(f: dict) -> dict:
+def facts(f: Findings) -> dict:
     """The numbers the summary and the conclusions quote, from the findings."""
-    p1, p2, sens, phys = f["phase1"], f["phase2"], f["sensitivity"], f["physics"]
-    first = phys["first"]
-    hl = phys["headline"]
+    p1, p2, sens, phys = f.phase1, f.phase2, f.sensitivity, f.physics
+    first = phys.first
+    hl = phys.headline
     out = {"first": first, "hl": hl, "u1": _u1_facts(phys), "sens": sens, "phys": phys}
     if "exact" in hl and "corrected" in hl:
         out["agree_pct"] = 100 * max(abs(hl["corrected"][k] - hl["exact"][k]) / abs(hl["exact"][k])
                                      for k in AGREEMENT_KEYS if hl["exact"][k])
-    exact_cases = p2["headline"].get("exact", {})
+    exact_cases = p2.headline.get("exact", {})
     out["rates"] = [s[RATE] for s in exact_cases.values()]
     out["cones"] = [s[CONE] for s in exact_cases.values()]
-    row = p1["rows"].get(f"{p1['first']}|exact")
-    out["p1_loss"] = row["dx_loss_pct"] if row else None
+    row = p1.row(p1.first, "exact")
+    out["p1_loss"] = row.dx_loss_pct if row else None
     return out
 
 
@@ -106,53 +111,53 @@ def _finding_vehicle(x: dict, name: str, refs: bool) -> list[str]:
                    + (f", {x['p1_loss']:.2f} % of it while all shoes are on." if x["p1_loss"] is not None
                       else "."))
     s = x["sens"]
-    nom, best, worst = s["nominal"], s["best"], s["worst"]
-    L = s["length_unit"]
+    nom, best, worst = s.nominal, s.best, s.worst
+    L = s.length_unit
     edge = (" This spacing lies at the edge of the scanned range: a boundary result, not an "
-            "optimum." if best["boundary"] else "")
+            "optimum." if best.boundary else "")
     ref = " (Figures {fig:map}, {fig:tuning} and {fig:spin-scan}, Table {tab:tuning})" if refs else ""
     out.append(f"**The shoe spacing sets the outcome through the roll angle between the releases.** "
-               f"At the nominal spacing ({nom['spacing']:.3f} {L}) the vehicle rolls "
-               f"{nom['roll']:.0f} deg and keeps {nom['rate']:.2f} deg/s (model {s['model']}); the "
-               f"best scanned spacing, {best['spacing']:.3f} {L} ({best['roll']:.0f} deg of roll), "
-               f"leaves {best['rate']:.2f} deg/s at the nominal spin, but {worst[1]['rate']:.2f} "
-               f"deg/s at {worst[1]['spin']:.1f} rad/s, the worst spin of "
-               f"{s['spin_range'][0]:.1f}-{s['spin_range'][1]:.1f} rad/s (nominal spacing: "
-               f"{worst[0]['rate']:.2f} deg/s at {worst[0]['spin']:.1f} rad/s){ref}.{edge}")
-    r = s["rail"]
+               f"At the nominal spacing ({nom.spacing:.3f} {L}) the vehicle rolls "
+               f"{nom.roll:.0f} deg and keeps {nom.rate:.2f} deg/s (model {s.model}); the "
+               f"best scanned spacing, {best.spacing:.3f} {L} ({best.roll:.0f} deg of roll), "
+               f"leaves {best.rate:.2f} deg/s at the nominal spin, but {worst[1].rate:.2f} "
+               f"deg/s at {worst[1].spin:.1f} rad/s, the worst spin of "
+               f"{s.spin_range[0]:.1f}-{s.spin_range[1]:.1f} rad/s (nominal spacing: "
+               f"{worst[0].rate:.2f} deg/s at {worst[0].spin:.1f} rad/s){ref}.{edge}")
+    r = s.rail
     ref = " (Figure {fig:rail}, Table {tab:rail})" if refs else ""
     if refs:
-        out.append(f"**The rail length matters**: over phase-1 travels of {r['travel'][0]:.2f}-"
-               f"{r['travel'][1]:.2f} {L} the rate at the rear-shoe release ranges from "
-               f"{r['rate_min']:.2f} to {r['rate_max']:.2f} deg/s{ref}.")
+        out.append(f"**The rail length matters**: over phase-1 travels of {r.travel[0]:.2f}-"
+               f"{r.travel[1]:.2f} {L} the rate at the rear-shoe release ranges from "
+               f"{r.rate_min:.2f} to {r.rate_max:.2f} deg/s{ref}.")
     return out
 
 
 def _finding_paper(x: dict, refs: bool) -> list[str]:
     phys = x["phys"]
-    if not phys.get("paper"):
+    if not phys.paper:
         return []
-    n = len(next(iter(phys["paper"].values())))
-    hits = {m: sum(r["within"] for r in rows) for m, rows in phys["paper"].items()}
+    n = len(next(iter(phys.paper.values())))
+    hits = {m: sum(r.within for r in rows) for m, rows in phys.paper.items()}
     ref = " (Table {tab:paper})" if refs else ""
     text = ("**The paper's own numbers** come from its printed equations: of its "
             f"{n} stated results, " + ", ".join(f"`{m}` reproduces {k}" for m, k in hits.items())
             + ref + ".")
-    fits = phys.get("fit") or {}
+    fits = phys.fit
     if fits:
         ref = " (Figure {fig:fit}, Table {tab:fit})" if refs else ""
-        parts = [f"`{m}` at the edge of the scan (no travel reproduces the paper)" if d["boundary"]
-                 else f"`{m}` best at {d['travel']:.2f} ft" for m, d in fits.items()]
+        parts = [f"`{m}` at the edge of the scan (no travel reproduces the paper)" if d.boundary
+                 else f"`{m}` best at {d.travel:.2f} ft" for m, d in fits.items()]
         text += (" Fitted over the unknown rail length: " + "; ".join(parts)
-                 + f"{ref}; the core's default travel is {phys['default_travel_ft']:.2f} ft.")
+                 + f"{ref}; the core's default travel is {phys.default_travel_ft:.2f} ft.")
     return [text]
 
 
 def _finding_conservation(x: dict, refs: bool) -> list[str]:
-    d = x["phys"]["drift"]
+    d = x["phys"].drift
     ref = " (Figure {fig:conservation}, Table {tab:conservation})" if refs else ""
     return [f"**The exact model conserves** energy plus friction work to a relative "
-            f"{d['energy']:.1e} and the angular-momentum vector to {d['momentum']:.1e}{ref}."]
+            f"{d.energy:.1e} and the angular-momentum vector to {d.momentum:.1e}{ref}."]
 
 
 def findings_list(x: dict, name: str, refs: bool) -> list[str]:
@@ -166,38 +171,38 @@ def findings_list(x: dict, name: str, refs: bool) -> list[str]:
             + _finding_conservation(x, refs))
 
 
-def advice(x: dict, f: dict | None = None, short: bool = False) -> list[str]:
+def advice(x: dict, f: Findings | None = None, short: bool = False) -> list[str]:
     """What a designer should do, from the numbers (``f``: all findings, for the
     robust tuning of notebook 05 when it ran)."""
     s = x["sens"]
     out = ["Design with `exact` (the default), never with the printed Eqs. (39)-(51) or a "
            "reduced model that keeps the forward speed."]
-    best, worst = s["best"], s["worst"]
-    rob = (f or {}).get("robust")
+    best, worst = s.best, s.worst
+    rob = f.robust if f is not None else None
     tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
-            if worst[1]["rate"] > worst[0]["rate"] else "")
+            if worst[1].rate > worst[0].rate else "")
     text = (f"Choose the shoe spacing for the spin range: at the nominal spin alone about "
             f"a whole turn between the releases is best (here "
-            f"{best['spacing']:.3f} {s['length_unit']}, Section {{sec:03}}){tail}")
+            f"{best.spacing:.3f} {s.length_unit}, Section {{sec:03}}){tail}")
     if rob:
         text += (". Under spin and $\\Delta\\dot x_0$ scatter (the tuning Monte Carlo of "
                  "Section {sec:05}, not the verdict's) "
                  + (f"the bound on the rate at rear release is lowest at the scan's edge, "
-                    f"{rob['best_spacing']:.3g} {rob['length_unit']} "
-                    f"({rob['rate_bound_best']:.2f} against {rob['rate_bound_nominal']:.2f} "
+                    f"{rob.best_spacing:.3g} {rob.length_unit} "
+                    f"({rob.rate_bound_best:.2f} against {rob.rate_bound_nominal:.2f} "
                     "deg/s at the nominal spacing): widen the scan (notebook 05's "
-                    "`tuning_range`) before choosing" if rob["boundary"] else
-                    f"{rob['best_spacing']:.3g} {rob['length_unit']} is the spacing to choose "
-                    f"(bound on the rate at rear release {rob['rate_bound_best']:.2f} against "
-                    f"{rob['rate_bound_nominal']:.2f} deg/s at the nominal spacing; relative-angle "
-                    f"bound {rob['angle_bound_best']:.2f} deg, from "
-                    f"{rob['angle_bound_nominal']:.2f})"))
+                    "`tuning_range`) before choosing" if rob.boundary else
+                    f"{rob.best_spacing:.3g} {rob.length_unit} is the spacing to choose "
+                    f"(bound on the rate at rear release {rob.rate_bound_best:.2f} against "
+                    f"{rob.rate_bound_nominal:.2f} deg/s at the nominal spacing; relative-angle "
+                    f"bound {rob.angle_bound_best:.2f} deg, from "
+                    f"{rob.angle_bound_nominal:.2f})"))
     out.append(text + "." + (" Widen the scan of Section {sec:03} too: its best spacing is on "
-                             "its edge (`spacing_range` of notebook 03)." if best["boundary"]
+                             "its edge (`spacing_range` of notebook 03)." if best.boundary
                              else ""))
-    circle = s.get("circle")
+    circle = s.circle
     spread = (f" (over the Eq. (63) circle the rate at rear release spans "
-              f"{circle['rate_min'][0]:.2f}-{circle['rate_max'][0]:.2f} deg/s)" if circle else "")
+              f"{circle.rate_min[0]:.2f}-{circle.rate_max[0]:.2f} deg/s)" if circle else "")
     rail = f"Fix the rail length in the design data{'' if short else spread}."
     if short:                     # page 1: one line less, the first bullet has room for it
         out[0] += " " + rail
@@ -206,11 +211,11 @@ def advice(x: dict, f: dict | None = None, short: bool = False) -> list[str]:
     return out
 
 
-def _why_not_passed(m: dict) -> str:
+def _why_not_passed(m: Margins) -> str:
     """What decides each failed or undetermined requirement (the numbers of the table
     above, from the verdict's Monte Carlo) and what would change it: one line per kind."""
     tail, nominal, few = [], [], []
-    for name, limit, nom, nmargin, bound, _, result in m["rows"]:
+    for name, limit, nom, nmargin, bound, _, result in m.rows:
         if result == "PASS":
             continue
         if bound.startswith("N too small"):
@@ -229,61 +234,61 @@ def _why_not_passed(m: dict) -> str:
         lines.append("The nominal separation already misses: " + "; ".join(nominal)
                      + ". The design must change (the shoe spacing, Section {sec:03}).")
     if few:
-        lines.append(f"Too few samples ({m['samples']}) to show the bound: " + "; ".join(few)
+        lines.append(f"Too few samples ({m.samples}) to show the bound: " + "; ".join(few)
                      + ". More `samples` in notebook 05 decide it.")
     return " ".join(lines) + ("\n" if lines else "")
 
 
-def verdict_markdown(f: dict) -> str:
-    """The verdict table of notebook 05 (nominal and bound, margin, pass/fail), or ""."""
-    m = f.get("margins")
-    if not m:
+def verdict_markdown(m: Margins | None) -> str:
+    """The verdict table of notebook 05 (nominal and bound, margin, pass/fail), or "" when
+    the study has no verdict (``m`` None)."""
+    if m is None:
         return ""
     head = "| requirement | limit | nominal | margin | bound | bound margin | result |"
     rule = "|:---------------------------------|----------:|-------:|-------:|-------:|-------:|:-----|"
-    rows = ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in m["rows"]]
+    rows = ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in m.rows]
     tail = ""
-    if m.get("pointing_nominal") is not None:
-        pb = m.get("pointing_bound")
-        inh, sep = m.get("pointing_inherited"), m.get("pointing_from_separation")
+    if m.pointing_nominal is not None:
+        pb = m.pointing_bound
+        inh, sep = m.pointing_inherited, m.pointing_from_separation
         # the split, each part by its name (a release at t = 0 with no rails)
         tail += (f" Total pointing error at upper-stage ignition (the upper stage's angular "
-                 f"momentum against the vehicle's at staging): {m['pointing_nominal']:.1f} deg"
+                 f"momentum against the vehicle's at staging): {m.pointing_nominal:.1f} deg"
                  + (f" (bound {pb:.1f} deg)" if pb is not None else "")
                  + ("." if inh is None or sep is None else
                     f"; *pointing inherited* (a release at staging with no guidance) "
                     f"{inh:.1f} deg, *pointing from the separation* {sep:.1f} deg."))
     items = []
     groups = {}                          # requirements decided alike and driven alike: one line
-    for d in m.get("decisions", []):     # failed/undetermined: what drives it, would N decide
-        driver = d.get("top_tail_driver_label") or d["top_tail_driver"]
-        key = (d["outcome"], bool(d["more_samples_would_decide"]), d["samples_to_decide"], driver)
+    for d in m.decisions:                # failed/undetermined: what drives it, would N decide
+        driver = d.top_tail_driver_label or d.top_tail_driver
+        key = (d.outcome, d.more_samples_would_decide, d.samples_to_decide, driver)
         groups.setdefault(key, []).append(d)
     for (outcome, more, n_decide, driver), ds in groups.items():
         how = (f"about {n_decide} samples would likely decide {'it' if len(ds) == 1 else 'them'}"
-               if more else f"decided at N = {ds[0]['samples']}" if outcome == "fail"
+               if more else f"decided at N = {ds[0].samples}" if outcome == "fail"
                else "more samples within reach would not decide it")
-        shifts = [d["top_tail_shift_sigma"] for d in ds if d["top_tail_shift_sigma"] is not None]
+        shifts = [d.top_tail_shift_sigma for d in ds if d.top_tail_shift_sigma is not None]
         span = (f"{min(shifts):+.1f} to {max(shifts):+.1f}" if len(shifts) > 1
                 else f"{shifts[0]:+.2f}" if shifts else "")
-        items.append(f"- {outcome} ({how}): {', '.join(d['label'] for d in ds)}"
+        items.append(f"- {outcome} ({how}): {', '.join(d.label for d in ds)}"
                      + (f"; top tail driver {driver} ({span} sigma in the worst samples): "
                         "narrow its scatter or move the nominal away from the limit "
                         "(Section {sec:05})" if driver is not None else "") + ".")
-    return (f"**Verdict: {m['verdict'].upper()}** (the Monte Carlo of Section {{sec:05}}: "
-            f"{m['model']} model, {m['samples']} samples, {m['failed']} failed, drawn "
-            f"sequentially until decided; limits of `{m['requirements']}`"
-            + (", illustrative" if m.get("illustrative") else "")
-            + f"). A requirement passes only if its **bound** ({100 * m['probability']:g} % of "
-            f"separations within it, at {100 * m['confidence']:g} % confidence) is inside the "
+    return (f"**Verdict: {m.verdict.upper()}** (the Monte Carlo of Section {{sec:05}}: "
+            f"{m.model} model, {m.samples} samples, {m.failed} failed, drawn "
+            f"sequentially until decided; limits of `{m.requirements}`"
+            + (", illustrative" if m.illustrative else "")
+            + f"). A requirement passes only if its **bound** ({100 * m.probability:g} % of "
+            f"separations within it, at {100 * m.confidence:g} % confidence) is inside the "
             f"limit; the nominal margin alone does not decide.{tail}\n\n"
             + "\n".join([head, rule, *rows]) + "\n\n"
             + ("\n".join(items) + "\n" if items else _why_not_passed(m)))
 
 
-def _case_statement(f: dict, x: dict) -> str:
+def _case_statement(f: Findings, x: dict) -> str:
     """Which initial-rate cases the findings' numbers are of, said once."""
-    cases = list(f["phase2"]["headline"].get("exact", {}))
+    cases = list(f.phase2.headline.get("exact", {}))
     if len(cases) <= 1 or cases == [x["first"]]:
         return x["first"] if x["first"].startswith("case") else "the vehicle's initial rates"
     if all(c.startswith("case ") for c in cases):
@@ -292,17 +297,17 @@ def _case_statement(f: dict, x: dict) -> str:
     return f"one number: {x['first']}"
 
 
-def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str = "") -> str:
+def summary_markdown(f: Findings, name: str, travel_text: str, requirements_how: str = "") -> str:
     """The one-page summary at the start of the report; ``requirements_how`` (a command)
     is how to give requirements when the study has none."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=False), 1))
     todo = "\n".join(f"- {t}" for t in advice(x, f, short=True))
-    verdict = verdict_markdown(f) or (
+    verdict = verdict_markdown(f.margins) or (
         f"**Verdict: none**: no requirements file for {name}, so nothing is judged; give "
         f"one with {requirements_how or '`make report REQUIREMENTS=FILE.toml`'} "
         "(format: `docs/verdicts.md`).\n")
-    reduced = "longren" in f["phase2"]["headline"]      # the models the notebooks ran
+    reduced = "longren" in f.phase2.headline      # the models the notebooks ran
     models = (f"**Three models** of the same event: {MODELS_TEXT}" if reduced
               else f"**The model**: {EXACT_ONLY_TEXT.format(name=name)}")
     return (f"**The question.** When the rear guide shoes of {name} come free, how fast is the "
@@ -311,13 +316,13 @@ def summary_markdown(f: dict, name: str, travel_text: str, requirements_how: str
             + "does the separation meet its requirements?\n\n"
             f"{models}\n\n"
             f"**Findings** ({_case_statement(f, x)}, {travel_text}; all of them"
-            + (", with the paper's own numbers," if x["phys"].get("paper") else "")
+            + (", with the paper's own numbers," if x["phys"].paper else "")
             + f" in the Conclusions):\n\n{items}\n\n"
             + (f"{verdict}\n" if verdict else "")
             + f"**What a designer should do.**\n\n{todo}\n")
 
 
-def conclusions_markdown(f: dict, name: str) -> str:
+def conclusions_markdown(f: Findings, name: str) -> str:
     """The conclusions section at the end (with figure and table references)."""
     x = facts(f)
     items = "\n".join(f"{i}. {t}" for i, t in enumerate(findings_list(x, name, refs=True), 1))

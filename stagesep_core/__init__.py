@@ -30,7 +30,7 @@ from .inputs.vehicle_io import load_vehicle  # noqa: F401
 def _version() -> str:
     """The one version: the package metadata (pyproject.toml); read on first use
     (importlib.metadata costs about 0.1-0.2 s)."""
-    from importlib import metadata
+    from importlib import metadata   # here: 0.1-0.2 s that import stagesep_core need not pay
 
     try:
         return metadata.version("stagesep")
@@ -79,7 +79,9 @@ _SUBMODULES = {
     "contributions": ".studies.contributions",
     "design": ".studies.design",
     "paper": ".studies.paper",
-    "study": ".studies.study",
+    "study": ".studies.workbook.study",
+    "findings": ".studies.workbook.findings",
+    "chapters": ".studies.workbook.chapters",
     "plots": ".figures.plots",
     "plots_base": ".figures.plots_base",
     "plots_scans": ".figures.plots_scans",

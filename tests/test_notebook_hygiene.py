@@ -172,7 +172,7 @@ def test_interactive_cell_is_skipped_in_batch():
 
 def test_every_notebook_takes_a_vehicle_and_checks_its_parameters(nb_path):
     """vehicle, units and the overrides in every notebook; every parameter has a rule in
-    stagesep_core.studies.study.RULES; the cell after the parameters checks them (study.setup)."""
+    stagesep_core.studies.workbook.study.RULES; the cell after the parameters checks them (study.setup)."""
     from papermill.translators import PythonTranslator
 
     from stagesep_core import study

@@ -118,21 +118,24 @@ def test_batch_equals_one_case(results, name):
 
 def test_the_report_summary_names_each_part():
     """reports/summary.py: the total at ignition, then each part by its name and number."""
+    import dataclasses
     import sys
     from pathlib import Path
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "reports"))
     import summary
 
-    m = {"verdict": "pass", "samples": 2000, "failed": 0, "probability": 0.99865,
-         "confidence": 0.9, "model": "exact", "requirements": "r.toml", "illustrative": True,
-         "pointing_nominal": 12.8637, "pointing_bound": 20.04, "pointing_inherited": 7.974,
-         "pointing_from_separation": 5.864, "rows": []}
-    text = summary.verdict_markdown({"margins": m})
+    from stagesep_core.studies.workbook.findings import Margins
+
+    m = Margins(verdict="pass", samples=2000, decisions=[], joint=None, failed=0,
+                probability=0.99865, confidence=0.9, model="exact", requirements="r.toml",
+                illustrative=True, pointing_nominal=12.8637, pointing_bound=20.04,
+                pointing_inherited=7.974, pointing_from_separation=5.864, rows=[])
+    text = summary.verdict_markdown(m)
     assert "Total pointing error at upper-stage ignition" in text
     assert "at staging): 12.9 deg (bound 20.0 deg); " in text
     assert "*pointing inherited* (a release at staging with no guidance) 8.0 deg" in text
     assert "*pointing from the separation* 5.9 deg" in text
     # without the parts (an older notebook 05 or a model without them): the sentence ends
-    text = summary.verdict_markdown({"margins": dict(m, pointing_inherited=None)})
+    text = summary.verdict_markdown(dataclasses.replace(m, pointing_inherited=None))
     assert "12.9 deg (bound 20.0 deg)." in text and "inherited" not in text

@@ -27,7 +27,7 @@ def _quick_start() -> list[str]:
 
 
 def _appendix() -> list[str]:
-    from stagesep_core.studies.study import load_study
+    from stagesep_core.studies.workbook.study import load_study
 
     cmds = []
     for vehicle in (None, "examples/kestrel.toml"):     # the rerun example fits each vehicle

@@ -12,6 +12,8 @@ sys.path.insert(0, str(ROOT / "reports"))
 import build_report  # noqa: E402
 import summary  # noqa: E402
 
+from stagesep_core.studies.workbook.findings import Margins  # noqa: E402
+
 
 def test_make_report_passes_requirements():
     out = subprocess.run(["make", "-n", "report", "VEHICLE=examples/kestrel.toml",
@@ -27,18 +29,20 @@ def test_missing_requirements_file_is_one_line(capsys):
     assert len(err) == 1 and "--requirements = 'nope.toml': file not found" in err[0]
 
 
-MARGINS = {"verdict": "fail", "samples": 2000, "failed": 0, "probability": 0.99865,
-           "confidence": 0.9, "model": "exact", "requirements": "r.toml", "illustrative": True,
-           "pointing_nominal": None,
-           "rows": [["rate", "≤ 15 deg/s", "7.57", "+7.43", "18.6", "-3.65", "FAIL"],
+MARGINS = Margins(
+    verdict="fail", samples=2000, decisions=[], joint=None, failed=0, probability=0.99865,
+    confidence=0.9, model="exact", requirements="r.toml", illustrative=True,
+    pointing_nominal=None, pointing_bound=None, pointing_inherited=None,
+    pointing_from_separation=None,
+    rows=[["rate", "≤ 15 deg/s", "7.57", "+7.43", "18.6", "-3.65", "FAIL"],
                     ["angle", "≤ 2 deg", "2.5", "-0.5", "3.1", "-1.1", "FAIL"],
                     ["moment", "≤ 800 ft lb", "350", "+450", "N too small (need ≥ 1705)", "--",
                      "UNDETERMINED"],
-                    ["loss", "≤ 10 %", "3.25", "+6.75", "8.1", "+1.9", "PASS"]]}
+                    ["loss", "≤ 10 %", "3.25", "+6.75", "8.1", "+1.9", "PASS"]])
 
 
 def test_verdict_says_the_bound_decides_and_why_each_requirement_failed():
-    text = summary.verdict_markdown({"margins": MARGINS})
+    text = summary.verdict_markdown(MARGINS)
     assert "the Monte Carlo of Section {sec:05}: exact model, 2000 samples" in text
     assert "passes only if its **bound**" in text and "99.865 %" in text
     tail = text.split("| loss |")[1]
@@ -49,4 +53,4 @@ def test_verdict_says_the_bound_decides_and_why_each_requirement_failed():
 
 
 def test_no_requirements_no_verdict_table():
-    assert summary.verdict_markdown({}) == ""
+    assert summary.verdict_markdown(None) == ""

@@ -1,4 +1,4 @@
-"""stagesep_core.studies.study (checked notebook parameters, the study's vehicle) and
+"""stagesep_core.studies.workbook.study (checked notebook parameters, the study's vehicle) and
 stagesep_core.inputs.units; the vehicle-file reference docs/vehicle-file.md."""
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """One unit system per study at every entry point (issue 17, item 1).
 
 The same SI study (Kestrel, shoe spacing 0.3 m) through ``stagesep run``, ``sweep``,
-``montecarlo``, ``check``, the API (:func:`stagesep_core.studies.study.load_study`) and a notebook
+``montecarlo``, ``check``, the API (:func:`stagesep_core.studies.workbook.study.load_study`) and a notebook
 gives the same numbers; a flag's plain number is read in the study's units, a number with a
 unit in that unit, and nothing is reinterpreted silently.
 """
@@ -18,7 +18,7 @@ import pytest
 
 from stagesep_core import simulate
 from stagesep_core.cli import main
-from stagesep_core.studies.study import load_study
+from stagesep_core.studies.workbook.study import load_study
 
 ROOT = Path(__file__).resolve().parent.parent
 KESTREL = str(ROOT / "examples" / "kestrel.toml")

@@ -25,13 +25,17 @@ from __future__ import annotations
 
 import io
 import math
+import re
 from typing import Iterable, Mapping, Sequence
 
+import matplotlib as mpl
 import numpy as np
+from IPython.display import Image, Markdown, display
 from matplotlib.figure import Figure
 
 from ..inputs import units as _units
-from ..inputs.outputs import OUTPUTS
+from ..inputs.outputs import HEADLINE_KEYS, OUTPUTS
+from ..studies.workbook.findings import to_json
 
 __all__ = [
     "DEG",
@@ -99,8 +103,6 @@ def setup(units: str = "US") -> None:
 
     Only rcParams and the unit choice; call once at the top of a notebook.
     """
-    import matplotlib as mpl
-
     _state["units"] = _units.check_system(units)
 
     mpl.rcParams.update({
@@ -164,8 +166,6 @@ def show(fig: Figure, caption: str, label: str | None = None) -> None:
 
     ``label`` names the figure for references ``{fig:label}`` in the text.
     """
-    from IPython.display import Image, Markdown, display
-
     n = _next("Figure")
     display(Image(data=png_bytes(fig), format="png"))
     display(Markdown(f"**Figure {n}.** {caption}"), metadata=_label_md("fig", label))
@@ -175,34 +175,16 @@ def show(fig: Figure, caption: str, label: str | None = None) -> None:
 FINDINGS_MIME = "application/vnd.stagesep.findings+json"
 
 
-def findings(section: str, data: Mapping) -> None:
-    """Hand numbers to the report's summary and conclusions (not shown in the report).
-
-    ``data`` holds plain numbers, strings, booleans, lists and dicts; the build
-    collects them by ``section`` and writes the summary page from them.
-    """
-    import json
-
-    from IPython.display import display
-
-    def finite(x):          # JSON has no NaN: a number a model does not give is null
-        if isinstance(x, float) and not math.isfinite(x):
-            return None
-        if isinstance(x, dict):
-            return {k: finite(v) for k, v in x.items()}
-        if isinstance(x, (list, tuple)):
-            return [finite(v) for v in x]
-        return x
-
-    doc = finite(json.loads(json.dumps({"section": section, "data": data}, default=float)))
-    display({FINDINGS_MIME: doc, "text/plain": f"[findings {section}: {', '.join(data)}]"},
-            raw=True)
+def findings(record) -> None:
+    """Hand a chapter's typed findings record (:mod:`stagesep_core.studies.workbook.findings`)
+    to the report's summary and conclusions (not shown in the report)."""
+    doc = to_json(record)
+    display({FINDINGS_MIME: doc, "text/plain": f"[findings {doc['section']}: "
+             f"{', '.join(doc['data'])}]"}, raw=True)
 
 
 def markdown(text: str) -> None:
     """Display Markdown text (used for generated prose such as findings)."""
-    from IPython.display import Markdown, display
-
     display(Markdown(text))
 
 
@@ -249,8 +231,6 @@ def _column_widths(head, body, align) -> list[int]:
     proportion.  Cells never wrap (number columns, and the first column
     while it fits); headers wrap at their words; when the natural widths do
     not fit the line, the widest text columns after the first give way."""
-    import re
-
     ncol = len(head)
     cells = [max([_visible_len(r[j]) for r in body] or [1]) for j in range(ncol)]
     words = [max(_visible_len(w) for w in re.split(r"\s+", head[j]) or [""]) for j in range(ncol)]
@@ -268,8 +248,6 @@ def _column_widths(head, body, align) -> list[int]:
 
 def _visible_len(text: str) -> int:
     """Rough printed width of a cell (math and markup count less than their source)."""
-    import re
-
     t = re.sub(r"\$([^$]*)\$", lambda m: "x" * max(1, len(re.sub(r"\\[a-zA-Z]+|[{}^_]", "", m.group(1)))), text)
     return len(t.replace("`", "").replace("**", ""))
 
@@ -278,8 +256,6 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], caption: str,
           align: str | None = None, label: str | None = None) -> None:
     """Display a numbered Markdown table (see :func:`table_markdown`); ``label``
     names it for references ``{tab:label}``."""
-    from IPython.display import Markdown, display
-
     display(Markdown(table_markdown(headers, rows, caption, align, number=_next("Table"))),
             metadata=_label_md("tab", label))
 
@@ -393,8 +369,6 @@ def summary_table(results: Sequence, labels: Sequence[str], caption: str,
                   keys: Sequence[str] | None = None, label: str | None = None) -> None:
     """Numbered table of headline numbers: one row per key, one column per result,
     in the session's units (the unit in every row)."""
-    from ..runs.result import HEADLINE_KEYS
-
     sums = [r.summary() if hasattr(r, "summary") else r for r in results]
     if keys is None:     # every key, less those no result gives (clearance without geometry)
         keys = [k for k in HEADLINE_KEYS if any(s[k] == s[k] for s in sums)]

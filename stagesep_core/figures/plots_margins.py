@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from ..studies.dispersions import SLOT_TABLE
 from ..models.headline import HEADLINE_UNITS
 from ..inputs.outputs import OUTPUTS
+from ..inputs.units import HEADLINE_QUANTITY, factor, headline_unit, headline_value
 from .plots_base import WIDTH, cv, fmt, legend_below, unit
 
 __all__ = ["distributions", "contributions_chart", "robust_tuning_chart", "verdict_rows",
@@ -29,8 +30,6 @@ INPUT_LABELS = {r.column: r.label for r in SLOT_TABLE}
 
 def short_label(key: str, units: str = "US") -> str:
     """A short label with its unit (in ``units``), for axes."""
-    from ..inputs.units import HEADLINE_QUANTITY, headline_unit
-
     label = SHORT.get(key) or HEADLINE_UNITS.get(key, (key, ""))[0]
     unit = (headline_unit(key, units) if key in HEADLINE_QUANTITY
             else HEADLINE_UNITS.get(key, ("", key.rsplit("_", 1)[-1]))[1])
@@ -38,8 +37,6 @@ def short_label(key: str, units: str = "US") -> str:
 
 
 def _factor(key: str, units: str) -> float:
-    from ..inputs.units import HEADLINE_QUANTITY, factor
-
     return factor(HEADLINE_QUANTITY[key], units) if key in HEADLINE_QUANTITY else 1.0
 
 
@@ -128,8 +125,6 @@ def robust_tuning_chart(t, nominal_spacing: float, model: str = "exact") -> Figu
 def verdict_rows(verdict, units: str = "US") -> list:
     """Rows (formatted strings) of the verdict table in ``units``: requirement, limit,
     nominal, margin, bound, bound margin, result."""
-    from ..inputs.units import HEADLINE_QUANTITY, headline_unit, headline_value
-
     rows = []
     for r in verdict.rows:
         st = r.statistics

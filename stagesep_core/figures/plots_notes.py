@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import textwrap
 
+from matplotlib.figure import Figure
+
 from . import plots
 
 __all__ = ["left_out"]
@@ -28,8 +30,6 @@ def left_out(caption: str, reason: str, label: str | None = None) -> None:
     label : str, optional
         The figure's label, so references to it still resolve.
     """
-    from matplotlib.figure import Figure
-
     # a Figure, as every other figure of the workbook, not pyplot's: JupyterLab's inline
     # backend would show a pyplot figure again at the cell's end ("<Figure ... with 0 Axes>")
     fig = Figure(figsize=(6.4, 0.9))

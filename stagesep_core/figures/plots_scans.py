@@ -245,7 +245,7 @@ def explorer(run, *, spacing: tuple, spin: tuple):
 
     ``spacing`` and ``spin`` are ``(min, max, value)`` in core units (ft, rad/s).
     """
-    import ipywidgets as widgets
+    import ipywidgets as widgets      # here: only JupyterLab's sliders need it (0.3 s)
     from IPython.display import display
 
     length = _units.unit("length", session_units())
