@@ -23,12 +23,13 @@ from ..inputs import parameters as reg
 from ..inputs import units as _units
 from ..atomicio import check_output_path
 from ..signals import reset_in_worker
+from ..models.table import DEFAULT_MODEL
 from ..runs.simulate import MODELS
 from ..inputs.vehicle import InputError, scanner
 from ..inputs.vehicle_io import load_vehicle
 
 __all__ = ["Parser", "VEHICLE_FLAGS", "add_vehicle_arguments", "vehicle_from_args",
-           "check_vehicle_flags", "check_output_path", "add_run_options", "check_run_options",
+           "check_vehicle_flags", "check_model_takes", "check_output_path", "add_run_options", "check_run_options",
            "executor_for", "check_counts", "study_units", "FLAG_QUANTITY", "FLAG_UNITS", "flag_value",
            "flag_values", "flag_help", "units_note",
            "batch_model_help", "output_units", "failure_counts", "MAX_WORKERS"]
@@ -87,7 +88,7 @@ def add_vehicle_arguments(parser: argparse.ArgumentParser, multi: bool = False) 
                         help="instead of --case: phase angle on the Eq. 63 circle, deg")
     for flag, name in VEHICLE_FLAGS.items():
         parser.add_argument(flag, default=None, help=flag_help(name, multi))
-    parser.add_argument("--model", default="exact", choices=MODELS if not multi else None,
+    parser.add_argument("--model", default=DEFAULT_MODEL, choices=MODELS if not multi else None,
                         help="exact | longren | corrected (default exact)")
     parser.add_argument("--units", choices=("us", "si"), default=None,
                         help="the study's units: of the flags above (a plain number), the "
@@ -180,8 +181,15 @@ def _value_rule(quantity: str, system: str) -> str:
 
 
 def _check_range(flag: str, text, values, system: str) -> None:
-    """A converted flag value outside the registry's range, said in the study's units."""
+    """A converted flag value outside the registry's range, said in the study's units.
+    ``dx0`` = 0 exactly (release from rest) is the vehicle's to accept or refuse, as the
+    file's 0 is: accepted when springs or thrust drive the separation."""
+    import numpy as np
+
     p = reg.get(VEHICLE_FLAGS[flag])
+    values = np.asarray(values, dtype=float)
+    if VEHICLE_FLAGS[flag] == "dx0":
+        values = values[values != 0.0]
     if not all(p.contains(values)):
         raise InputError(flag, text, f"must lie in {p.range_text(system == 'SI')}"
                          + ("" if system == "US" else f" = {p.range_text()}"))
@@ -202,14 +210,19 @@ def flag_values(flag: str, spec, system: str):
         raise InputError(flag, text, exc.allowed) from None
 
 
+def _has_unit(text) -> bool:
+    m = _NUMBER.match(str(text))
+    return bool(m and m.group(2))
+
+
 def _flag_grid(flag: str, spec, text: str, system: str):
     import numpy as np
 
     parts = text.split(":")
     if len(parts) == 3 and "," not in text:
         (a, fa), (b, fb) = _split(flag, parts[0], system), _split(flag, parts[1], system)
-        if fa == fb == 1.0:
-            return spec
+        if fa == fb == 1.0 and not (_has_unit(parts[0]) or _has_unit(parts[1])):
+            return spec                   # plain numbers in the core's units: as given
         from ..studies.sweeps import parse_values
 
         # the range is spaced in the unit of START (round values in the CSV), then converted
@@ -217,7 +230,7 @@ def _flag_grid(flag: str, spec, text: str, system: str):
     elif ":" not in text and all(x.strip() for x in text.split(",")):
         items = text.split(",")
         pairs = [_split(flag, x, system) for x in items]
-        if all(f == 1.0 for _, f in pairs):
+        if all(f == 1.0 for _, f in pairs) and not any(map(_has_unit, items)):
             return spec
         grid = np.array([_core(flag, t, x, f, system) for t, (x, f) in zip(items, pairs)],
                         dtype=float)
@@ -281,10 +294,25 @@ def vehicle_from_args(args):
         changes[name] = value
     if args.vehicle is not None:
         vehicle = load_vehicle(args.vehicle)
-        return vehicle.replace(**changes) if changes else vehicle
-    if args.phase_deg is not None:
-        return scanner(None, phase_deg=args.phase_deg, **changes)
-    return scanner(1 if args.case is None else args.case, **changes)
+        vehicle = vehicle.replace(**changes) if changes else vehicle
+    elif args.phase_deg is not None:
+        vehicle = scanner(None, phase_deg=args.phase_deg, **changes)
+    else:
+        vehicle = scanner(1 if args.case is None else args.case, **changes)
+    check_model_takes(vehicle, getattr(args, "model", None))
+    return vehicle
+
+
+def check_model_takes(vehicle, model) -> None:
+    """Refuse a model that cannot take ``vehicle`` before any sampling, the same way in
+    every command (``run`` gets this InputError from the model itself): a reduced model
+    and a separation system or the exact model's mass properties.  A sweep or Monte Carlo
+    would otherwise give every row "invalid input" and exit 0."""
+    from ..models.params import check_reduced, params_from_vehicle
+    from ..runs.model_scope import REDUCED_MODELS
+
+    if model in REDUCED_MODELS:
+        check_reduced(params_from_vehicle(vehicle), model)
 
 
 def batch_model_help(p) -> None:
@@ -360,6 +388,8 @@ def executor_for(args):
     if getattr(args, "scheduler", None) is not None and not args.scheduler.strip():
         raise InputError("--scheduler", args.scheduler, "must be an address, e.g. tcp://host:8786")
     if getattr(args, "scheduler", None):
+        check_scheduler_address(args.scheduler)
+    if getattr(args, "scheduler", None):
         with _cluster(args.scheduler) as ex:
             yield ex
         return
@@ -392,6 +422,32 @@ def executor_for(args):
 SCHEDULER_TIMEOUT_S = 10
 
 
+#: A ``--scheduler`` address: ``tcp://host:port`` (or ``host:port``, dask's default tcp).
+_ADDRESS = re.compile(r"(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?"
+                      r"(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)(?::(?P<port>\d{1,5}))?")
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` stripped, or InputError naming ``--scheduler``: ``tcp://host:port`` (TLS
+    needs certificates, UCX its own package), or the ``inproc://HOST/PID/N`` of a cluster
+    in this process (the API's and the tests' LocalCluster)."""
+    text = address.strip()
+    example = "must be tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+    if text.startswith("inproc://"):
+        if not re.fullmatch(r"inproc://[^/\s]+/\d+/\d+", text):
+            raise InputError("--scheduler", address, "is not an in-process address "
+                             "(inproc://HOST/PID/N, of this process only); " + example)
+        return text
+    m = _ADDRESS.fullmatch(text)
+    if m is None:
+        raise InputError("--scheduler", address, example)
+    if m["scheme"] not in (None, "tcp"):
+        raise InputError("--scheduler", address, f"scheme {m['scheme']!r} not supported; " + example)
+    if m["port"] is None or not 1 <= int(m["port"]) <= 65535:
+        raise InputError("--scheduler", address, "needs a port in [1, 65535]; " + example)
+    return text
+
+
 @contextmanager
 def _cluster(address: str):
     """A dask ``distributed.Client`` of ``--scheduler`` as an Executor."""
@@ -400,14 +456,42 @@ def _cluster(address: str):
     except ImportError:
         raise InputError("--scheduler", address, "needs dask distributed: pip install "
                          "'stagesep[dask]'") from None
-    try:
-        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
-    except (OSError, TimeoutError) as exc:
-        raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
+    text = check_scheduler_address(address)
+    client = _connect(Client, text, address)
     try:
         yield client.get_executor()
     finally:
         client.close()
+
+
+def _connect(Client, text: str, address: str):
+    """``Client(text)`` within :data:`SCHEDULER_TIMEOUT_S`, dask's handshake included (a TCP
+    peer that accepts and never answers held ``Client`` far longer than its ``timeout``):
+    the connection is made in a daemon thread, given up on after the deadline."""
+    import threading
+
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = Client(text, timeout=SCHEDULER_TIMEOUT_S)
+        except BaseException as exc:  # noqa: BLE001 - reported below, in the caller's thread
+            box["error"] = exc
+
+    worker = threading.Thread(target=connect, name="stagesep-scheduler-connect", daemon=True)
+    worker.start()
+    worker.join(SCHEDULER_TIMEOUT_S)
+    if worker.is_alive():
+        raise InputError("--scheduler", address, f"no dask scheduler answered within "
+                         f"{SCHEDULER_TIMEOUT_S:g} s (something accepted the connection "
+                         "but did not speak dask's protocol)")
+    exc = box.get("error")
+    if isinstance(exc, (OSError, TimeoutError)):
+        raise InputError("--scheduler", address, f"no dask scheduler there ({exc})") from None
+    if exc is not None:              # a peer answering garbage: ValueError, MemoryError, ...
+        raise InputError("--scheduler", address, "did not answer as a dask scheduler "
+                         f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]})") from None
+    return box["client"]
 
 
 def failure_counts(table) -> str:

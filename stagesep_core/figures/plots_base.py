@@ -35,6 +35,7 @@ from matplotlib.figure import Figure
 
 from ..inputs import units as _units
 from ..inputs.outputs import HEADLINE_KEYS, OUTPUTS
+from ..models.table import MODELS
 from ..studies.workbook.findings import to_json
 
 __all__ = [
@@ -89,11 +90,10 @@ CASE_STYLE = {
     3: dict(color="#2ca02c", ls="-."),
 }
 # exact is drawn wide and pale, corrected dashed on top: where they agree both stay visible.
-MODEL_STYLE = {
-    "longren": dict(color="#d62728", ls="-."),
-    "exact": dict(color="#1f77b4", ls="-", lw=2.8, alpha=0.55),
-    "corrected": dict(color="#2ca02c", ls="--", lw=1.3),
-}
+# One style per model, in the model table's order (models/table.py: MODELS).
+MODEL_STYLE = dict(zip(MODELS, (dict(color="#1f77b4", ls="-", lw=2.8, alpha=0.55),
+                                dict(color="#d62728", ls="-."),
+                                dict(color="#2ca02c", ls="--", lw=1.3))))
 PHASE_SHADE = {2: "#f2f2f2"}
 
 

@@ -17,13 +17,17 @@ the same spacing changes, is reported beside it as the price paid.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import orderstats
-from .montecarlo import default_dispersions, monte_carlo
+from ..inputs.outputs import HEADLINE_KEYS
 from ..inputs.vehicle import InputError, Vehicle
+from ..models.table import DEFAULT_MODEL, model_entry
+from .montecarlo import monte_carlo
+from .sampling import default_dispersions, run_vehicles
+from .statistics import orderstats
 
 __all__ = ["RobustTuning", "robust_spacing", "DEFAULT_SCATTER"]
 
@@ -100,7 +104,7 @@ def robust_spacing(vehicle: Vehicle, spacings, *, samples: int = 2000, seed: int
                    scatter=DEFAULT_SCATTER, dispersions=None,
                    probability: float = orderstats.DEFAULT_PROBABILITY,
                    confidence: float = orderstats.DEFAULT_CONFIDENCE,
-                   model: str = "exact", executor=None, progress=None) -> RobustTuning:
+                   model: str = DEFAULT_MODEL, executor=None, progress=None) -> RobustTuning:
     """Order-statistic bounds of the rate at rear release over candidate shoe spacings.
 
     Parameters
@@ -182,7 +186,7 @@ class ExcursionChart:
     t_exit: np.ndarray
 
 
-def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact",
+def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = DEFAULT_MODEL,
                     executor=None) -> ExcursionChart:
     """:class:`ExcursionChart` of ``vehicle`` on the batch engine (exact model).
 
@@ -195,13 +199,8 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
     depths : sequence of float
         Bore depths beyond the aft end's position at rear-shoe release, ft (>= 0).
     """
-    import dataclasses
-
-    from ..models.params import params_batch
-    from ..runs.runner import sweep_cases
-
-    if model != "exact":
-        raise InputError("model", model, "must be exact (the reduced models do not track the "
+    if not model_entry(model).attitudes:
+        raise InputError("model", model, "must track attitudes, e.g. exact (the reduced models do not track the "
                          "stages' attitudes, so they give no excursion)")
     overhang = np.asarray([float(x) for x in overhangs])
     depth = np.asarray([float(x) for x in depths])
@@ -213,10 +212,7 @@ def excursion_chart(vehicle: Vehicle, overhangs, depths, *, model: str = "exact"
             need = g.rail_end + max(0.0, g.l1 - a)          # aft end inside at rear release
             lo = dataclasses.replace(vehicle.lower, forward_end=need + d, bore_radius=10.0)
             cases.append(vehicle.replace(upper=up, lower=lo))
-    data, status, _ = sweep_cases(params_batch(cases), cases, model, executor=executor,
-                                  progress=False)
-    from ..runs.result import HEADLINE_KEYS
-
+    data, status = run_vehicles(cases, model, executor=executor)
     ok = status == 0
     shape = (depth.size, overhang.size)
     exc = np.where(ok, data[:, HEADLINE_KEYS.index("aft_end_radial_excursion_max_ft")], np.nan)
