@@ -90,8 +90,7 @@ def _finding_models(x: dict, refs: bool) -> list[str]:
         out.append(text)
     if "agree_pct" in x:
         ref = " (Table {tab:u1})" if refs else ""
-        out.append(f"**`corrected` reproduces `exact`**: its rates, angles and velocity decrease "
-                   f"differ from the exact model's by at most {x['agree_pct']:.2g} %{ref}.")
+        out.append(f"{claim_corrected(x['agree_pct'])}{ref}.")
     return out
 
 
@@ -171,21 +170,59 @@ def findings_list(x: dict, name: str, refs: bool) -> list[str]:
             + _finding_conservation(x, refs))
 
 
+#: "corrected reproduces exact" is said only where they agree to this (%, every agreement key).
+AGREE_PCT = 1.0
+#: "About a whole turn between the releases is best" only where the best spacing rolls
+#: 360 deg within this (deg).
+WHOLE_TURN_DEG = 60.0
+
+
+def claim_design_model(reduced_ran: bool) -> str:
+    """The model to design with; the printed equations are warned against only where the
+    study ran them (a separation system leaves them out)."""
+    if reduced_ran:
+        return ("Design with `exact` (the default), never with the printed Eqs. (39)-(51) or a "
+                "reduced model that keeps the forward speed.")
+    return "Design with `exact`, the one model of this study (Section {sec:02})."
+
+
+def claim_corrected(agree_pct: float) -> str:
+    """``corrected`` against ``exact``: it reproduces it only within :data:`AGREE_PCT`."""
+    if agree_pct <= AGREE_PCT:
+        return (f"**`corrected` reproduces `exact`**: its rates, angles and velocity decrease "
+                f"differ from the exact model's by at most {agree_pct:.2g} %")
+    return (f"**`corrected` departs from `exact`** for this vehicle: its rates, angles and "
+            f"velocity decrease differ from the exact model's by up to {agree_pct:.2g} %")
+
+
+def claim_best_spacing(best, length_unit: str) -> str:
+    """What is best at the nominal spin: "about a whole turn" only where it is one."""
+    if abs(best.roll - 360.0) <= WHOLE_TURN_DEG:
+        return (f"at the nominal spin alone about a whole turn between the releases is best "
+                f"(here {best.spacing:.3f} {length_unit}, Section {{sec:03}})")
+    return (f"at the nominal spin alone the best scanned spacing, {best.spacing:.3f} "
+            f"{length_unit}, rolls the vehicle {best.roll:.0f} deg between the releases "
+            "(Section {sec:03})")
+
+
+def claim_rail_length(paper: bool, spread: str = "") -> str:
+    """The rail length: to be fixed where the data do not give it (the paper's Scanner)."""
+    return f"Fix the rail length in the design data{spread}." if paper else ""
+
+
 def advice(x: dict, f: Findings | None = None, short: bool = False) -> list[str]:
     """What a designer should do, from the numbers (``f``: all findings, for the
     robust tuning of notebook 05 when it ran)."""
     s = x["sens"]
-    out = ["Design with `exact` (the default), never with the printed Eqs. (39)-(51) or a "
-           "reduced model that keeps the forward speed."]
+    out = [claim_design_model("longren" in x["hl"])]
     best, worst = s.best, s.worst
     rob = f.robust if f is not None else None
     tail = ("; a spacing tuned for one spin can be worse than the nominal one at another"
             if worst[1].rate > worst[0].rate else "")
-    text = (f"Choose the shoe spacing for the spin range: at the nominal spin alone about "
-            f"a whole turn between the releases is best (here "
-            f"{best.spacing:.3f} {s.length_unit}, Section {{sec:03}}){tail}")
+    text = (f"Choose the shoe spacing for the spin range: "
+            f"{claim_best_spacing(best, s.length_unit)}{tail}")
     if rob:
-        text += (". Under spin and $\\Delta\\dot x_0$ scatter (the tuning Monte Carlo of "
+        text += (f". Under {rob.scatter} (the tuning Monte Carlo of "
                  "Section {sec:05}, not the verdict's) "
                  + (f"the bound on the rate at rear release is lowest at the scan's edge, "
                     f"{rob.best_spacing:.3g} {rob.length_unit} "
@@ -203,7 +240,9 @@ def advice(x: dict, f: Findings | None = None, short: bool = False) -> list[str]
     circle = s.circle
     spread = (f" (over the Eq. (63) circle the rate at rear release spans "
               f"{circle.rate_min[0]:.2f}-{circle.rate_max[0]:.2f} deg/s)" if circle else "")
-    rail = f"Fix the rail length in the design data{'' if short else spread}."
+    rail = claim_rail_length(x["phys"].paper is not None, "" if short else spread)
+    if not rail:
+        return out
     if short:                     # page 1: one line less, the first bullet has room for it
         out[0] += " " + rail
     else:

@@ -38,7 +38,8 @@ def records():
                   u1_nominal=100.0, drift=F.Drift(energy=1e-9, momentum=1e-10), fit={},
                   default_travel_ft=2.65),
         F.Robust(best_spacing=1.2, length_unit="m", boundary=True, rate_bound_best=1.0,
-                 rate_bound_nominal=2.0, angle_bound_best=0.5, angle_bound_nominal=0.6),
+                 rate_bound_nominal=2.0, angle_bound_best=0.5, angle_bound_nominal=0.6,
+                 scatter="spin and separation-velocity scatter"),
     ]
 
 

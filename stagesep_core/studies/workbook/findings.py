@@ -231,6 +231,7 @@ class Robust:
     rate_bound_nominal: float               #: deg/s
     angle_bound_best: float                 #: deg
     angle_bound_nominal: float              #: deg
+    scatter: str                            #: what the tuning Monte Carlo disperses, in words
 
 
 #: section -> record type, and the sections every report needs.
