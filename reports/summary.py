@@ -183,7 +183,7 @@ def claim_design_model(reduced_ran: bool) -> str:
     if reduced_ran:
         return ("Design with `exact` (the default), never with the printed Eqs. (39)-(51) or a "
                 "reduced model that keeps the forward speed.")
-    return "Design with `exact`, the one model of this study (Section {sec:02})."
+    return "Design with `exact`, the one model of this study."
 
 
 def claim_corrected(agree_pct: float) -> str:

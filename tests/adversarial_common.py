@@ -57,8 +57,7 @@ def files(tmp_path_factory):
 
 
 RUN = ["run", "--model", "corrected"]
-SLOW = pytest.mark.skipif(not os.environ.get("STAGESEP_SLOW_TESTS"),
-                          reason="~1 s of interpreter start each; set STAGESEP_SLOW_TESTS=1")
+SLOW = pytest.mark.slow   # ~1 s of interpreter start each (the one rule: tests/conftest.py)
 
 
 def check_one_line(rc, stderr, fragment):
