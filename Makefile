@@ -102,6 +102,7 @@ $(VEHICLE_STAMP): FORCE
 test: $(MATHJAX) | sysdeps
 
 report: $(REPORT)
+	@echo "report: $(REPORT) current (nothing left to build)"
 
 $(REPORT) &: $(STAMP) $(MATHJAX) $(REPORT_SOURCES) $(GIT_HEAD) | sysdeps
 	@mkdir -p $(JUPYTER_DIRS)
