@@ -251,13 +251,40 @@ def _used_values(nb) -> dict:
     return used
 
 
-def _shown_value(name: str, text: str) -> str:
-    """A parameter value as the appendix shows it (a vehicle path relative to the project)."""
-    from stagesep_core.studies.workbook.study import shown_path
+#: Override parameter -> (part of the vehicle, attribute, quantity): what None resolves to.
+_OVERRIDE_OF = {"spin": ("conditions", "spin", "spin"), "mu": ("conditions", "mu", "ratio"),
+                "q0": ("conditions", "q0", "spin"), "r0": ("conditions", "r0", "spin"),
+                "shoe_spacing": ("guide", "shoe_spacing", "length"),
+                "phase1_travel": ("guide", "phase1_travel", "length")}
+
+
+def shown_value(name: str, text: str, study) -> str:
+    """A parameter value as the appendix shows it: the value given (a path relative to the
+    project), and for None what it resolved to in this study (never a bare ``None`` where
+    the study used a value)."""
+    from stagesep_core.studies.workbook.study import requirements_path, shown_path
 
     if name in ("vehicle", "requirements") and text not in ("None", ""):
-        return repr(shown_path(ast.literal_eval(text)))
-    return text
+        return f"`{shown_path(ast.literal_eval(text))}`"
+    if text != "None":
+        return f"`{text}`"
+    if name == "vehicle":
+        return f"`None` ({study.name}, {study.source})"
+    if name == "units":
+        return f"`None` ({study.units})"
+    if name == "requirements":
+        found = requirements_path(study)
+        return f"`None` (`{shown_path(found)}`)" if found else "`None` (none: no verdict)"
+    if name in _OVERRIDE_OF:
+        part, attribute, quantity = _OVERRIDE_OF[name]
+        values = {getattr(getattr(v, part), attribute) for v in study.cases.values()}
+        if len(values) > 1:
+            return "`None` (each case's own)"
+        value = values.pop()
+        shown = (format(value, ".4g") if quantity == "ratio"
+                 else study.fmt(value, quantity, ".4g"))
+        return f"`None` ({shown})"
+    return "`None`"
 
 
 def _rerun_example(study) -> str:
@@ -280,11 +307,12 @@ def appendix(executed, sec: int, commit: str, date: str, study) -> str:
            "with one line naming it. Rerun a section with other values, e.g.\n\n"
            f"{_rerun_example(study)}\n\n"
            "or build the whole study of another vehicle with "
-           "`make report VEHICLE=examples/kestrel.toml` (and its limits with "
-           "`REQUIREMENTS=FILE.toml`).\n"]
+           + ("`make report VEHICLE=examples/kestrel.toml`" if study.is_scanner else
+              "`make report VEHICLE=FILE.toml` (`make report`: the paper's Scanner)")
+           + " (and its limits with `REQUIREMENTS=FILE.toml`).\n"]
     for k, nb in enumerate(executed):
         used = _used_values(nb)
-        rows = [(f"`{n}`", t, f"`{_shown_value(n, used.get(n, d))}`", _escape_angles(h))
+        rows = [(f"`{n}`", t, shown_value(n, used.get(n, d), study), _escape_angles(h))
                 for n, t, d, h in _parameters_of(nb)]
         app.append(plots.table_markdown(["parameter", "type", "value used", "meaning"], rows,
                                         f"Parameters of `{NOTEBOOKS[k]}`.", align="llll",

@@ -78,3 +78,21 @@ def test_pointing_origin_says_which_part_is_larger():
     assert pointing_origin([7.97, 6.0], [5.86, 5.9]) == "Much of it is inherited"
     assert pointing_origin([1.2], [2.9]).startswith("Most of it comes from the separation")
     assert pointing_origin([7.0, 1.0], [5.0, 2.0]) == "Part of it is inherited"
+
+
+def test_the_appendix_shows_what_a_none_resolved_to():
+    import report_merge
+
+    from stagesep_core.studies.workbook.study import load_study
+
+    scanner = load_study(None)
+    kestrel = load_study("examples/kestrel.toml")
+    show = report_merge.shown_value
+    assert show("vehicle", "None", scanner) == "`None` (Scanner, Table 1 of the paper)"
+    assert show("units", "None", kestrel) == "`None` (SI)"
+    assert show("spin", "None", kestrel) == "`None` (25 rad/s)"
+    assert show("shoe_spacing", "None", kestrel) == "`None` (0.3 m)"
+    assert show("mu", "None", kestrel) == "`None` (0.15)"               # a ratio: no unit
+    assert show("q0", "None", scanner) == "`None` (each case's own)"    # Eq. (63)'s three
+    assert show("requirements", "None", kestrel) == "`None` (`examples/kestrel-requirements.toml`)"
+    assert show("spin", "25.0", scanner) == "`25.0`"                    # given: as given
