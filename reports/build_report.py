@@ -121,10 +121,18 @@ def report_slug(vehicle=None) -> str:
         return "scanner"
     path = Path(os.path.abspath(vehicle)).resolve()
     stem = re.sub(r"[^a-z0-9]+", "-", path.stem.lower()).strip("-") or "vehicle"
-    if path.parent == ROOT / "examples" and stem != "scanner":   # scanner: the default's
+    # the bare slug only where it is the stem itself: Kestrel.toml, kestrel_2.toml, ___.toml
+    # and 日本.toml beside kestrel.toml, kestrel-2.toml, vehicle.toml get a hash (issue 25)
+    if (path.parent == ROOT / "examples" and stem != "scanner"     # scanner: the default's
+            and stem == path.stem and len(stem) <= MAX_SLUG):
         return stem
     shown = path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else path.as_posix()
-    return f"{stem}-{hashlib.sha256(shown.encode('utf-8')).hexdigest()[:8]}"
+    # bounded: a 250-character stem made file names the system refuses
+    return f"{stem[:MAX_SLUG].rstrip('-')}-{hashlib.sha256(shown.encode('utf-8')).hexdigest()[:8]}"
+
+
+#: Longest slug kept from a stem (the report's file names stay far below 255 bytes).
+MAX_SLUG = 60
 
 
 def report_name(vehicle=None) -> str:
@@ -325,6 +333,32 @@ def _check_tools(args) -> str | None:
     return None
 
 
+def _output_problem(args, name: str, params: dict) -> str:
+    """Why the report cannot be written to ``--out`` ('' if it can), before any work: a
+    file where the folder should be, a folder that cannot be made or written, an output
+    that is not a regular file (a rename would destroy it) or that is one of the inputs."""
+    from stagesep_core.atomicio import beside_inputs, check_distinct, check_output_path
+    from stagesep_core.inputs.parameters import InputError
+
+    out = args.out
+    if out.exists() and not out.is_dir():
+        return f"--out = '{out}': is not a folder; give the folder the report is written to"
+    existing = next(p for p in (out, *out.parents) if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        return f"--out = '{out}': folder '{existing}' is not writable"
+    outputs = {f"--out {name}.{ext}": out / f"{name}.{ext}" for ext in ("html", "pdf")}
+    try:
+        for flag, path in outputs.items():
+            if path.exists():
+                check_output_path(path, flag)
+        check_distinct(outputs, {"--vehicle": params.get("vehicle"),
+                                 "--requirements": params.get("requirements"),
+                                 **beside_inputs(params.get("vehicle"))})
+    except InputError as exc:
+        return str(exc)
+    return ""
+
+
 def _parse(argv):
     ap = run_notebook.OneLineParser(description=__doc__.split("\n\n")[0])   # one-line errors
     ap.add_argument("--vehicle", type=str, default=None,
@@ -385,6 +419,10 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    problem = _output_problem(args, name, params)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     # the tools after the inputs: a wrong file name is said even where no toolchain is set up
     problem = _check_tools(args)
     if problem:
@@ -432,7 +470,13 @@ def main(argv=None) -> int:
     files = {out_html: html.encode("utf-8")}
     if not args.no_pdf:                  # both made before either is replaced
         files[out_pdf] = export_pdf(merged, name)
-    replace_together(files)
+    try:
+        replace_together(files)
+    except OSError as exc:                 # a full disk: the old report is kept, both files
+        print(f"error: cannot write {exc.filename or args.out}: {exc.strerror or exc}; the "
+              "report was not replaced (its HTML and PDF are those of the last complete build)",
+              file=sys.stderr)
+        return 1
     rel = lambda p: p.relative_to(ROOT) if p.is_relative_to(ROOT) else p  # noqa: E731
     _log(f"wrote {rel(out_html)} ({len(html) / 1e6:.1f} MB, {counts['Figure']} figures, "
          f"{counts['Table']} tables)")

@@ -54,13 +54,14 @@ def check_known(notebook: Path, params: dict) -> None:
 
 def resolve_paths(params: dict, base: Path) -> dict:
     """``vehicle`` and ``requirements`` as absolute paths (the kernel runs in notebooks/):
-    relative to ``base`` (the caller's folder), else to the project root."""
+    relative to ``base`` (the caller's folder), else to the project root, else to
+    ``notebooks/`` (``../examples/kestrel.toml``, as a notebook's own cell writes it)."""
     out = dict(params)
     for key in ("vehicle", "requirements"):
         if isinstance(out.get(key), str):
             p = Path(out[key]).expanduser()
             if not p.is_absolute():
-                p = base / p if (base / p).exists() or not (ROOT / p).exists() else ROOT / p
+                p = next((d / p for d in (base, ROOT, NOTEBOOK_DIR) if (d / p).exists()), base / p)
             out[key] = str(p.resolve())
     return out
 
@@ -130,6 +131,42 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+def output_refusal(output: Path, notebook: Path, params: dict) -> str:
+    """Why ``output`` must not be written ('' if it may), before any work: a folder, a
+    missing folder, not a regular file (a FIFO, a device: a rename would replace it), or one
+    of the run's inputs: the notebook, ``vehicle``, ``requirements`` or the files the
+    notebooks read beside the vehicle (``<stem>-dispersions.toml``, ``-requirements.toml``)."""
+    from stagesep_core.atomicio import beside_inputs, check_output_path
+    from stagesep_core.inputs.parameters import InputError
+
+    if _same_file(notebook, output):
+        return ("is the input notebook; give another file (the executed outputs would replace "
+                "the notebook's source)")
+    if output.is_dir():
+        return "is a directory"
+    if not output.resolve().parent.is_dir():
+        return "its directory does not exist"
+    try:
+        check_output_path(output, "output")
+    except InputError as exc:
+        return str(exc).split(": ", 1)[1]
+    inputs = {k: params.get(k) for k in ("vehicle", "requirements") if isinstance(params.get(k), str)}
+    inputs.update(beside_inputs(params.get("vehicle") if isinstance(params.get("vehicle"), str)
+                                else None))
+    for what, path in inputs.items():
+        if _same_file(output, Path(path)):
+            return f"is the same file as {what} (an input); give another file"
+    return ""
+
+
+def _complete_notebook(path: Path) -> bool:
+    """``path`` holds a whole notebook (not one cut short by a full disk)."""
+    try:
+        return bool(json.loads(path.read_text(encoding="utf-8"))["cells"])
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+        return False
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line (exit 2), as stagesep's, no usage dump."""
 
@@ -170,16 +207,11 @@ def main(argv=None) -> int:
         print(f"error: notebook = {str(args.notebook)!r}: is not a Jupyter notebook "
               "(.ipynb JSON with cells)", file=sys.stderr)
         return 2
-    if _same_file(args.notebook, args.output):
-        print(f"error: output = {str(args.output)!r}: is the input notebook; give another "
-              "file (the executed outputs would replace the notebook's source)", file=sys.stderr)
-        return 2
-    if not args.output.resolve().parent.is_dir() or args.output.is_dir():
-        print(f"error: output = {str(args.output)!r}: "
-              + ("is a directory" if args.output.is_dir() else "its directory does not exist"),
-              file=sys.stderr)
-        return 2
     params = resolve_paths(params, Path.cwd())
+    refusal = output_refusal(args.output, args.notebook, params)
+    if refusal:
+        print(f"error: output = {str(args.output)!r}: {refusal}", file=sys.stderr)
+        return 2
     out = args.output.resolve()
     tmp = out.with_name(f".{out.stem}.part.ipynb")     # papermill wants .ipynb
     try:
@@ -193,9 +225,13 @@ def main(argv=None) -> int:
         what = f"terminated ({exc.name})" if isinstance(exc, Terminated) else "interrupted"
         print(f"error: {what}; {args.output} was not written", file=sys.stderr)
         return exit_code(exc)
+    except OSError as exc:                   # a full disk, a lost folder: the old output is kept
+        print(f"error: cannot write {args.output}: {exc.strerror or exc}; the old file, if any, "
+              "is kept", file=sys.stderr)
+        return 1
     except Exception as exc:  # noqa: BLE001 - papermill's execution error, one line
         line = error_line(exc)
-        if tmp.exists():                     # the failed run, its error shown in the output
+        if _complete_notebook(tmp):          # the failed run, its error shown in the output
             os.replace(tmp, out)
         print(f"error: {line}", file=sys.stderr)
         return 2 if line.startswith("ParameterError") else 1

@@ -7,8 +7,10 @@ the temporary file is removed and an existing target is left as it was.
 :func:`check_output_path` tests a target before any computation starts, so a
 typo in ``--out`` costs nothing.
 
-A symbolic link is kept: its target is replaced.  A target that exists and is not a regular file (``/dev/null``, ``/dev/stdout``,
-a FIFO) is written directly: renaming onto a device would replace it.
+A symbolic link is kept: its target is replaced.  :func:`check_output_path` refuses a
+target that exists and is not a regular file (``/dev/null``, a FIFO, a socket): it cannot
+be replaced as a whole, and a rename onto it would destroy it (as root, ``/dev/null``
+itself).  :func:`atomic_open` alone (no check) writes such a target directly.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from pathlib import Path
 
 from .inputs.parameters import InputError
 
-__all__ = ["OutputError", "check_output_path", "check_distinct", "atomic_open", "json_safe"]
+__all__ = ["OutputError", "check_output_path", "check_distinct", "beside_inputs", "atomic_open",
+           "json_safe"]
 
 
 def json_safe(x):
@@ -71,10 +74,9 @@ def check_output_path(path, flag: str = "--out") -> Path:
     p = Path(text)
     if p.is_dir():
         raise InputError(flag, text, "is a directory; give a file name")
-    if _is_special(p):
-        if not os.access(p, os.W_OK):
-            raise InputError(flag, text, "is not writable")
-        return p
+    if _is_special(p) or (p.is_symlink() and _is_special(Path(os.path.realpath(p)))):
+        raise InputError(flag, text, f"is not a regular file ({_kind(p)}): it cannot be "
+                         "replaced as a whole, and a rename would destroy it; give a file name")
     if p.is_symlink() and not p.exists():       # written through the link: its target's folder
         target = Path(os.path.realpath(p))
         if not target.parent.is_dir():
@@ -94,6 +96,25 @@ def check_output_path(path, flag: str = "--out") -> Path:
     return Path(text)
 
 
+def _kind(p: Path) -> str:
+    import stat
+
+    mode = os.stat(p).st_mode
+    return ("a FIFO" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode)
+            else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "a special file")
+
+
+def beside_inputs(vehicle_path) -> dict:
+    """The files a command reads beside a vehicle file without being told:
+    ``{what: path}`` of ``<stem>-dispersions.toml`` and ``<stem>-requirements.toml`` (whether
+    they exist or not: an output written there would become the next run's input)."""
+    if vehicle_path is None or not str(vehicle_path).strip():
+        return {}
+    p = Path(vehicle_path)
+    return {f"{p.stem}-{kind}.toml beside --vehicle": p.with_name(f"{p.stem}-{kind}.toml")
+            for kind in ("dispersions", "requirements")}
+
+
 def _same_file(a, b) -> bool:
     try:
         return os.path.samefile(a, b)
@@ -107,7 +128,8 @@ def check_distinct(outputs: dict, inputs: dict | None = None) -> None:
     Parameters
     ----------
     outputs, inputs : dict
-        ``{flag: path or None}`` (None: not given).
+        ``{flag: path or None}`` (None: not given).  The inputs include the implicit
+        ones (:func:`beside_inputs` of the vehicle file).
 
     Raises
     ------

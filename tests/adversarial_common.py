@@ -110,3 +110,27 @@ def files3(tmp_path_factory):
                                    "tipoff_moment_peak_ft_lb = { max = 700 }\n")
     (d / "req.toml").write_text(REQ.read_text())
     return d
+
+
+@pytest.fixture
+def full_fs(tmp_path):
+    """A small filesystem (a 64 KiB tmpfs) holding ``old.csv`` and filled to the last byte;
+    skipped where tmpfs cannot be mounted (not root, no mount namespace)."""
+    d = tmp_path / "full"
+    d.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(d)],
+                                           capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a small tmpfs here (needs root)")
+    try:
+        (d / "old.csv").write_text("the old table\n")
+        fd = os.open(d / "filler", os.O_WRONLY | os.O_CREAT)
+        try:
+            while os.write(fd, b"x" * 512):
+                pass
+        except OSError:             # ENOSPC: full
+            pass
+        finally:
+            os.close(fd)
+        yield d
+    finally:
+        subprocess.run(["umount", "-l", str(d)], capture_output=True)

@@ -19,8 +19,8 @@ from stagesep_core.inputs.vehicle_io import load_vehicle, vehicle_from_dict
 from stagesep_core.inputs.plausibility import PlausibilityWarning, plausibility_problems
 from stagesep_core.inputs.textsafe import html_text, latex_text, markdown_text, terminal_text
 
-from adversarial_common import (  # noqa: F401 (fixtures: files, files2, warm_engine)
-    check_one_line, cli_subprocess, DATA, files, files2, KESTREL_DX0, ROOT, RUN, V,
+from adversarial_common import (  # noqa: F401 (fixtures: files, files2, full_fs, warm_engine)
+    check_one_line, cli_subprocess, DATA, files, files2, full_fs, KESTREL_DX0, ROOT, RUN, US, V,
     warm_engine)
 
 
@@ -219,3 +219,51 @@ def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
     with pytest.raises(InputError) as info:
         vehicle_from_dict(tomllib.loads(geo.replace(old, new, 1)))
     assert fragment in str(info.value), str(info.value)
+
+
+# ==========================================================================
+# Issue 25 (hardening-3): outputs never destroyed
+# ==========================================================================
+@pytest.mark.parametrize("special", ["fifo", "/dev/null"])
+@pytest.mark.parametrize("argv", [["sweep", "--spin", "20,30", "--no-progress"],
+                                  ["montecarlo", "--samples", "3", "--seed", "1", "--no-progress"],
+                                  ["vehicle", "--template"]])
+def test_every_writer_refuses_a_non_regular_output(tmp_path, capsys, monkeypatch, argv, special):
+    """A FIFO or a device as --out was written into (a rename would replace it: as root,
+    /dev/null itself): refused before any work."""
+    monkeypatch.chdir(tmp_path)
+    if special == "fifo":
+        os.mkfifo(tmp_path / "fifo")
+    rc = main(argv + ["--out", special])
+    check_one_line(rc, capsys.readouterr().err, f"--out = '{special}': is not a regular file")
+    assert os.path.exists(special) and not os.path.isfile(special)
+
+
+@pytest.mark.parametrize("argv", [["montecarlo", "--samples", "3", "--seed", "1", "--no-progress"],
+                                  ["sweep", "--spin", "20,30", "--no-progress"]])
+@pytest.mark.parametrize("kind", ["dispersions", "requirements"])
+def test_an_output_onto_a_file_read_beside_the_vehicle_is_refused(tmp_path, capsys, monkeypatch,
+                                                                  argv, kind):
+    """montecarlo --out onto the <stem>-dispersions.toml it reads replaced that input."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "k.toml").write_text(US)
+    beside = tmp_path / f"k-{kind}.toml"
+    beside.write_text('[conditions]\nmu = { dist = "uniform", low = 0.1, high = 0.2 }\n'
+                      if kind == "dispersions" else
+                      "[limits]\nconing_angle_at_rear_release_deg = { max = 10 }\n")
+    before = beside.read_text()
+    rc = main(argv + ["--vehicle", "k.toml", "--model", "corrected", "--out", f"./k-{kind}.toml"])
+    check_one_line(rc, capsys.readouterr().err,
+                   f"is the same file as k-{kind}.toml beside --vehicle (an input)")
+    assert beside.read_text() == before
+
+
+def test_a_full_filesystem_keeps_the_old_output(full_fs, capsys):
+    """A failed write on a full disk leaves the old file as it was, and no partial file."""
+    old = full_fs / "old.csv"
+    rc = main(["sweep", "--spin", "20:40:200", "--model", "corrected", "--out", str(old),
+               "--no-progress", "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and err == [f"stagesep: error: cannot write {old}: No space left on device"], err
+    assert old.read_text() == "the old table\n"
+    assert sorted(os.listdir(full_fs)) == ["filler", "old.csv"]

@@ -14,7 +14,8 @@ import sys
 import pytest
 
 
-from adversarial_common import DATA, KESTREL, ROOT, SLOW, US
+from adversarial_common import (  # noqa: F401 (fixtures: full_fs)
+    DATA, full_fs, KESTREL, ROOT, SLOW, US)
 
 
 def test_report_escapes_the_vehicle_name():
@@ -208,3 +209,106 @@ def test_report_builder_refuses_an_empty_vehicle(capsys):
         build_report.main(["--vehicle", "", "--no-pdf"])
     err = capsys.readouterr().err.strip().splitlines()
     assert info.value.code == 2 and err == ["error: --vehicle = '': must be a file name (got an empty string)"]
+
+
+# ==========================================================================
+# Issue 25 (hardening-3): run_notebook.py's outputs never destroyed
+# ==========================================================================
+@pytest.mark.parametrize("output, fragment", [
+    ("fifo", "is not a regular file (a FIFO)"),          # replaced by a regular file, exit 0
+    ("/dev/null", "is not a regular file (a device)"),   # as root: /dev/null itself replaced
+    ("k.toml", "is the same file as vehicle (an input)"),
+    ("k-dispersions.toml", "is the same file as k-dispersions.toml beside --vehicle (an input)"),
+    ("k-requirements.toml", "is the same file as k-requirements.toml beside --vehicle (an input)"),
+    ("r.toml", "is the same file as requirements (an input)"),
+])
+def test_run_notebook_refuses_an_output_it_would_destroy(tmp_path, capsys, monkeypatch, output,
+                                                         fragment):
+    import run_notebook
+
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo(tmp_path / "fifo")
+    for name in ("k.toml", "k-dispersions.toml", "k-requirements.toml", "r.toml"):
+        (tmp_path / name).write_text(f"# {name}\n")
+    nb = str(ROOT / "notebooks" / "05_dispersions_and_margins.ipynb")
+    assert run_notebook.main([nb, output, "-p", "vehicle", "k.toml", "-p", "requirements",
+                              "r.toml"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: output = '{output}': ") and fragment in err[0], err
+    assert all((tmp_path / n).read_text() == f"# {n}\n"
+               for n in ("k.toml", "k-dispersions.toml", "k-requirements.toml", "r.toml"))
+    assert not (tmp_path / "fifo").is_file() and not os.path.isfile("/dev/null")
+
+
+def test_run_notebook_takes_a_vehicle_relative_to_notebooks(tmp_path):
+    """The message allows notebooks/-relative paths; ../examples/kestrel.toml was refused."""
+    from run_notebook import resolve_paths
+
+    got = resolve_paths({"vehicle": "../examples/kestrel.toml"}, tmp_path)
+    assert got["vehicle"] == str((ROOT / "examples" / "kestrel.toml").resolve())
+
+
+@SLOW
+@pytest.mark.slow          # a notebook run: CI
+def test_run_notebook_on_a_full_disk_keeps_the_old_output(full_fs):
+    """On a full disk the old output was replaced by the truncated partial one."""
+    old = full_fs / "old.csv"
+    env = dict(os.environ, MPLBACKEND="Agg", OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, str(ROOT / "reports" / "run_notebook.py"),
+                           str(ROOT / "notebooks" / "02_phase2_hinging.ipynb"), str(old)],
+                          capture_output=True, text=True, env=env, timeout=600)
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and err and err[-1].startswith(f"error: cannot write {old}"), proc.stderr
+    assert old.read_text() == "the old table\n" and sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
+
+
+# ==========================================================================
+# Issue 25: the report builder's outputs and names
+# ==========================================================================
+@pytest.mark.parametrize("out, fragment", [
+    ("afile", "is not a folder"),              # a traceback after all the work before
+    ("/dev/full", "is not a folder"),
+])
+def test_report_builder_checks_its_output_folder_before_any_work(tmp_path, capsys, monkeypatch,
+                                                                 out, fragment):
+    import build_report
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("kept\n")
+    assert build_report.main(["--out", out, "--no-pdf"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --out = ") and fragment in err[0], err
+    assert (tmp_path / "afile").read_text() == "kept\n"
+
+
+def test_report_builder_refuses_a_special_file_where_the_report_goes(tmp_path, capsys):
+    import build_report
+
+    os.mkfifo(tmp_path / "scanner-study.html")
+    assert build_report.main(["--out", str(tmp_path), "--no-pdf"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "scanner-study.html" in err[0] and "is not a regular file (a FIFO)" in err[0]
+
+
+def test_report_files_on_a_full_disk_keep_the_old_ones(full_fs):
+    from report_safety import replace_together
+
+    html, pdf = full_fs / "r.html", full_fs / "r.pdf"
+    with pytest.raises(OSError):
+        replace_together({html: b"h" * 200_000, pdf: b"p" * 200_000})
+    assert (full_fs / "old.csv").read_text() == "the old table\n"
+    assert sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
+
+
+def test_report_names_are_one_per_file():
+    """kestrel.toml and Kestrel.toml, kestrel-2 and kestrel_2, vehicle, ___ and 日本 shared
+    one reports/NAME-study.* inside examples/; a 250-character stem was "File name too long"."""
+    from build_report import report_slug
+
+    ex = ROOT / "examples"
+    stems = ["kestrel", "Kestrel", "kestrel-2", "kestrel_2", "vehicle", "___", "日本", "a" * 250]
+    slugs = [report_slug(ex / f"{s}.toml") for s in stems]
+    assert len(set(slugs)) == len(stems), slugs
+    assert slugs[0] == "kestrel" and slugs[2] == "kestrel-2" and slugs[4] == "vehicle"
+    assert all(re.fullmatch(r"[a-z0-9-]+-[0-9a-f]{8}", s) for s in slugs[1::2] + slugs[5:7])
+    assert max(len(f"{s}-study.html".encode()) for s in slugs) <= 90

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ..atomicio import atomic_open, check_distinct, json_safe
+from ..atomicio import atomic_open, beside_inputs, check_distinct, json_safe
 from ..studies.montecarlo import (DEFAULT_CONING_LIMIT_DEG, DEFAULT_DISPERSIONS_TOML, check_limit,
                           monte_carlo)
 from ..runs.result import HEADLINE_UNITS
@@ -23,7 +23,8 @@ def _cmd_montecarlo(args) -> int:
     if args.summary is not None:
         check_output_path(args.summary, "--summary")
     check_distinct({"--out": args.out, "--summary": args.summary},
-                   {"--vehicle": args.vehicle, "--dispersions": args.dispersions})
+                   {"--vehicle": args.vehicle, "--dispersions": args.dispersions,
+                    **beside_inputs(args.vehicle)})
     limit = check_limit(DEFAULT_CONING_LIMIT_DEG if args.coning_limit is None else args.coning_limit)
     check_run_options(args)
     vehicle = vehicle_from_args(args)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..atomicio import check_distinct
+from ..atomicio import beside_inputs, check_distinct
 from ..studies.sweeps import sweep
 from ..inputs.vehicle import InputError, scanner
 from ..inputs.vehicle_io import load_vehicle
@@ -60,7 +60,7 @@ def _cmd_sweep(args) -> int:
     # Everything that can be checked is checked before the computation starts.
     if args.out is not None:
         check_output_path(args.out, "--out")
-        check_distinct({"--out": args.out}, {"--vehicle": args.vehicle})
+        check_distinct({"--out": args.out}, {"--vehicle": args.vehicle, **beside_inputs(args.vehicle)})
     check_vehicle_flags(args)
     check_run_options(args)
     vehicle = None if args.vehicle is None else load_vehicle(args.vehicle)
