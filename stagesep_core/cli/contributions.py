@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-from ..studies.contributions import sobol_indices, tail_drivers
+from ..studies.sensitivity import sobol_indices, tail_drivers
 from ..studies.montecarlo import monte_carlo
 from .errors import NoResult
 from .dispersion_flags import add_dispersions_option, dispersions_of
