@@ -58,20 +58,31 @@ MATHJAX := $(NPM_DIR)/node_modules/mathjax/es5/tex-svg-full.js
 # make report VEHICLE=examples/kestrel.toml -> reports/kestrel-study.{html,pdf}; a file
 # outside examples/ -> reports/STEM-HASH8-study.* (HASH8: of its path; one definition,
 # reports/build_report.py report_slug, standard library only: run before the venv exists)
-# A path with spaces is one argument: VEHICLE is only ever used quoted, never as a make
-# word list; which file (path and content) a report is of is kept in $(VEHICLE_STAMP).
+# Paths are data (issue 25): VEHICLE and REQUIREMENTS are taken as written ($(value ...):
+# make expands no '$' in them) and reach the recipes' shell as environment variables,
+# always double-quoted ("$$STAGESEP_MAKE_VEHICLE"): quotes, $, spaces and newlines are one
+# argument, never a command.  The slug (at parse time, make 4.3's $(shell) gets no exported
+# variable) gets the path percent-encoded, inside single quotes.
+# Which file (path and content) a report is of is kept in $(VEHICLE_STAMP).
 VEHICLE ?=
-ifeq ($(strip $(VEHICLE)),)
+REQUIREMENTS ?=
+export STAGESEP_MAKE_VEHICLE := $(value VEHICLE)
+export STAGESEP_MAKE_REQUIREMENTS := $(value REQUIREMENTS)
+define NEWLINE
+
+
+endef
+percent_encoded = $(subst $(NEWLINE),%0A,$(subst ',%27,$(subst %,%25,$(1))))
+ifeq ($(strip $(STAGESEP_MAKE_VEHICLE)),)
 REPORT_SLUG := scanner
 REPORT_ARGS :=
 else
-REPORT_SLUG := $(shell $(PY) reports/build_report.py --print-slug '$(VEHICLE)')
-REPORT_ARGS := --vehicle '$(VEHICLE)'
+REPORT_SLUG := $(shell $(PY) reports/build_report.py --print-slug-encoded '$(call percent_encoded,$(STAGESEP_MAKE_VEHICLE))')
+REPORT_ARGS := --vehicle "$$STAGESEP_MAKE_VEHICLE"
 endif
 # make report REQUIREMENTS=FILE.toml: the verdict against that file (docs/verdicts.md)
-REQUIREMENTS ?=
-ifneq ($(strip $(REQUIREMENTS)),)
-REPORT_ARGS += --requirements '$(REQUIREMENTS)'
+ifneq ($(strip $(STAGESEP_MAKE_REQUIREMENTS)),)
+REPORT_ARGS += --requirements "$$STAGESEP_MAKE_REQUIREMENTS"
 endif
 REPORT := reports/$(REPORT_SLUG)-study.html reports/$(REPORT_SLUG)-study.pdf
 # The vehicle a report is of: its absolute path and content hash.  Rewritten (newer) only
@@ -88,12 +99,12 @@ GIT_HEAD := $(wildcard $(shell git rev-parse --git-path HEAD 2>/dev/null) \
 .PHONY: report report-check lab golden clean sysdeps mathjax FORCE sysdeps-browser test-browser
 
 $(VEHICLE_STAMP): FORCE
-	@mkdir -p "$(@D)"; f='$(VEHICLE)'; \
+	@mkdir -p "$(@D)"; f="$$STAGESEP_MAKE_VEHICLE"; \
 	if [ -n "$$f" ]; then \
 	  [ -f "$$f" ] || { echo "error: VEHICLE = '$$f': file not found" >&2; exit 2; }; \
 	  id="$$(realpath -- "$$f") $$(sha256sum < "$$f" | cut -d' ' -f1)"; \
 	else id="scanner"; fi; \
-	r='$(REQUIREMENTS)'; if [ -n "$$r" ]; then \
+	r="$$STAGESEP_MAKE_REQUIREMENTS"; if [ -n "$$r" ]; then \
 	  [ -f "$$r" ] || { echo "error: REQUIREMENTS = '$$r': file not found" >&2; exit 2; }; \
 	  id="$$id requirements $$(realpath -- "$$r") $$(sha256sum < "$$r" | cut -d' ' -f1)"; fi; \
 	[ "$$(cat "$@" 2>/dev/null)" = "$$id" ] || printf '%s\n' "$$id" > "$@"

@@ -508,4 +508,8 @@ def _main_guarded(argv=None) -> int:
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--print-slug"]:   # before any import outside the standard library
         sys.exit(_print_slug(sys.argv[2:]))
+    if sys.argv[1:2] == ["--print-slug-encoded"]:     # the Makefile's: the path %-encoded
+        from urllib.parse import unquote
+
+        sys.exit(_print_slug([unquote(a) for a in sys.argv[2:]]))
     sys.exit(_main_guarded())

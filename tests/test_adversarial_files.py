@@ -25,14 +25,15 @@ from adversarial_common import (  # noqa: F401 (fixtures: files, files2, full_fs
 
 
 @pytest.mark.slow          # a subprocess: CI
-def test_full_disk_is_one_line_and_no_file(files, warm_engine):
+def test_full_disk_is_one_line_and_no_file(files, warm_engine, full_fs):
     # warm_engine: in a fresh checkout the subprocess would otherwise compile the batch engine
-    # (a minute or more beside a busy xdist worker) inside this test's 120 s
-    if not os.path.exists("/dev/full"):
-        pytest.skip("no /dev/full")
-    proc = cli_subprocess(["sweep", "--spin", "20,30", "--out", "/dev/full", "--no-progress"], files)
+    # (a minute or more beside a busy xdist worker) inside this test's 120 s.  Issue 25: a
+    # real full filesystem (/dev/full, a device, is now refused before any work)
+    old = full_fs / "old.csv"
+    proc = cli_subprocess(["sweep", "--spin", "20,30", "--out", str(old), "--no-progress"], files)
     assert proc.returncode == 1 and proc.stderr.strip() == \
-        "stagesep: error: cannot write /dev/full: No space left on device"
+        f"stagesep: error: cannot write {old}: No space left on device"
+    assert old.read_text() == "the old table\n" and sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
 
 
 def test_failed_write_keeps_the_old_file(tmp_path):

@@ -312,3 +312,40 @@ def test_report_names_are_one_per_file():
     assert slugs[0] == "kestrel" and slugs[2] == "kestrel-2" and slugs[4] == "vehicle"
     assert all(re.fullmatch(r"[a-z0-9-]+-[0-9a-f]{8}", s) for s in slugs[1::2] + slugs[5:7])
     assert max(len(f"{s}-study.html".encode()) for s in slugs) <= 90
+
+
+_ARGV_MK = "print-args:\n\t@$(PY) -c 'import sys, json; print(json.dumps(sys.argv[1:]))' $(REPORT_ARGS)\n"
+
+
+@pytest.mark.parametrize("name", ["x'; touch PWNED; echo '", "lone ' quote", "dollar $HOME $(PY) x",
+                                  "two  spaces", "new\nline", 'dq " and \\ back'])
+def test_make_passes_paths_as_data(tmp_path, name):
+    """`make report VEHICLE="x'; touch PWNED; echo '"` ran the command, even under make -n;
+    a lone quote gave shell syntax errors; a $ was expanded by make into another path."""
+    from build_report import report_slug
+
+    d = tmp_path / "v"
+    d.mkdir()
+    v, r = d / f"{name}.toml", d / f"{name}-req.toml"
+    v.write_text(KESTREL)
+    r.write_text("[limits]\nconing_angle_at_rear_release_deg = { max = 10 }\n")
+    env = dict(os.environ, MAKEFLAGS="")
+    common = ["make", "-s", "--no-print-directory", "-f", "Makefile", "-f", "-"]
+    kw = dict(capture_output=True, text=True, cwd=ROOT, timeout=120, env=env)
+    dry = subprocess.run(common + ["-n", "report", f"VEHICLE={v}", f"REQUIREMENTS={r}"],
+                         input="", **kw)
+    assert not (ROOT / "PWNED").exists() and not list(tmp_path.rglob("PWNED")), dry.stdout
+    assert "syntax error" not in dry.stderr + dry.stdout, dry.stderr
+    assert f"-study.html" not in dry.stderr
+    # a real shell run of the same arguments: each path one argument, as written
+    real = subprocess.run(common + ["print-args", f"VEHICLE={v}", f"REQUIREMENTS={r}"],
+                          input=_ARGV_MK, **kw)
+    assert real.returncode == 0, real.stderr
+    assert json.loads(real.stdout) == ["--vehicle", str(v), "--requirements", str(r)]
+    stamp = subprocess.run(common + [f".build/report/{report_slug(v)}-study.vehicle",
+                                     f"VEHICLE={v}", f"REQUIREMENTS={r}"], input="", **kw)
+    assert stamp.returncode == 0, stamp.stderr
+    text = (ROOT / ".build" / "report" / f"{report_slug(v)}-study.vehicle").read_text()
+    assert text.startswith(str(v.resolve()) + " ") and str(r.resolve()) in text
+    (ROOT / ".build" / "report" / f"{report_slug(v)}-study.vehicle").unlink()
+    assert not (ROOT / "PWNED").exists() and not list(tmp_path.rglob("PWNED"))
