@@ -13,7 +13,11 @@ AIAA).  Three models of the same event share one API:
 
 import importlib as _importlib
 
-from .inputs.vehicle import (  # noqa: F401
+from . import signals as _signals
+
+_signals.command_startup()      # the `stagesep` command: Ctrl-C while it starts is one line
+
+from .inputs.vehicle import (  # noqa: E402  # noqa: F401
     DEFAULT_PHASE1_TRAVEL_FT,
     SCANNER_CASES,
     GuideGeometry,
@@ -24,7 +28,7 @@ from .inputs.vehicle import (  # noqa: F401
     eq63_rates,
     scanner,
 )
-from .inputs.vehicle_io import load_vehicle  # noqa: F401
+from .inputs.vehicle_io import load_vehicle  # noqa: F401,E402
 
 
 def _version() -> str:

@@ -97,3 +97,56 @@ def test_sigterm_ends_process_executor_workers(tmp_path, warm_engine):
     alive = [w for w in workers if Path(f"/proc/{w}").exists()
              and Path(f"/proc/{w}/stat").read_text().split()[2] != "Z"]
     assert not alive and not (tmp_path / "m.csv").exists()
+
+
+# ==========================================================================
+# Issue 25 (hardening-3): a second Ctrl-C, or one while the command starts
+# ==========================================================================
+def _maps(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return ""
+
+
+@pytest.mark.slow          # a subprocess: CI
+def test_ctrl_c_while_the_command_starts_is_one_line(tmp_path):
+    """A Ctrl-C during the imports printed a KeyboardInterrupt traceback.  Sent once numpy's
+    C extension is mapped: inside stagesep_core's own imports, past Python's start-up."""
+    if not Path(f"/proc/{os.getpid()}/maps").exists():
+        pytest.skip("no /proc/PID/maps")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.Popen([sys.executable, "-m", "stagesep_core", "sweep", "--spin", "20,30",
+                             "--out", str(tmp_path / "s.csv")], stderr=subprocess.PIPE, text=True,
+                            env=env, cwd=tmp_path)
+    t0 = time.monotonic()
+    while "_multiarray_umath" not in _maps(proc.pid) and time.monotonic() - t0 < 60:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert err.strip().splitlines() == ["stagesep: interrupted; no output file was written"], err
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.slow          # a subprocess: CI
+def test_a_second_ctrl_c_is_the_same_one_line_exit_130(tmp_path, warm_engine):
+    """A second Ctrl-C during the first one's clean-up or the interpreter's end printed a
+    traceback or killed the process by SIGINT (exit -2)."""
+    out = tmp_path / "map.csv"
+    out.write_text("the old table\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT), OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "stagesep_core", "sweep", "--spin", "20:40:400",
+         "--shoe-spacing", "2:6:500", "--workers", "2", "--out", str(out)],
+        stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    seen, t0 = "", time.monotonic()
+    while "case" not in seen and time.monotonic() - t0 < 60:
+        seen += os.read(proc.stderr.fileno(), 4096).decode()
+    for _ in range(3):
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.4)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in seen + err, seen + err
+    assert (seen + err).strip().splitlines()[-1].endswith("stagesep: interrupted; no output file was written")
+    assert out.read_text() == "the old table\n" and sorted(os.listdir(tmp_path)) == ["map.csv"]

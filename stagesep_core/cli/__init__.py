@@ -16,7 +16,7 @@ import sys
 import warnings
 
 from . import check, contributions, montecarlo, run, sweep, vehicle
-from ..signals import handled_signals
+from ..signals import command_started, handled_signals
 from .common import Parser
 from .errors import guarded
 
@@ -47,6 +47,7 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(argv)
         return args.func(args)
 
+    command_started()
     with warnings.catch_warnings(), handled_signals():
         warnings.showwarning = _one_line_warning
         return guarded(parse_and_run, debug=debug)

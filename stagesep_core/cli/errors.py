@@ -25,7 +25,7 @@ import traceback
 
 from ..atomicio import OutputError
 from ..inputs.parameters import InputError
-from ..signals import Terminated, exit_code
+from ..signals import Terminated, after_interrupt, exit_code
 from ..runs.simulate import SeparationStalled
 
 __all__ = ["EXIT_OK", "EXIT_FAILED", "EXIT_INPUT", "EXIT_BINDING", "EXIT_REQUIREMENT",
@@ -89,6 +89,8 @@ def guarded(func, *args, debug: bool = False) -> int:
             traceback.print_exc()
         if message:
             _say(message)
+        if isinstance(exc, KeyboardInterrupt):
+            after_interrupt(exc)
         return code
 
 
