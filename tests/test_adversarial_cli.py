@@ -359,3 +359,11 @@ def test_contributions_tail_is_never_the_whole_sample(capsys):
     """--tail-samples 19 printed "worst 19 of 19" with every shift 0."""
     rc = main(["contributions", "--samples", "8", "--tail-samples", "19", "--no-progress"])
     check_one_line(rc, capsys.readouterr().err, "--tail-samples = 19: must be a whole number >= 40")
+
+
+def test_vehicle_check_reads_the_files_dispersions(tmp_path, capsys):
+    """`vehicle --check` passed a broken [dispersions] that every command then refused."""
+    bad = tmp_path / "bd.toml"
+    bad.write_text(US + '\n[dispersions.conditions]\nspinn = { dist = "fixed", value = 1.0 }\n')
+    rc = main(["vehicle", "--check", str(bad)])
+    check_one_line(rc, capsys.readouterr().err, "[dispersions]: conditions.spinn = 'spinn': unknown parameter")

@@ -34,6 +34,12 @@ def _cmd_vehicle(args) -> int:
         raise InputError("--check", args.check, f"{len(problems)} problem"
                          f"{'s' if len(problems) > 1 else ''} (listed above)")
     load_vehicle(args.check)        # plausibility warnings, one line each (cli.main)
+    # its [dispersions] (or <stem>-dispersions.toml beside it) as every command reads them:
+    # a broken table passed --check and failed the first montecarlo
+    from ..inputs.units import file_system
+    from ..studies.sampling import vehicle_dispersions
+
+    vehicle_dispersions(None, args.check, file_system(args.check))
     print(f"{args.check}: ok")
     return 0
 
