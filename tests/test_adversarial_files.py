@@ -268,3 +268,21 @@ def test_a_full_filesystem_keeps_the_old_output(full_fs, capsys):
     assert rc == 1 and err == [f"stagesep: error: cannot write {old}: No space left on device"], err
     assert old.read_text() == "the old table\n"
     assert sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("radius = 0.12", "radius = 40", "springs[0].radius = 40.0: must be <= 30.48 m (allowed [0, 30.48] m)"),
+    ("azimuth_deg = 45.0", "azimuth_deg = 9000.0",
+     "springs[0].azimuth_deg = 9000.0: must be <= 360 deg (allowed [-360, 360] deg)"),
+    ("force = 600.0", "force = -5.0", "springs[0].force = -5.0: must be >= 0 N"),
+])
+def test_separation_system_errors_are_in_the_files_units_under_its_keys(old, new, fragment):
+    """An SI file's spring radius of 40 m was "131.23...: must be <= 100 ft"; an azimuth
+    in deg was reported in rad under another name."""
+    import tomllib
+
+    text = (ROOT / "examples" / "kestrel.toml").read_text()
+    assert old in text
+    with pytest.raises(InputError) as info:
+        vehicle_from_dict(tomllib.loads(text.replace(old, new, 1)))
+    assert fragment in str(info.value), str(info.value)

@@ -93,7 +93,10 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
     units = data.get("units")
     if units not in ("US", "SI"):
         raise InputError("units", units, 'must be "US" (slug, ft, s) or "SI" (kg, m, s)')
-    data, separation = _split_separation(data, units)
+    try:
+        data, separation = _split_separation(data, units)
+    except InputError as exc:
+        raise _separation_as_written(exc, units) from None
     # [dispersions]: the vehicle's own Monte Carlo set (dispersions.vehicle_dispersions)
     unknown = set(data) - {"units", "name", "dispersions", *_reg.GROUPS}
     if unknown:
@@ -117,8 +120,9 @@ def vehicle_from_dict(data: dict, source: str = "vehicle") -> Vehicle:
             separation=separation,
         )
     except InputError as exc:
-        if units != "SI":
-            raise
+        written = _separation_as_written(exc, units)
+        if units != "SI" or written is not exc:
+            raise written from None
         raise _in_si(exc) from None
 
 
@@ -196,6 +200,41 @@ def _split_separation(data: dict, units: str):
               for g, t in thrust.items()}
     return data, SeparationSystem(springs=made, lower_thrust=tables.get("lower"),
                                   upper_thrust=tables.get("upper"))
+
+
+_SEPARATION_LABEL = re.compile(r"^springs\[\d+\]\.(\w+)$|^(?:lower|upper)\.thrust\.(\w+)$")
+
+
+def _separation_as_written(exc: InputError, units: str) -> InputError:
+    """A separation-system message (checked in core units: rad, ft, lb) under the key as
+    written and in the file's units: ``springs[0].radius = 40: must be <= 30.48 m`` in an
+    SI file, ``springs[0].azimuth_deg`` in deg (issue 25; they were in ft and rad, the
+    azimuth under its core name).  Other messages: ``exc`` itself."""
+    m = _SEPARATION_LABEL.match(str(getattr(exc, "parameter", "")))
+    if m is None:
+        return exc
+    group, field = ("springs", m.group(1)) if m.group(1) else ("thrust", m.group(2))
+    keys = _SPRING_KEYS if group == "springs" else _THRUST_KEYS
+    key = next((k for k, f in keys.items() if f == field), field)
+    label = f"{exc.parameter.rsplit('.', 1)[0]}.{key}"
+    try:
+        p = _reg.separation_parameter(f"{group}.{field}")
+    except KeyError:
+        return exc
+    if key.endswith("_deg"):
+        f, unit_from, unit_to = 180.0 / math.pi, p.unit, "deg"
+    elif units == "SI" and p.si_factor != 1.0:
+        f, unit_from, unit_to = p.si_factor, p.unit, p.si_unit
+    else:
+        return exc if label == exc.parameter else InputError(label, exc.value, exc.allowed)
+    value = exc.value
+    if isinstance(value, float):
+        value = float(f"{value * f:.10g}")
+    num, unit = r"(-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)", re.escape(unit_from) + r"(?![\w/^])"
+    text = re.sub(rf"\[{num}, {num}\] {unit}", lambda n: f"[{float(n.group(1)) * f:.6g}, "
+                  f"{float(n.group(2)) * f:.6g}] {unit_to}", exc.allowed)
+    text = re.sub(rf"{num} {unit}", lambda n: f"{float(n.group(1)) * f:.6g} {unit_to}", text)
+    return InputError(label, value, text)
 
 
 def _in_si(exc: InputError) -> InputError:
