@@ -196,7 +196,7 @@ def test_engine_imports_no_model_and_there_are_no_import_circles():
 #: The layers, in the order data flows (docs/architecture.md): a module imports only its own
 #: layer and those before it.  The package-top infrastructure (atomicio, signals, exitcodes,
 #: _jit) sits just above inputs/; the package's __init__ and __main__ only re-export.
-LAYERS = ("inputs", "_top", "engine", "models", "runs", "studies", "figures", "cli")
+LAYERS = ("inputs", "_top", "engine", "models", "runs", "trajectory", "studies", "figures", "cli")
 
 
 def _layer(module: str):
