@@ -267,3 +267,48 @@ def test_a_set_of_states_round_trips_and_names_a_bad_one(tmp_path):
         read_staging_states(path)
     with pytest.raises(InputError, match="at least one"):
         write_staging_states([])
+
+
+# ------------------------------------------------------------------ the extra
+def test_the_core_and_the_cli_never_import_rocketpy():
+    import subprocess
+    import sys
+
+    code = ("import sys, stagesep_core.trajectory, stagesep_core.trajectory.plots, "
+            "stagesep_core.trajectory.example, stagesep_core.cli.run, stagesep_core.cli.check; "
+            "assert 'rocketpy' not in sys.modules, 'rocketpy imported'")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+
+
+def test_what_needs_rocketpy_says_so_in_one_line_naming_the_extra(monkeypatch):
+    import sys
+
+    from stagesep_core import trajectory
+    from stagesep_core.trajectory.example import example_rockets
+
+    monkeypatch.setitem(sys.modules, "rocketpy", None)          # as if not installed
+    for call in (trajectory.require_rocketpy,
+                 lambda: example_rockets(load_vehicle("examples/kestrel.toml"))):
+        with pytest.raises(ImportError) as info:
+            call()
+        text = str(info.value)
+        assert "\n" not in text and "pip install 'stagesep[trajectory]'" in text
+
+
+def test_cli_check_takes_a_staging_state(tmp_path, capsys):
+    """check's nominal is the vehicle at the state's conditions (Scanner here)."""
+    from stagesep_core import scanner
+    from stagesep_core.cli import main
+
+    s = _state(body_rates_rad_s=(0.0, 0.01, 2.0))
+    path = tmp_path / "state.json"
+    s.to_json(path)
+    code = main(["check", "--staging-state", str(path), "--requirements",
+                 "examples/scanner-requirements.toml", "--samples", "0", "--json"])
+    assert code in (0, 4)
+    rows = {r["key"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
+    key = "upper_lateral_rate_at_rear_release_deg_s"
+    want = simulate(at_staging(scanner(1), s)).summary()[key]
+    assert rows[key]["nominal"] == pytest.approx(want, rel=1e-6)
+    assert want != pytest.approx(simulate(scanner(1)).summary()[key], rel=1e-2)   # it moved
