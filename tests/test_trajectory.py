@@ -232,6 +232,8 @@ def test_zero_tipoff_hands_over_the_combined_vehicles_attitude_and_rates():
     expected = quat_to_matrix(s.quaternion) @ _rot_z(25.0 * dt)
     assert np.allclose(quat_to_matrix(ini[7:11]), expected, atol=1e-9)
     assert np.allclose(ini, upper_stage_initial_solution(r, s, tipoff=False), atol=1e-9)
+    with pytest.raises(InputError, match="must be the state the separation started from"):
+        upper_stage_initial_solution(r, _state(body_rates_rad_s=(0.0, 0.0, 20.0)))
 
 
 def test_handover_translation_momentum_share():

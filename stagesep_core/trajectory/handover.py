@@ -149,6 +149,11 @@ def upper_stage_initial_solution(result, state: StagingState, *, tipoff: bool = 
         l1 + l3, and the c.g. offsets).
     """
     v = result.vehicle
+    p0 = float(state.body_rates_project[0])
+    if not math.isclose(v.conditions.spin, p0, rel_tol=1e-9):
+        raise InputError("state", f"spin {p0:g} rad/s",
+                         f"must be the state the separation started from (its vehicle's spin is "
+                         f"{v.conditions.spin:g} rad/s: simulate(at_staging(vehicle, state)))")
     dt = separation_end_time(result)
     m1, m2 = v.upper.mass, v.lower.mass
     share = m2 / (m1 + m2)
