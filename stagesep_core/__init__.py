@@ -13,7 +13,11 @@ AIAA).  Three models of the same event share one API:
 
 import importlib as _importlib
 
-from .inputs.vehicle import (  # noqa: F401
+from . import signals as _signals
+
+_signals.command_startup()      # the `stagesep` command: Ctrl-C while it starts is one line
+
+from .inputs.vehicle import (  # noqa: E402  # noqa: F401
     DEFAULT_PHASE1_TRAVEL_FT,
     SCANNER_CASES,
     GuideGeometry,
@@ -24,13 +28,13 @@ from .inputs.vehicle import (  # noqa: F401
     eq63_rates,
     scanner,
 )
-from .inputs.vehicle_io import load_vehicle  # noqa: F401
+from .inputs.vehicle_io import load_vehicle  # noqa: F401,E402
 
 
 def _version() -> str:
     """The one version: the package metadata (pyproject.toml); read on first use
     (importlib.metadata costs about 0.1-0.2 s)."""
-    from importlib import metadata
+    from importlib import metadata   # here: 0.1-0.2 s that import stagesep_core need not pay
 
     try:
         return metadata.version("stagesep")
@@ -79,7 +83,9 @@ _SUBMODULES = {
     "contributions": ".studies.contributions",
     "design": ".studies.design",
     "paper": ".studies.paper",
-    "study": ".studies.study",
+    "study": ".studies.workbook.study",
+    "findings": ".studies.workbook.findings",
+    "chapters": ".studies.workbook.chapters",
     "sampling": ".studies.sampling",
     "statistics": ".studies.statistics",
     "sensitivity": ".studies.sensitivity",

@@ -9,13 +9,15 @@ from __future__ import annotations
 import math
 import tomllib
 
-from ...inputs.vehicle import Vehicle, scanner
+from ...inputs.vehicle import InputError, Vehicle, scanner
 from ...models.table import DEFAULT_MODEL, model_entry
 from .dispersions import Dispersion, parse_dispersions
+from .rows import nominals
 from .slots import EXACT_ONLY_SLOTS, SEPARATION_SLOTS, VECTOR_SLOTS, present, separation_check
 
 __all__ = ["DEFAULT_DISPERSIONS_TOML", "PRODUCT_TILT_SIGMA_RAD", "SEPARATION_SIGMAS",
-           "default_dispersions", "separation_dispersions"]
+           "default_dispersions", "separation_dispersions", "IMBALANCE_READINGS",
+           "MAGNITUDE_SIGMA_PCT", "IMBALANCE_SLOTS", "imbalance_dispersions", "with_imbalance"]
 
 
 #: The default dispersions; numbers shown for Scanner case 1 (vehicle-sized entries say so).
@@ -64,7 +66,13 @@ ixz_body = { dist = "normal", mean = 0.0, sigma = 2.7128 }
 # spin 7 %: a fin-spun stage's spin varies widely (the paper stresses it; notebook 3 scans
 # +-33 %); 7 % puts +-21 % at 3 sigma
 spin = { dist = "normal", sigma_pct = 7.0 }                 # p0, rad/s
+# dx0 5 %: the velocity a separation system or a spin-up gives is known to a few percent;
+# a vehicle released from rest (dx0 = 0) has none to disperse (a zero nominal is never
+# dispersed by a percentage)
 dx0  = { dist = "normal", sigma_pct = 5.0, low = 1.0 }      # separation velocity, ft/s
+# mu uniform on [0.5 mu, 1.5 mu] about the vehicle's mu (sized by the vehicle; Scanner 0.1):
+# sliding friction of a shoe on its rail is known to a factor of about 1.5 either way, and
+# uniform because nothing favours a value inside; mu = 0 (no friction) is not dispersed
 mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction (unknown)
 
 [rates]
@@ -72,7 +80,9 @@ mu   = { dist = "uniform", low = 0.05, high = 0.15 }        # shoe/rail friction
 # spin and imbalance direction; Scanner: the Eq. (63) centre (0, 0.0285) at the nominal)
 # + a nutation vector of amplitude `radius` and phase `phase_deg` measured from the
 # imbalance's direction.  radius: mean = the vehicle's own nominal amplitude (its (q0, r0)
-# about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter.
+# about its own centre; Scanner 0.0495 rad/s, the Eq. (63) radius), 10 % scatter: the
+# nutation left by the spin-up and burnout is a measured or simulated amplitude known to
+# about 10 %, and its phase at separation is unknown (uniform).
 phase_deg = { dist = "uniform", low = 0.0, high = 360.0 }
 radius    = { dist = "normal", sigma_pct = 10.0, low = 0.0 }
 
@@ -103,6 +113,7 @@ def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = No
     """
     out = parse_dispersions(tomllib.loads(DEFAULT_DISPERSIONS_TOML), "defaults")
     v = vehicle or scanner(1)
+    _size_by_vehicle(out, v)
     entry = model_entry(model)
     if entry.attitudes:
         sigma = PRODUCT_TILT_SIGMA_RAD * abs(v.upper.iyy - v.upper.ixx)   # tilt ~ I_xz/(I_yy-I_xx)
@@ -118,6 +129,28 @@ def default_dispersions(model: str = DEFAULT_MODEL, vehicle: Vehicle | None = No
         out.pop(slot, None)
     out["lower.ixz"] = Dispersion("lower.ixz", "normal", sigma_pct=30.0, low=0.0)
     return out
+
+
+def _written(x: float) -> float:
+    """``x`` to 12 significant digits, as a bound would be written (0.5 x 0.1 = 0.05 and
+    1.5 x 0.1 = 0.15, not 0.15000000000000002: Scanner's draws stay the same)."""
+    return float(f"{x:.12g}")
+
+
+def _size_by_vehicle(out: dict, v: Vehicle) -> None:
+    """The defaults that depend on the vehicle's nominals (issue 22 item 6): mu uniform on
+    [0.5 mu, 1.5 mu] (mu = 0: none), and no percentage scatter of a zero nominal."""
+    mu = v.conditions.mu
+    if mu == 0.0:
+        out.pop("conditions.mu", None)
+    else:
+        out["conditions.mu"] = Dispersion("conditions.mu", "uniform", low=_written(0.5 * mu),
+                                          high=_written(1.5 * mu))
+    nominal = nominals(v)
+    for slot, d in list(out.items()):
+        if d.dist == "normal" and d.sigma_pct is not None and d.mean is None \
+                and nominal[slot] == 0.0:
+            del out[slot]
 
 
 #: Default scatter of a separation system's fields (issue 16 item 4): (kind, sigma) in core
@@ -144,4 +177,72 @@ def separation_dispersions(vehicle: Vehicle | None) -> dict:
         kind, sigma = SEPARATION_SIGMAS[field_]
         low = 0.0 if field_ in ("force", "radius", "level") else None
         out[slot] = Dispersion(slot, "normal", low=low, **{kind: sigma})
+    return out
+
+
+#: The readings of a stated imbalance |I| (issue 22 item 1; docs/sweeps.md): what the
+#: lower stage's stated product of inertia is taken to mean.
+IMBALANCE_READINGS = ("measured", "magnitude", "spec_max", "rayleigh_mean", "fixed")
+#: Default scatter of the ``magnitude`` reading, %: a product of inertia estimated, not
+#: measured, is known to about 30 % (the paper: it "cannot be determined a priori").
+MAGNITUDE_SIGMA_PCT = 30.0
+
+
+def imbalance_dispersions(vehicle: Vehicle, reading: str, *, sigma=None, sigma_pct=None,
+                          probability=None) -> dict:
+    """The lower stage's imbalance dispersions of one reading, ``{slot: Dispersion}``
+    (the slots it leaves out are not dispersed).
+
+    ``measured``: the stated vector (I_xy2, I_xz2), each component normal with the absolute
+    ``sigma``; ``magnitude``: |I| normal about the stated |I| (``sigma_pct``, default
+    :data:`MAGNITUDE_SIGMA_PCT`; 0: |I| exactly), direction uniform; ``spec_max``: |I| <= the
+    stated value with ``probability`` P, direction uniform: Rayleigh, σ = |I|/√(−2 ln(1−P));
+    ``rayleigh_mean``: Rayleigh with mean |I| (σ = |I| √(2/π)); ``fixed``: the stated vector
+    as it is.  The vector readings need a model with attitudes (the body-axis slots).
+    """
+    if reading not in IMBALANCE_READINGS:
+        raise InputError("imbalance.reading", reading, "must be one of "
+                         + ", ".join(IMBALANCE_READINGS))
+    lo = vehicle.lower
+    size = math.hypot(lo.ixy, lo.ixz)
+    if reading == "fixed":
+        if sigma is not None or sigma_pct is not None:
+            raise InputError("imbalance.sigma", sigma if sigma is not None else sigma_pct,
+                             "reading 'fixed' has no scatter")
+        return {}
+    if reading == "measured":
+        if sigma is None or not sigma >= 0.0:
+            raise InputError("imbalance.sigma", sigma, "reading 'measured' needs an absolute "
+                             "sigma >= 0 (slug ft^2; a stated component may be 0)")
+        return {"lower.ixy_body": Dispersion("lower.ixy_body", "normal", sigma=float(sigma)),
+                "lower.ixz_body": Dispersion("lower.ixz_body", "normal", sigma=float(sigma))}
+    direction = {"lower.ixz_direction_deg": Dispersion("lower.ixz_direction_deg", "uniform",
+                                                       low=0.0, high=360.0)}
+    if reading == "magnitude":
+        pct = MAGNITUDE_SIGMA_PCT if sigma_pct is None else float(sigma_pct)
+        if not pct >= 0.0:
+            raise InputError("imbalance.sigma_pct", sigma_pct, "must be >= 0")
+        if size == 0.0 and pct > 0.0:
+            return {}           # a percentage of a zero imbalance disperses nothing
+        return {"lower.ixz": Dispersion("lower.ixz", "normal", sigma_pct=pct, low=0.0),
+                **direction}
+    if reading == "spec_max":
+        if probability is None or not 0.0 < probability < 1.0:
+            raise InputError("imbalance.probability", probability, "must be in (0, 1): the "
+                             "probability that |I| stays within the stated value")
+        s = size / math.sqrt(-2.0 * math.log1p(-probability))
+    else:                                                   # rayleigh_mean
+        s = size * math.sqrt(2.0 / math.pi)
+    return {slot: Dispersion(slot, "normal", mean=0.0, sigma=s) for slot in VECTOR_SLOTS}
+
+
+#: The slots an imbalance reading sets (the others' dispersions are kept).
+IMBALANCE_SLOTS = VECTOR_SLOTS + ("lower.ixz", "lower.ixz_direction_deg")
+
+
+def with_imbalance(dispersions: dict, vehicle: Vehicle, reading: str, **kw) -> dict:
+    """``dispersions`` with the lower stage's imbalance stated by ``reading``
+    (:func:`imbalance_dispersions`) instead of theirs."""
+    out = {k: d for k, d in dispersions.items() if k not in IMBALANCE_SLOTS}
+    out.update(imbalance_dispersions(vehicle, reading, **kw))
     return out
