@@ -269,12 +269,12 @@ def shown_value(name: str, text: str, study) -> str:
     if text != "None":
         return f"`{text}`"
     if name == "vehicle":
-        return f"`None` ({study.name}, {study.source})"
+        return f"`None` ({study.name})"       # short: a wide column wraps every other one
     if name == "units":
         return f"`None` ({study.units})"
     if name == "requirements":
         found = requirements_path(study)
-        return f"`None` (`{shown_path(found)}`)" if found else "`None` (none: no verdict)"
+        return f"`None` ({found.name})" if found else "`None` (none: no verdict)"
     if name in _OVERRIDE_OF:
         part, attribute, quantity = _OVERRIDE_OF[name]
         values = {getattr(getattr(v, part), attribute) for v in study.cases.values()}

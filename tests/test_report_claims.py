@@ -88,11 +88,11 @@ def test_the_appendix_shows_what_a_none_resolved_to():
     scanner = load_study(None)
     kestrel = load_study("examples/kestrel.toml")
     show = report_merge.shown_value
-    assert show("vehicle", "None", scanner) == "`None` (Scanner, Table 1 of the paper)"
+    assert show("vehicle", "None", scanner) == "`None` (Scanner)"
     assert show("units", "None", kestrel) == "`None` (SI)"
     assert show("spin", "None", kestrel) == "`None` (25 rad/s)"
     assert show("shoe_spacing", "None", kestrel) == "`None` (0.3 m)"
     assert show("mu", "None", kestrel) == "`None` (0.15)"               # a ratio: no unit
     assert show("q0", "None", scanner) == "`None` (each case's own)"    # Eq. (63)'s three
-    assert show("requirements", "None", kestrel) == "`None` (`examples/kestrel-requirements.toml`)"
+    assert show("requirements", "None", kestrel) == "`None` (kestrel-requirements.toml)"
     assert show("spin", "25.0", scanner) == "`25.0`"                    # given: as given
