@@ -19,20 +19,21 @@ from stagesep_core.inputs.vehicle_io import load_vehicle, vehicle_from_dict
 from stagesep_core.inputs.plausibility import PlausibilityWarning, plausibility_problems
 from stagesep_core.inputs.textsafe import html_text, latex_text, markdown_text, terminal_text
 
-from adversarial_common import (  # noqa: F401 (fixtures: files, files2, warm_engine)
-    check_one_line, cli_subprocess, DATA, files, files2, KESTREL_DX0, ROOT, RUN, V,
+from adversarial_common import (  # noqa: F401 (fixtures: files, files2, full_fs, warm_engine)
+    check_one_line, cli_subprocess, DATA, files, files2, full_fs, KESTREL_DX0, ROOT, RUN, US, V,
     warm_engine)
 
 
 @pytest.mark.slow          # a subprocess: CI
-def test_full_disk_is_one_line_and_no_file(files, warm_engine):
+def test_full_disk_is_one_line_and_no_file(files, warm_engine, full_fs):
     # warm_engine: in a fresh checkout the subprocess would otherwise compile the batch engine
-    # (a minute or more beside a busy xdist worker) inside this test's 120 s
-    if not os.path.exists("/dev/full"):
-        pytest.skip("no /dev/full")
-    proc = cli_subprocess(["sweep", "--spin", "20,30", "--out", "/dev/full", "--no-progress"], files)
+    # (a minute or more beside a busy xdist worker) inside this test's 120 s.  Issue 25: a
+    # real full filesystem (/dev/full, a device, is now refused before any work)
+    old = full_fs / "old.csv"
+    proc = cli_subprocess(["sweep", "--spin", "20,30", "--out", str(old), "--no-progress"], files)
     assert proc.returncode == 1 and proc.stderr.strip() == \
-        "stagesep: error: cannot write /dev/full: No space left on device"
+        f"stagesep: error: cannot write {old}: No space left on device"
+    assert old.read_text() == "the old table\n" and sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
 
 
 def test_failed_write_keeps_the_old_file(tmp_path):
@@ -218,4 +219,70 @@ def test_si_rule_errors_are_in_the_files_units(old, new, fragment):
     assert vehicle_from_dict(tomllib.loads(geo)).has_clearance_geometry
     with pytest.raises(InputError) as info:
         vehicle_from_dict(tomllib.loads(geo.replace(old, new, 1)))
+    assert fragment in str(info.value), str(info.value)
+
+
+# ==========================================================================
+# Issue 25 (hardening-3): outputs never destroyed
+# ==========================================================================
+@pytest.mark.parametrize("special", ["fifo", "/dev/null"])
+@pytest.mark.parametrize("argv", [["sweep", "--spin", "20,30", "--no-progress"],
+                                  ["montecarlo", "--samples", "3", "--seed", "1", "--no-progress"],
+                                  ["vehicle", "--template"]])
+def test_every_writer_refuses_a_non_regular_output(tmp_path, capsys, monkeypatch, argv, special):
+    """A FIFO or a device as --out was written into (a rename would replace it: as root,
+    /dev/null itself): refused before any work."""
+    monkeypatch.chdir(tmp_path)
+    if special == "fifo":
+        os.mkfifo(tmp_path / "fifo")
+    rc = main(argv + ["--out", special])
+    check_one_line(rc, capsys.readouterr().err, f"--out = '{special}': is not a regular file")
+    assert os.path.exists(special) and not os.path.isfile(special)
+
+
+@pytest.mark.parametrize("argv", [["montecarlo", "--samples", "3", "--seed", "1", "--no-progress"],
+                                  ["sweep", "--spin", "20,30", "--no-progress"]])
+@pytest.mark.parametrize("kind", ["dispersions", "requirements"])
+def test_an_output_onto_a_file_read_beside_the_vehicle_is_refused(tmp_path, capsys, monkeypatch,
+                                                                  argv, kind):
+    """montecarlo --out onto the <stem>-dispersions.toml it reads replaced that input."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "k.toml").write_text(US)
+    beside = tmp_path / f"k-{kind}.toml"
+    beside.write_text('[conditions]\nmu = { dist = "uniform", low = 0.1, high = 0.2 }\n'
+                      if kind == "dispersions" else
+                      "[limits]\nconing_angle_at_rear_release_deg = { max = 10 }\n")
+    before = beside.read_text()
+    rc = main(argv + ["--vehicle", "k.toml", "--model", "corrected", "--out", f"./k-{kind}.toml"])
+    check_one_line(rc, capsys.readouterr().err,
+                   f"is the same file as k-{kind}.toml beside --vehicle (an input)")
+    assert beside.read_text() == before
+
+
+def test_a_full_filesystem_keeps_the_old_output(full_fs, capsys):
+    """A failed write on a full disk leaves the old file as it was, and no partial file."""
+    old = full_fs / "old.csv"
+    rc = main(["sweep", "--spin", "20:40:200", "--model", "corrected", "--out", str(old),
+               "--no-progress", "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and err == [f"stagesep: error: cannot write {old}: No space left on device"], err
+    assert old.read_text() == "the old table\n"
+    assert sorted(os.listdir(full_fs)) == ["filler", "old.csv"]
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("radius = 0.12", "radius = 40", "springs[0].radius = 40.0: must be <= 30.48 m (allowed [0, 30.48] m)"),
+    ("azimuth_deg = 45.0", "azimuth_deg = 9000.0",
+     "springs[0].azimuth_deg = 9000.0: must be <= 360 deg (allowed [-360, 360] deg)"),
+    ("force = 600.0", "force = -5.0", "springs[0].force = -5.0: must be >= 0 N"),
+])
+def test_separation_system_errors_are_in_the_files_units_under_its_keys(old, new, fragment):
+    """An SI file's spring radius of 40 m was "131.23...: must be <= 100 ft"; an azimuth
+    in deg was reported in rad under another name."""
+    import tomllib
+
+    text = (ROOT / "examples" / "kestrel.toml").read_text()
+    assert old in text
+    with pytest.raises(InputError) as info:
+        vehicle_from_dict(tomllib.loads(text.replace(old, new, 1)))
     assert fragment in str(info.value), str(info.value)

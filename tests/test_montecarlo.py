@@ -13,6 +13,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from stagesep_core import montecarlo as mc
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 from stagesep_core import scanner, simulate
 from stagesep_core.cli import main
 from stagesep_core.runs.result import HEADLINE_KEYS
@@ -382,3 +385,76 @@ def test_psi_rotation_leaves_every_scalar_output_unchanged(model, rel):
         assert np.ptp(x) <= rel * max(1.0, np.max(np.abs(x))), (key, x)
     front = res.column("upper_lateral_rate_at_front_release_deg_s")
     assert np.ptp(front) <= 1e-9 * np.max(front)
+
+
+def test_defaults_are_sized_by_the_vehicle():
+    """Issue 22 item 6: mu uniform on [0.5 mu, 1.5 mu] about the vehicle's mu (Scanner's
+    0.05-0.15 unchanged), mu = 0 not dispersed, a zero nominal not dispersed by a percentage
+    (Kestrel's dx0 = 0: was 5 % of 0) and no Sobol input."""
+    from stagesep_core.inputs.vehicle_io import load_vehicle
+    from stagesep_core.studies.sampling import nominals
+    from stagesep_core.studies.sensitivity.sobol import sobol_inputs
+
+    d = mc.default_dispersions("exact", scanner(1))["conditions.mu"]
+    assert (d.dist, d.low, d.high) == ("uniform", 0.05, 0.15)
+    d = mc.default_dispersions("exact", scanner(1, mu=0.3))["conditions.mu"]
+    assert (d.low, d.high) == (0.15, 0.45)
+    assert "conditions.mu" not in mc.default_dispersions("corrected", scanner(1, mu=0.0))
+    k = load_vehicle(ROOT / "examples" / "kestrel.toml")
+    dk = mc.default_dispersions("exact", k)
+    assert k.conditions.dx0 == 0.0 and "conditions.dx0" not in dk
+    assert (dk["conditions.mu"].low, dk["conditions.mu"].high) == (0.075, 0.225)
+    # a file's percentage of a zero nominal draws the nominal: no Sobol input either
+    given = dict(dk, **{"conditions.dx0": mc.Dispersion("conditions.dx0", "normal", sigma_pct=5.0)})
+    assert "conditions.dx0" not in sobol_inputs(given, nominals(k))
+    assert "conditions.spin" in sobol_inputs(given, nominals(k))
+
+
+def test_mu_flag_moves_the_default_friction_as_the_vehicle_file_does(tmp_path):
+    """--mu 0.2 and a vehicle whose mu is 0.2 get the same default dispersion [0.1, 0.3]."""
+    import argparse
+
+    from stagesep_core.cli.dispersion_flags import dispersions_of
+
+    args = argparse.Namespace(dispersions=None, vehicle=None, model="exact", units=None, mu="0.2")
+    by_flag = dispersions_of(args, scanner(1, mu=0.2))["conditions.mu"]
+    by_file = mc.default_dispersions("exact", scanner(1, mu=0.2))["conditions.mu"]
+    assert by_flag == by_file and (by_flag.low, by_flag.high) == (0.1, 0.3)
+
+
+def test_imbalance_readings_give_the_stated_distributions():
+    """Issue 22 item 1 (the readings as an API): |I| and its direction as each reading
+    states them, from the Monte Carlo's own rows (Scanner: |I_xz2| = 3.4 slug ft^2)."""
+    from stagesep_core.studies.sampling import with_imbalance
+
+    v = scanner(1)
+    base = mc.default_dispersions("exact", v)
+    n = 20000
+
+    def drawn(reading, **kw):
+        X = mc.sample_inputs(11, 0, n, with_imbalance(base, v, reading, **kw), v)
+        c = {k: X[:, i] for i, k in enumerate(mc.INPUT_COLUMNS)}
+        return np.hypot(c["lower_ixy_body_slug_ft2"], c["lower_ixz_body_slug_ft2"]), \
+            c["lower_ixz_direction_deg"]
+
+    size, psi = drawn("magnitude")                     # normal 30 % about 3.4, psi uniform
+    assert abs(size.mean() - 3.4) < 4 * 1.02 / np.sqrt(n)
+    assert abs(size.std() - 1.02) < 0.03
+    assert abs(psi.mean() - 180.0) < 4 * 104 / np.sqrt(n) and psi.min() < 5 and psi.max() > 355
+    size, _ = drawn("magnitude", sigma_pct=0.0)        # |I| exactly, direction uniform
+    np.testing.assert_allclose(size, 3.4, rtol=1e-12)
+    size, _ = drawn("spec_max", probability=0.99865)   # |I| <= 3.4 with P = 0.99865
+    inside = np.mean(size <= 3.4)
+    assert abs(inside - 0.99865) < 4 * np.sqrt(0.00135 * 0.99865 / n)
+    size, _ = drawn("rayleigh_mean")                   # today's default: mean |I| = 3.4
+    assert abs(size.mean() - 3.4) < 4 * 3.4 * 0.52 / np.sqrt(n)
+    size, psi = drawn("fixed")                         # the stated vector as it is
+    np.testing.assert_allclose(size, 3.4, rtol=1e-12)
+    assert np.all(psi == psi[0])
+    size, _ = drawn("measured", sigma=0.1)
+    assert abs(size.std() - 0.1) < 0.005
+    for bad, kw, key in (("nonesuch", {}, "imbalance.reading"), ("spec_max", {"probability": 1.0},
+                         "imbalance.probability"), ("fixed", {"sigma": 0.1}, "imbalance.sigma"),
+                         ("measured", {}, "imbalance.sigma")):
+        with pytest.raises(InputError, match=key):
+            with_imbalance(base, v, bad, **kw)

@@ -83,18 +83,22 @@ class StatisticalCheck:
         is <= 1 - probability).
     outcome : str
         ``"pass"`` (upper bound <= 1 - p), ``"fail"`` (lower bound > 1 - p)
-        or ``"undetermined"`` (:func:`stagesep_core.studies.orderstats.decide`).
+        or ``"undetermined"`` (:func:`stagesep_core.studies.statistics.orderstats.decide`).
     samples_to_decide : int or None
         For an undetermined row, the N at which the observed exceedance rate
-        would decide it (:func:`~stagesep_core.studies.orderstats.samples_to_decide`).
+        would decide it (:func:`~stagesep_core.studies.statistics.orderstats.samples_to_decide`).
     scatter : tuple
         (low, high) 90 % range of the bound over repeated Monte Carlos of n
-        samples (:func:`~stagesep_core.studies.orderstats.bound_scatter`; None ends
+        samples (:func:`~stagesep_core.studies.statistics.orderstats.bound_scatter`; None ends
         lie beyond the samples).
     confidence : float
         Confidence the outcome and the one-sided bounds use (the requirements'
         own, or the per-look confidence of a sequential run).
     note : str
+    bound_confidence : float
+        Confidence the order-statistic bound's rank was computed at (the same as
+        ``confidence``: the requirements' for a fixed N, the per-look one in a sequential
+        run).
     """
 
     n: int
@@ -116,6 +120,7 @@ class StatisticalCheck:
     scatter: tuple = (None, None)
     confidence: float = math.nan
     note: str = ""
+    bound_confidence: float = math.nan
 
 
 @dataclass
@@ -147,6 +152,9 @@ class VerdictRow:
     statistics: StatisticalCheck | None = None
     note: str = ""
     written: str = ""               # the key as written in the requirements file
+    #: samples at which the outcome was decided (a sequential run freezes the row there;
+    #: a fixed N: N); None while undecided or without samples
+    decided_at: int | None = None
 
     @property
     def outcome(self) -> str:
@@ -249,7 +257,7 @@ class Verdict:
                  "margin": json_float(r.margin), "nominal_margin": json_float(r.margin),
                  "relative_margin": json_float(r.relative_margin),
                  "nominal_passed": r.nominal_passed, "outcome": r.outcome, "passed": r.passed,
-                 "note": r.note}
+                 "note": r.note, "decided_at": r.decided_at}
             st = r.statistics
             if st is not None:
                 d.update({
@@ -257,6 +265,7 @@ class Verdict:
                     "bound_infinite": st.value is not None and not math.isfinite(st.value),
                     "bound_scatter": [json_float(x) for x in st.scatter],
                     "bound_within_limit": st.passed, "min_samples": st.min_samples,
+                    "bound_confidence": st.bound_confidence,
                     "margin": json_float(st.margin),
                     "relative_margin": json_float(st.relative_margin),
                     "exceedances": st.exceed, "samples": st.n, "failed_samples": st.n_failed,
@@ -267,8 +276,7 @@ class Verdict:
                     "statistics_outcome": st.outcome, "statistics_note": st.note,
                     "p_exceed_two_sided": [json_float(st.ci_low), json_float(st.ci_high)]})
             rows.append(d)
-        joint = None if self.joint is None else {k: (json_float(v) if isinstance(v, float) else v)
-                                                 for k, v in self.joint.items()}
+        joint = None if self.joint is None else json_safe(self.joint)
         return {"requirements": req.source, "vehicle": self.vehicle, "model": self.model,
                 "units": self.units, "probability": req.probability, "confidence": req.confidence,
                 "samples": self.n_samples, "seed": self.seed, "failed_samples": self.n_failed,
