@@ -19,8 +19,16 @@ def test_make_report_passes_requirements():
     out = subprocess.run(["make", "-n", "report", "VEHICLE=examples/kestrel.toml",
                           "REQUIREMENTS=examples/kestrel-requirements.toml"], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout
-    assert ("build_report.py --vehicle 'examples/kestrel.toml' --requirements "
-            "'examples/kestrel-requirements.toml'") in out          # quoted: paths with spaces
+    # the paths travel in the environment, always double-quoted (spaces, quotes, $ survive)
+    assert ('build_report.py --vehicle "$STAGESEP_MAKE_VEHICLE" --requirements '
+            '"$STAGESEP_MAKE_REQUIREMENTS"') in out
+    shown = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile", "-f", "-",
+                            "show-paths", "VEHICLE=examples/kestrel.toml",
+                            "REQUIREMENTS=examples/kestrel-requirements.toml"], cwd=ROOT,
+                           input='show-paths:\n\t@echo "$$STAGESEP_MAKE_VEHICLE|'
+                                 '$$STAGESEP_MAKE_REQUIREMENTS"\n',
+                           capture_output=True, text=True, check=True).stdout
+    assert shown.strip() == "examples/kestrel.toml|examples/kestrel-requirements.toml"
 
 
 def test_missing_requirements_file_is_one_line(capsys):
