@@ -29,3 +29,13 @@ def test_lazy_names_resolve_to_the_core_definitions():
     assert set(stagesep_core.__all__) <= set(dir(stagesep_core))
     for name in stagesep_core.__all__:
         getattr(stagesep_core, name)
+
+
+def test_the_batch_engine_finds_its_models_in_a_fresh_process():
+    # the package top loads no model, so the engine finds the built-in plug-ins through the
+    # package's entry points (pyproject.toml) on its first lookup
+    code = ("from stagesep_core import engine, scanner; print(engine.batch_models()); "
+            "print(engine.default_model()); "
+            "print(engine.params_for([scanner(1)], 'exact').shape[1])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.splitlines() == ["('exact', 'corrected')", "exact", "1"], out.stdout

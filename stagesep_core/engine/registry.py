@@ -1,9 +1,12 @@
 """The engine's plug-ins by name, and the engines built for them.
 
-The engine imports no model: models register here (the model table,
-:mod:`stagesep_core.models.table`, registers the built-in ones when the package
-is imported), the way scipy's ``solve_ivp`` takes any ``OdeSolver``.  Everything
-else asks for engines by name.
+The engine imports no model: models register here, the way scipy's ``solve_ivp``
+takes any ``OdeSolver``.  The model table (:mod:`stagesep_core.models.table`)
+registers the built-in ones when it is imported; a lookup that finds no plug-in first
+loads the package's entry points of :data:`ENTRY_POINT_GROUP` (pyproject.toml), so
+``from stagesep_core import engine; engine.simulate_batch(...)`` works in a fresh
+process although ``import stagesep_core`` loads no model.  Everything else asks for
+engines by name.
 """
 
 from __future__ import annotations
@@ -27,6 +30,20 @@ _PLUGINS: dict = {}
 _DEFAULT: list = []
 _ENGINES: dict = {}
 _LOCK = threading.Lock()
+#: The entry-point group whose modules register batch models when imported.
+ENTRY_POINT_GROUP = "stagesep.batch_models"
+_DISCOVERED: list = []
+
+
+def _discover() -> None:
+    """Import the modules of :data:`ENTRY_POINT_GROUP` once (they call :func:`register`)."""
+    if _DISCOVERED:
+        return
+    _DISCOVERED.append(True)
+    from importlib.metadata import entry_points   # only on a lookup that found nothing
+
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        ep.load()
 
 
 def register(name: str, factory: Callable, pack: Callable | None = None,
@@ -54,17 +71,22 @@ def register(name: str, factory: Callable, pack: Callable | None = None,
 
 def batch_models() -> tuple:
     """Names of the registered batch models."""
+    _discover()
     return tuple(_PLUGINS)
 
 
 def default_model() -> str:
     """The model :func:`simulate_batch` uses when none is named."""
     if not _DEFAULT:
+        _discover()
+    if not _DEFAULT:
         raise InputError("model", None, "no batch model is registered")
     return _DEFAULT[0]
 
 
 def _plugin(name):
+    if isinstance(name, str) and name not in _PLUGINS:
+        _discover()
     if not isinstance(name, str) or name not in _PLUGINS:
         raise InputError("model", name, f"the batch engine has: {', '.join(_PLUGINS)}")
     return _PLUGINS[name]

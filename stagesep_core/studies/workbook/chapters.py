@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...inputs.vehicle import Vehicle, eq63_rates
+from ...models.table import DEFAULT_MODEL
 from ...runs.simulate import simulate
 from ..sweeps import sweep
 
@@ -100,14 +101,16 @@ def release_interval(summary: dict) -> tuple[float, bool]:
 def without_separation_system(vehicle: Vehicle, separation_velocity: float | None = None,
                               ) -> Vehicle:
     """``vehicle`` with no springs or thrust tables, released at the separation velocity
-    (ft/s) they give it: ``separation_velocity``, else that of the exact model's run.
+    (ft/s) they give it: ``separation_velocity``, else that of the default model's run (the
+    model that carries a separation system).
 
     The comparison the chapters draw (a separation system against a plain release at the
     same speed) and the vehicle on which energy and momentum are conserved."""
     if not vehicle.has_separation_system:
         raise ValueError(f"{vehicle.name} has no separation system to leave out")
     if separation_velocity is None:
-        separation_velocity = simulate(vehicle, model="exact").summary()["separation_velocity_ft_s"]
+        run = simulate(vehicle, model=DEFAULT_MODEL)
+        separation_velocity = run.summary()["separation_velocity_ft_s"]
     if not math.isfinite(separation_velocity):
         raise ValueError(f"separation velocity {separation_velocity}: the run gives none")
     return vehicle.replace(separation=None, dx0=separation_velocity)
