@@ -17,8 +17,10 @@ def test_make_report_passes_requirements():
     out = subprocess.run(["make", "-n", "report", "VEHICLE=examples/kestrel.toml",
                           "REQUIREMENTS=examples/kestrel-requirements.toml"], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout
-    assert ("build_report.py --vehicle 'examples/kestrel.toml' --requirements "
-            "'examples/kestrel-requirements.toml'") in out          # quoted: paths with spaces
+    # issue 25: the paths reach the builder as environment variables, double-quoted (data,
+    # never shell words); their values, as one argument each: test_adversarial_reports.py
+    assert ('build_report.py --vehicle "$STAGESEP_MAKE_VEHICLE" --requirements '
+            '"$STAGESEP_MAKE_REQUIREMENTS"') in out
 
 
 def test_missing_requirements_file_is_one_line(capsys):
