@@ -23,14 +23,15 @@ except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
 
 
-def jit_module(*mods, cache: bool = True) -> dict:
+def jit_module(*mods, cache: bool = True, depends=()) -> dict:
     """Compile every plain function of the modules ``mods`` with numba, calls between them included.
 
     Kernels call each other as plain Python functions; numba needs the callees
     to be dispatchers too, so each function is copied with one globals dict (the
     modules' names merged) in which their functions are replaced by compiled copies.
     Returns that dict (name -> dispatcher, plus the modules' constants).
-    Without numba the modules' own functions are returned.
+    Without numba the modules' own functions are returned.  ``depends``: modules whose
+    constants the kernels read (their source joins the cache key; nothing of them is compiled).
     """
     import types
 
@@ -43,7 +44,7 @@ def jit_module(*mods, cache: bool = True) -> dict:
     # changed kernel of another module would keep stale machine code, so the
     # names carry a hash of all the modules' sources.
     h = hashlib.sha256()
-    for mod in mods:
+    for mod in mods + tuple(depends):
         with open(mod.__file__, "rb") as fh:
             h.update(fh.read())
     tag = "k" + h.hexdigest()[:10]

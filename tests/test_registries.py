@@ -42,8 +42,9 @@ def test_headline_row_fills_every_column_by_key():
     out = np.full(len(headline.HEADLINE_KEYS), -12345.0)
     headline.headline_row(ev, params_from_vehicle(scanner(1)), out)
     assert not np.any(out == -12345.0)
-    cols = [getattr(headline, n) for n in dir(headline) if n.startswith("H_")]
-    assert sorted(cols) == list(range(len(headline.HEADLINE_KEYS)))
+    # the columns' layout is the registry's keys (issue 21: no index written by position)
+    assert headline.H._fields == headline.HEADLINE_KEYS
+    assert sorted(headline.H) == list(range(len(headline.HEADLINE_KEYS)))
 
 
 def test_label_of_a_name_outside_the_registry_comes_from_its_suffix():

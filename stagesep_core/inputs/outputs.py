@@ -8,8 +8,12 @@ format, the keys a requirements file may name, and which models and vehicles
 can give them (:func:`unavailable`, the one availability rule).
 
 Adding an output = one :class:`Output` record appended here, plus the code
-that measures it (its event value and its line in
-:func:`stagesep_core.models.headline.headline_row`).
+that measures it on each path.  A number that is measured as it is reported (a
+time, a peak force) names its *event value* (``event=``): the one-case path and
+each batch plug-in fill that slot by name and
+:func:`stagesep_core.models.headline.headline_row` copies it into the column; a
+number that needs a formula gets its line there instead.  The column layout is
+:data:`COLUMNS` (``COLUMNS.<key>`` is the column of ``key``).
 
 This module imports only :class:`InputError` from the package: every layer may use it.
 """
@@ -18,9 +22,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .layout import layout
 from .parameters import InputError
 
-__all__ = ["Output", "OUTPUTS", "BY_KEY", "HEADLINE_KEYS", "EXACT_ONLY_KEYS", "ATTITUDES",
+__all__ = ["Output", "OUTPUTS", "BY_KEY", "HEADLINE_KEYS", "COLUMNS", "EXACT_ONLY_KEYS", "ATTITUDES",
            "GEOMETRY", "SEPARATION", "output", "unavailable", "check_available"]
 
 #: What a model or a vehicle must represent for an output to exist:
@@ -60,6 +65,10 @@ class Output:
         What a model/vehicle must represent (:data:`ATTITUDES`, :data:`GEOMETRY`).
     short : str or None
         Chart-axis and verdict-table label (None: ``label``).
+    event : str or None
+        The event value (:data:`stagesep_core.models.headline.EVENT_VALUES`) the column
+        copies as it is (its core unit is the column's); None: a formula of
+        :func:`~stagesep_core.models.headline.headline_row` fills it.
     """
 
     key: str
@@ -69,6 +78,7 @@ class Output:
     fmt: str
     requires: frozenset = frozenset()
     short: str | None = None
+    event: str | None = None
 
     @property
     def chart(self) -> str:
@@ -82,8 +92,9 @@ _AS = frozenset({ATTITUDES, SEPARATION})
 #: Every headline number, in column order.
 OUTPUTS = (
     Output("t_front_release_s", "front-shoe release time", "front-shoe release time",
-           "time", ".4f"),
-    Output("t_rear_release_s", "rear-shoe release time", "rear-shoe release time", "time", ".4f"),
+           "time", ".4f", event="t_front"),
+    Output("t_rear_release_s", "rear-shoe release time", "rear-shoe release time", "time", ".4f",
+           event="t_rear"),
     Output("roll_between_releases_deg", "roll between releases", "roll between the releases",
            "angle", ".1f"),
     Output("upper_lateral_rate_at_front_release_deg_s", "upper lateral rate at front release",
@@ -99,11 +110,11 @@ OUTPUTS = (
     Output("separation_velocity_decrease_pct", "separation velocity decrease",
            r"$\Delta\dot x$ decrease", "percent", ".2f"),
     Output("friction_peak_phase1_lb", "friction peak, phase 1", "friction peak, phase 1",
-           "force", ".4g"),
+           "force", ".4g", event="friction_peak1"),
     Output("friction_peak_phase2_lb", "friction peak, phase 2", "friction peak, phase 2",
-           "force", ".4g"),
+           "force", ".4g", event="friction_peak2"),
     Output("tipoff_moment_peak_ft_lb", "tip-off moment peak (phase 2)", "tip-off moment peak",
-           "moment", ".4g", short="tip-off moment peak"),
+           "moment", ".4g", short="tip-off moment peak", event="tipoff_peak"),
     Output("coning_angle_at_rear_release_deg", "coning angle at rear release, Eq. (60)",
            "coning angle at rear release", "angle", ".2f", short="coning angle, Eq. (60)"),
     Output("upper_momentum_pointing_deg", "upper momentum pointing",
@@ -112,18 +123,21 @@ OUTPUTS = (
     Output("upper_coning_half_angle_deg", "upper coning half-angle at rear release",
            "coning half-angle at rear release", "angle", ".2f", short="coning half-angle"),
     Output("aft_end_radial_excursion_max_ft", "aft-end radial excursion max",
-           "aft-end radial excursion", "length", ".4f", _AG, short="aft-end radial excursion"),
+           "aft-end radial excursion", "length", ".4f", _AG, short="aft-end radial excursion",
+           event="excursion_max"),
     Output("clearance_min_ft", "clearance min", "minimum clearance", "length", ".4f", _AG,
            short="minimum clearance"),
-    Output("t_aft_end_exit_s", "aft-end exit time", "aft-end exit time", "time", ".4f", _AG),
+    Output("t_aft_end_exit_s", "aft-end exit time", "aft-end exit time", "time", ".4f", _AG,
+           event="t_exit"),
     # the separation system (springs, thrust tables): models/separation_forces.py
     Output("separation_velocity_ft_s", "separation velocity at rear release",
-           "separation velocity at rear release", "speed", ".3f", short="separation velocity"),
+           "separation velocity at rear release", "speed", ".3f", short="separation velocity",
+           event="dx_rear"),
     Output("spring_energy_ft_lb", "work done by the springs", "spring work", "energy", ".4g",
            _AS, short="spring work"),
     # NaN unless the stages close again before the aft end clears (status RECONTACT)
     Output("t_recontact_s", "recontact time (stages close again)", "recontact time", "time",
-           ".4f", _AS),
+           ".4f", _AS, event="t_recontact"),
     # the split of upper_momentum_pointing_deg (issue 15): the angle a release at t = 0 with
     # no guidance gives (the coning the vehicle already has), and the angle between the H1
     # after rear release and that one (what the rails and the separation add)
@@ -142,6 +156,8 @@ if len(BY_KEY) != len(OUTPUTS):   # pragma: no cover - a registry edit gone wron
 
 #: Keys of ``summary()``, of ``stagesep run --json`` and of the batch engine's columns, in order.
 HEADLINE_KEYS = tuple(o.key for o in OUTPUTS)
+#: The columns' layout: ``COLUMNS.<key>`` is the column of ``key``.
+COLUMNS = layout("Column", HEADLINE_KEYS)
 
 #: Keys only a model that tracks attitudes gives (NaN from the reduced models); those
 #: that also need the clearance geometry are NaN without it.

@@ -33,13 +33,10 @@ from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W
 from .exact_free import rotate as _rotate
 from .exact_free import upper_initial_momentum
 from .separation_forces import next_knot, spring_end, spring_extension
-from .headline import (EV_CIRCLE, EV_DX_REAR, EV_EXCURSION, EV_FRICTION1, EV_FRICTION2,
-                       EV_LAT_PEAK, EV_P1_REAR, EV_POINTING, EV_POINTING_INHERITED,
-                       EV_POINTING_SEPARATION, EV_Q1_FRONT, EV_Q1_REAR, EV_Q2_REAR,
-                       EV_R1_FRONT, EV_R1_REAR, EV_R2_REAR, EV_REL_REAR, EV_ROLL_FRONT,
-                       EV_ROLL_REAR, EV_SPRING_WORK, EV_T_EXIT, EV_T_FRONT, EV_T_RECONTACT,
-                       EV_T_REAR, EV_TIPOFF, HEADLINE_KEYS,
-                       event_values, headline_row, lateral_rate, tipoff_moment, vector_angle)
+from ..inputs import outputs as _outputs_module
+from ..inputs.layout import layout
+from .headline import (EV, HEADLINE_KEYS, event_values, headline_row, lateral_rate, peak_slots,
+                       take_peaks, tipoff_moment, vector_angle)
 from .params import AFT_END, AFT_RADIUS, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SEP_ON, UPPER_THRUST0
 
 __all__ = ["exact_model"]
@@ -67,6 +64,18 @@ def _upper_body_rates(wk):
 #: kinks at known times: :func:`next_break`.
 N_SPRING_JUMP = 8
 N_SEP_SWITCH = N_SPRING_JUMP
+
+
+#: Each phase's peak observables (the engine keeps their maxima: ``pk1``, ``pk2``, ``pk3``); one
+#: named like an event value (:data:`~stagesep_core.models.headline.EVENT_VALUES`) is that
+#: event value (:func:`~stagesep_core.models.headline.take_peaks`).  Without the clearance
+#: geometry the aft end's are -inf: never a peak candidate, so nothing is refined for them.
+OBS1 = layout("ExactObs1", ("friction_peak1",))                          # Eq. (26)
+OBS2 = layout("ExactObs2", ("lateral_rate_peak", "friction_peak2",     # upper axes; Eq. (26)
+                            "tipoff_peak",                              # Eq. (61)
+                            "excursion_phase2", "aft_circle_phase2"))   # aft end, circle
+OBS3 = layout("ExactObs3", ("excursion_free", "aft_circle_free"))
+PEAKS1, PEAKS2 = peak_slots(OBS1), peak_slots(OBS2)
 
 
 def init1(P, y):
@@ -118,25 +127,22 @@ def obs1(t, y, P, out):
     # friction force of phase 1, Eq. (26)
     wk = np.empty(KANE_WORK)
     kane(y, 1, P, wk, t)
-    out[0] = wk[W_TAU]
+    out[OBS1.friction_peak1] = wk[W_TAU]
 
 
 def obs2(t, y, P, out):
-    # upper lateral rate (upper-stage axes), friction (Eq. 26), tip-off moment (Eq. 61),
-    # aft end's radial excursion and the aft-end circle's largest distance (without the
-    # geometry -inf: never a peak candidate, so nothing is refined for them)
     wk = np.empty(KANE_WORK)
     kane(y, 2, P, wk, t)
     p1, q1, r1 = _upper_body_rates(wk)
-    out[0] = lateral_rate(q1, r1)
-    out[1] = wk[W_TAU]
-    out[2] = tipoff_moment(wk[W_SHOE], wk[W_SHOE + 2], P)
-    out[3] = -np.inf
-    out[4] = -np.inf
+    out[OBS2.lateral_rate_peak] = lateral_rate(q1, r1)
+    out[OBS2.friction_peak2] = wk[W_TAU]
+    out[OBS2.tipoff_peak] = tipoff_moment(wk[W_SHOE], wk[W_SHOE + 2], P)
+    out[OBS2.excursion_phase2] = -np.inf
+    out[OBS2.aft_circle_phase2] = -np.inf
     if P[AFT_END] == P[AFT_END]:
         axial, excursion, far = aft_end_phase2(wk, y[10], P)
-        out[3] = excursion
-        out[4] = far
+        out[OBS2.excursion_phase2] = excursion
+        out[OBS2.aft_circle_phase2] = far
 
 
 def to3(t, y2, P, y3):
@@ -144,13 +150,12 @@ def to3(t, y2, P, y3):
 
 
 def obs3(t, y, P, out):
-    # aft end's radial excursion, the aft-end circle's largest distance (-inf without geometry)
-    out[0] = -np.inf
-    out[1] = -np.inf
+    out[OBS3.excursion_free] = -np.inf
+    out[OBS3.aft_circle_free] = -np.inf
     if P[AFT_END] == P[AFT_END]:
         axial, excursion, far = aft_end_free(y, P)
-        out[0] = excursion
-        out[1] = far
+        out[OBS3.excursion_free] = excursion
+        out[OBS3.aft_circle_free] = far
 
 
 def _pointing(wk, y2e, P, ev):
@@ -164,9 +169,9 @@ def _pointing(wk, y2e, P, ev):
     h1 = _rotate(y2e, 0, hx, hy, hz)
     h0 = initial_momentum(P)
     hi = upper_initial_momentum(P)
-    ev[EV_POINTING] = vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
-    ev[EV_POINTING_INHERITED] = vector_angle(hi[0], hi[1], hi[2], h0[0], h0[1], h0[2])
-    ev[EV_POINTING_SEPARATION] = vector_angle(h1[0], h1[1], h1[2], hi[0], hi[1], hi[2])
+    ev[EV.pointing] = vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
+    ev[EV.pointing_inherited] = vector_angle(hi[0], hi[1], hi[2], h0[0], h0[1], h0[2])
+    ev[EV.pointing_separation] = vector_angle(h1[0], h1[1], h1[2], hi[0], hi[1], hi[2])
 
 
 def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
@@ -174,40 +179,39 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev = event_values()
     kane(y2s, 2, P, wk, t1)
     p1, q1, r1 = _upper_body_rates(wk)
-    ev[EV_Q1_FRONT] = q1
-    ev[EV_R1_FRONT] = r1
+    ev[EV.q1_front] = q1
+    ev[EV.r1_front] = r1
     kane(y2e, 2, P, wk, t2)
     p1, q1, r1 = _upper_body_rates(wk)
-    ev[EV_P1_REAR] = p1
-    ev[EV_Q1_REAR] = q1
-    ev[EV_R1_REAR] = r1
-    ev[EV_T_FRONT] = t1
-    ev[EV_T_REAR] = t2
-    ev[EV_ROLL_FRONT] = y2s[ROLL2]
-    ev[EV_ROLL_REAR] = y2e[ROLL2]
-    ev[EV_LAT_PEAK] = pk2[0]
-    ev[EV_Q2_REAR] = y2e[8]
-    ev[EV_R2_REAR] = y2e[9]
-    ev[EV_REL_REAR] = np.arccos(min(1.0, wk[W_C]))      # angle between the x axes
-    ev[EV_DX_REAR] = y2e[DS]
-    ev[EV_FRICTION1] = pk1[0]
-    ev[EV_FRICTION2] = pk2[1]
-    ev[EV_TIPOFF] = pk2[2]
+    ev[EV.p1_rear] = p1
+    ev[EV.q1_rear] = q1
+    ev[EV.r1_rear] = r1
+    ev[EV.t_front] = t1
+    ev[EV.t_rear] = t2
+    ev[EV.roll_front] = y2s[ROLL2]
+    ev[EV.roll_rear] = y2e[ROLL2]
+    ev[EV.q2_rear] = y2e[8]
+    ev[EV.r2_rear] = y2e[9]
+    ev[EV.relative_angle_rear] = np.arccos(min(1.0, wk[W_C]))      # angle between the x axes
+    ev[EV.dx_rear] = y2e[DS]
+    take_peaks(pk1, PEAKS1, ev)
+    take_peaks(pk2, PEAKS2, ev)
     _pointing(wk, y2e, P, ev)
     recontact = False
     if P[SEP_ON] != 0.0:
         # issue 16: spring work at the end of the window; the window ended by a recontact?
-        ev[EV_SPRING_WORK] = spring_work_rails(wk, P)
+        ev[EV.spring_work] = spring_work_rails(wk, P)
         if t3 > t2:
-            ev[EV_SPRING_WORK] = spring_work_free(t3, y3e, P)
+            ev[EV.spring_work] = spring_work_free(t3, y3e, P)
             recontact = is_recontact(t3, y3e, P)
         if recontact:
-            ev[EV_T_RECONTACT] = t3
+            ev[EV.t_recontact] = t3
     if P[AFT_END] == P[AFT_END] and not recontact:
         # phase 1: the geometric axes coincide, excursion 0, the circle at aft_radius
-        ev[EV_EXCURSION] = max(0.0, pk2[3], pk3[0])
-        ev[EV_CIRCLE] = max(P[AFT_RADIUS], pk2[4], pk3[1])
-        ev[EV_T_EXIT] = t3
+        ev[EV.excursion_max] = max(0.0, pk2[OBS2.excursion_phase2], pk3[OBS3.excursion_free])
+        ev[EV.aft_circle_max] = max(P[AFT_RADIUS], pk2[OBS2.aft_circle_phase2],
+                                    pk3[OBS3.aft_circle_free])
+        ev[EV.t_exit] = t3
     headline_row(ev, P, out)
 
 
@@ -225,7 +229,7 @@ def exact_model():
     from .compiled import kernel
 
     kernels = {k: kernel(k) for k in ("headline_row", "event_values", "lateral_rate",
-                                      "tipoff_moment", "vector_angle")}
+                                      "tipoff_moment", "vector_angle", "take_peaks")}
     fn = bind_module(sys.modules[__name__], kernels, _ADAPTORS)
     fn.pop("_upper_body_rates")
     fn.pop("_pointing")
@@ -234,11 +238,12 @@ def exact_model():
         name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
-        n_obs1=1, n_obs2=5, n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
+        n_obs1=len(OBS1), n_obs2=len(OBS2), n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
         n_switch3=N_SEP_SWITCH, n_jump=N_SPRING_JUMP,
-        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=2,
+        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=len(OBS3),
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
-                                                   _exact_free_module, _hl_module,
-                                                   _params_module, _sep_module)),
+                                                   _exact_free_module, _hl_module, _outputs_module,
+                                                   _params_module, _sep_module)
+                      + _sep_module.SOURCES),
         **fn)

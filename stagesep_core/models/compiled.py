@@ -10,6 +10,7 @@ from __future__ import annotations
 import threading
 
 from .._jit import jit_module
+from ..inputs import outputs
 from . import headline, reduced
 
 _COMPILED: dict = {}
@@ -20,5 +21,6 @@ def kernel(name: str):
     """Kernel ``name`` of :mod:`.reduced` or :mod:`.headline`, compiled (cached on disk)."""
     with _LOCK:
         if not _COMPILED:
-            _COMPILED.update(jit_module(reduced, headline))
+            # the outputs registry: headline_row's column and event-value layouts derive from it
+            _COMPILED.update(jit_module(reduced, headline, depends=(outputs,)))
     return _COMPILED[name]

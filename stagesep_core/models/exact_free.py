@@ -16,10 +16,9 @@ import numpy as np
 from .._jit import njit
 from .params import (AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2,
                      IXY1, IXY2, IXZ1, IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30,
-                     LOWER_THRUST0, M1, M2, N_SPRINGS, P0, Q0, R0, SEP_ON, THRUST_F, THRUST_T,
+                     LOWER_THRUST0, M1, M2, N_SPRINGS, P0, Q0, R0, SEP_ON, THRUST, THRUST_F, THRUST_T,
                      UPPER_THRUST0)
-from .separation_forces import (spring_end, spring_extension, spring_force, spring_point,
-                                springs_work, thrust_direction, thrust_magnitude, thrust_point)
+from .separation_forces import free_forces, spring_end, spring_extension, springs_work
 
 __all__ = ["cross3", "rotate", "rotate_t", "torque_free_rates", "inertia_solve", "free_forces",
            "free_deriv", "free_rhs", "initial_momentum", "upper_initial_momentum",
@@ -84,57 +83,6 @@ def inertia_solve(ixx, iyy, izz, ixy, ixz, iyz, mx, my, mz):
     det = a * A00 + b * A01 + c * A02
     return ((A00 * mx + A01 * my + A02 * mz) / det, (A01 * mx + A11 * my + A12 * mz) / det,
             (A02 * mx + A12 * my + A22 * mz) / det)
-
-
-@njit
-def free_forces(t, z, P, fo):
-    """Separation forces in free flight (issue 16), from the free-flight state ``z``.
-
-    Fills ``fo``: [0:3] the force on the upper stage and [3:6] its moment about the
-    upper c.g. (upper axes); [6:9], [9:12] the same for the lower stage (lower axes);
-    [12:12+n_springs] each spring's bearing-point station along x̂2 from the lower
-    c.g., minus l30 (its extension is this less l1 + station).
-    """
-    for i in range(12):
-        fo[i] = 0.0
-    x2 = rotate(z, 10, 1.0, 0.0, 0.0)
-    xu = rotate_t(z, 0, x2[0], x2[1], x2[2])          # x̂2 in upper axes
-    for k in range(int(P[N_SPRINGS])):
-        px, py, pz = spring_point(P, k)
-        a = rotate(z, 0, px, py, pz)
-        d = rotate_t(z, 10, z[20] + a[0], z[21] + a[1], z[22] + a[2])
-        axial = d[0] - P[L30]
-        fo[12 + k] = axial
-        f = spring_force(P, k, spring_extension(P, k, axial))   # on the batch engine: its side
-        fx, fy, fz = f * xu[0], f * xu[1], f * xu[2]
-        m = cross3(px, py, pz, fx, fy, fz)
-        fo[0] += fx
-        fo[1] += fy
-        fo[2] += fz
-        fo[3] += m[0]
-        fo[4] += m[1]
-        fo[5] += m[2]
-        fo[6] -= f                                      # −F x̂2 at the same point
-        fo[10] -= d[2] * f
-        fo[11] += d[1] * f
-    for g in range(2):
-        base = UPPER_THRUST0 if g == 0 else LOWER_THRUST0
-        T = thrust_magnitude(P, base, t)
-        if T == 0.0:
-            continue
-        dx, dy, dz = thrust_direction(P, base)
-        if g == 0:
-            bx, by, bz = thrust_point(P, base, P[EY1], P[EZ1])
-        else:
-            bx, by, bz = thrust_point(P, base, P[EY2], P[EZ2])
-        m = cross3(bx, by, bz, T * dx, T * dy, T * dz)
-        o = 6 * g
-        fo[o] += T * dx
-        fo[o + 1] += T * dy
-        fo[o + 2] += T * dz
-        fo[o + 3] += m[0]
-        fo[o + 4] += m[1]
-        fo[o + 5] += m[2]
 
 
 @njit
@@ -309,12 +257,12 @@ def forces_end(t, z, P):
         for k in range(int(P[N_SPRINGS])):
             g = min(g, spring_extension(P, k, fo[12 + k]) - spring_end(P, k))
     for base in (LOWER_THRUST0, UPPER_THRUST0):
-        n = int(P[base])
-        pushes = base == UPPER_THRUST0 and P[base + 1] >= 0.0
+        n = int(P[base + THRUST.n])
+        pushes = base == UPPER_THRUST0 and P[base + THRUST.level] >= 0.0
         for j in range(n):            # an upper stage's forward thrust only opens the gap
             pushes = pushes and P[base + THRUST_F + j] >= 0.0
         if n > 0 and not pushes:
-            g = min(g, t - P[base + 2] - P[base + THRUST_T + n - 1])
+            g = min(g, t - P[base + THRUST.time_shift] - P[base + THRUST_T + n - 1])
     return 1.0 if g == math.inf else g
 
 

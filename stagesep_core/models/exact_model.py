@@ -19,7 +19,7 @@ from .exact_free import (FREE_SIZE, aft_end_exit, aft_end_free, free_rhs, free_w
                          is_recontact, spring_work_free)
 from .params import (AFT_END, EY1, EY2, EZ1, EZ2, IXX1, IXX2, IXY1, IXY2, IXZ1, IXZ2, IYY1,
                      IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, LOWER_THRUST0, M1, M2, N_SPRINGS,
-                     SPACING, THRUST_T, UPPER_THRUST0, params_from_vehicle)
+                     SPACING, THRUST, THRUST_T, UPPER_THRUST0, params_from_vehicle)
 from .separation_forces import spring_end
 
 __all__ = ["ExactModel", "OUT_NAMES"]
@@ -188,8 +188,8 @@ class ExactModel:
             out.append(lambda t, y, k=k: float(spring_end(P, k) - spring_extensions(
                 t, np.ascontiguousarray(y, dtype=float), phase, P)[k]))
         for base in (LOWER_THRUST0, UPPER_THRUST0):
-            for j in range(int(P[base])):
-                knot = P[base + THRUST_T + j] + P[base + 2]
+            for j in range(int(P[base + THRUST.n])):
+                knot = P[base + THRUST_T + j] + P[base + THRUST.time_shift]
                 out.append(lambda t, y, knot=knot: t - knot)
         return out
 

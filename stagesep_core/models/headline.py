@@ -16,12 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..inputs.outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
+from ..inputs.layout import layout, pairs
+from ..inputs.outputs import COLUMNS, EXACT_ONLY_KEYS, HEADLINE_KEYS, OUTPUTS
 from ..inputs.units import DEG, unit
 from .params import BORE_RADIUS, DX0, IXX1, IXY1, IXZ1, IYY1, IYZ1, IZZ1, L1, M1, M2, SEP_ON
 from .separation_forces import full_stroke_work
 
-__all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "headline_row", "event_values",
+__all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES", "EV", "H", "DIRECT",
+           "peak_slots", "take_peaks", "headline_row", "event_values",
            "friction_force", "lateral_rate", "coning_angle", "coning_half_angle", "vector_angle",
            "tipoff_moment",
            "relative_angle", "printed_relative_angle"]
@@ -29,23 +31,13 @@ __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES",
 #: Human-readable label and unit (the core's) of each headline key.
 HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 
-# Column of each number headline_row writes (numba reads these as constants).
-(H_T_FRONT, H_T_REAR, H_ROLL, H_LAT_FRONT, H_LAT_PEAK, H_LAT_REAR, H_LOWER_LAT_REAR, H_REL_REAR,
- H_DX_DECREASE, H_FRICTION1, H_FRICTION2, H_TIPOFF, H_CONING, H_POINTING, H_HALF_ANGLE,
- H_EXCURSION, H_CLEARANCE, H_T_EXIT, H_SEP_VELOCITY, H_SPRING_WORK, H_T_RECONTACT,
- H_POINTING_INHERITED, H_POINTING_SEPARATION) = (HEADLINE_KEYS.index(k) for k in (
-    "t_front_release_s", "t_rear_release_s", "roll_between_releases_deg",
-    "upper_lateral_rate_at_front_release_deg_s", "upper_lateral_rate_peak_deg_s",
-    "upper_lateral_rate_at_rear_release_deg_s", "lower_lateral_rate_at_rear_release_deg_s",
-    "relative_angle_at_rear_release_deg", "separation_velocity_decrease_pct",
-    "friction_peak_phase1_lb", "friction_peak_phase2_lb", "tipoff_moment_peak_ft_lb",
-    "coning_angle_at_rear_release_deg", "upper_momentum_pointing_deg",
-    "upper_coning_half_angle_deg", "aft_end_radial_excursion_max_ft", "clearance_min_ft",
-    "t_aft_end_exit_s", "separation_velocity_ft_s", "spring_energy_ft_lb", "t_recontact_s",
-    "upper_pointing_inherited_deg", "upper_pointing_from_separation_deg"))
+#: The columns' layout (``H.<key>``: the column of headline key ``key``).
+H = COLUMNS
 
-#: What :func:`headline_row` needs, in core units, in this order.
-EVENT_VALUES = (
+#: What :func:`headline_row` needs, in core units, in this order: the inputs of its formulas
+#: and each column's own event value (the registry's ``Output.event``), then the event values
+#: of outputs added to the registry since (appended from it, NaN unless measured).
+_EVENT_VALUES = (
     "t_front", "t_rear",                 # release times, s
     "roll_front", "roll_rear",           # ∫p1 dt at the releases, rad
     "q1_front", "r1_front",              # upper-stage body rates at front release, rad/s
@@ -66,11 +58,25 @@ EVENT_VALUES = (
     "spring_work",                       # work the springs did (issue 16), ft lb
     "t_recontact",                       # the stages close again before the window ends, s
 )
-(EV_T_FRONT, EV_T_REAR, EV_ROLL_FRONT, EV_ROLL_REAR, EV_Q1_FRONT, EV_R1_FRONT, EV_LAT_PEAK,
- EV_P1_REAR, EV_Q1_REAR, EV_R1_REAR, EV_Q2_REAR, EV_R2_REAR, EV_REL_REAR, EV_DX_REAR,
- EV_FRICTION1, EV_FRICTION2, EV_TIPOFF, EV_POINTING, EV_POINTING_INHERITED,
- EV_POINTING_SEPARATION, EV_EXCURSION, EV_CIRCLE, EV_T_EXIT,
- EV_SPRING_WORK, EV_T_RECONTACT) = range(len(EVENT_VALUES))
+EVENT_VALUES = _EVENT_VALUES + tuple(dict.fromkeys(
+    o.event for o in OUTPUTS if o.event is not None and o.event not in _EVENT_VALUES))
+#: The event values' layout (``EV.<name>``: the slot of event value ``name``).
+EV = layout("EventValue", EVENT_VALUES)
+#: (column, event value) of every column that is its event value as measured.
+DIRECT = tuple((getattr(H, o.key), getattr(EV, o.event)) for o in OUTPUTS if o.event is not None)
+
+
+def peak_slots(observables) -> tuple:
+    """``((observable slot, event value slot), ...)`` for each observable of a plug-in's
+    layout (:func:`~stagesep_core.inputs.layout.layout`) named like an event value: its
+    peak over the phase is that event value (:func:`take_peaks`)."""
+    return pairs(observables, EV)
+
+
+def take_peaks(peaks, slots, ev):
+    """``ev[e] = peaks[o]`` for each pair (o, e) of ``slots`` (:func:`peak_slots`)."""
+    for k in range(len(slots)):
+        ev[slots[k][1]] = peaks[slots[k][0]]
 
 def friction_force(mu, f1, f2, g1, g2):
     """Eq. (26): friction magnitude μ(|f1| + |f2| + |g1| + |g2|), lb."""
@@ -115,41 +121,40 @@ def printed_relative_angle(int_dq, int_dr):
 
 def headline_row(ev, P, out):
     """Fill ``out`` (layout :data:`HEADLINE_KEYS`, report units) from the event values ``ev``."""
-    out[H_T_FRONT] = ev[EV_T_FRONT]
-    out[H_T_REAR] = ev[EV_T_REAR]
-    out[H_ROLL] = (ev[EV_ROLL_REAR] - ev[EV_ROLL_FRONT]) * DEG
-    out[H_LAT_FRONT] = lateral_rate(ev[EV_Q1_FRONT], ev[EV_R1_FRONT]) * DEG
-    out[H_LAT_PEAK] = ev[EV_LAT_PEAK] * DEG
-    out[H_LAT_REAR] = lateral_rate(ev[EV_Q1_REAR], ev[EV_R1_REAR]) * DEG
-    out[H_LOWER_LAT_REAR] = lateral_rate(ev[EV_Q2_REAR], ev[EV_R2_REAR]) * DEG
-    out[H_REL_REAR] = ev[EV_REL_REAR] * DEG
+    for k in range(len(DIRECT)):          # the columns that are their event value as measured
+        out[DIRECT[k][0]] = ev[DIRECT[k][1]]
+    out[H.roll_between_releases_deg] = (ev[EV.roll_rear] - ev[EV.roll_front]) * DEG
+    out[H.upper_lateral_rate_at_front_release_deg_s] = lateral_rate(ev[EV.q1_front],
+                                                                    ev[EV.r1_front]) * DEG
+    out[H.upper_lateral_rate_peak_deg_s] = ev[EV.lateral_rate_peak] * DEG
+    out[H.upper_lateral_rate_at_rear_release_deg_s] = lateral_rate(ev[EV.q1_rear],
+                                                                   ev[EV.r1_rear]) * DEG
+    out[H.lower_lateral_rate_at_rear_release_deg_s] = lateral_rate(ev[EV.q2_rear],
+                                                                   ev[EV.r2_rear]) * DEG
+    out[H.relative_angle_at_rear_release_deg] = ev[EV.relative_angle_rear] * DEG
     dx0 = P[DX0]
     if P[SEP_ON] != 0.0:
         # against the ideal separation velocity: dx0 plus the springs' full-stroke work as
         # relative kinetic energy, (dx0² + 2 W / m12)^½ (m12 the reduced mass)
         ideal = np.sqrt(dx0 * dx0 + 2.0 * full_stroke_work(P) * (P[M1] + P[M2]) / (P[M1] * P[M2]))
-        out[H_DX_DECREASE] = 100.0 * (ideal - ev[EV_DX_REAR]) / ideal
+        out[H.separation_velocity_decrease_pct] = 100.0 * (ideal - ev[EV.dx_rear]) / ideal
     else:
-        out[H_DX_DECREASE] = 100.0 * (dx0 - ev[EV_DX_REAR]) / dx0
-    out[H_FRICTION1] = ev[EV_FRICTION1]
-    out[H_FRICTION2] = ev[EV_FRICTION2]
-    out[H_TIPOFF] = ev[EV_TIPOFF]
-    out[H_CONING] = coning_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG  # Eq. (60)
-    out[H_POINTING] = ev[EV_POINTING] * DEG
-    out[H_POINTING_INHERITED] = ev[EV_POINTING_INHERITED] * DEG
-    out[H_POINTING_SEPARATION] = ev[EV_POINTING_SEPARATION] * DEG
-    out[H_HALF_ANGLE] = coning_half_angle(ev[EV_P1_REAR], ev[EV_Q1_REAR], ev[EV_R1_REAR], P) * DEG
-    out[H_EXCURSION] = ev[EV_EXCURSION]
-    out[H_CLEARANCE] = P[BORE_RADIUS] - ev[EV_CIRCLE]
-    out[H_T_EXIT] = ev[EV_T_EXIT]
-    out[H_SEP_VELOCITY] = ev[EV_DX_REAR]
-    out[H_SPRING_WORK] = ev[EV_SPRING_WORK] if P[SEP_ON] != 0.0 else np.nan
-    out[H_T_RECONTACT] = ev[EV_T_RECONTACT]
+        out[H.separation_velocity_decrease_pct] = 100.0 * (dx0 - ev[EV.dx_rear]) / dx0
+    out[H.coning_angle_at_rear_release_deg] = coning_angle(
+        ev[EV.p1_rear], ev[EV.q1_rear], ev[EV.r1_rear], P) * DEG  # Eq. (60)
+    out[H.upper_momentum_pointing_deg] = ev[EV.pointing] * DEG
+    out[H.upper_pointing_inherited_deg] = ev[EV.pointing_inherited] * DEG
+    out[H.upper_pointing_from_separation_deg] = ev[EV.pointing_separation] * DEG
+    out[H.upper_coning_half_angle_deg] = coning_half_angle(
+        ev[EV.p1_rear], ev[EV.q1_rear], ev[EV.r1_rear], P) * DEG
+    out[H.clearance_min_ft] = P[BORE_RADIUS] - ev[EV.aft_circle_max]
+    out[H.spring_energy_ft_lb] = ev[EV.spring_work] if P[SEP_ON] != 0.0 else np.nan
+
 
 def event_values():
     """An empty event-value vector (layout :data:`EVENT_VALUES`): zeros, and NaN for the
     values a model need not compute (pointing and clearance)."""
     ev = np.zeros(len(EVENT_VALUES))
-    for k in range(EV_POINTING, len(EVENT_VALUES)):
+    for k in range(EV.pointing, len(EVENT_VALUES)):
         ev[k] = np.nan
     return ev

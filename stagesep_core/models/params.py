@@ -8,7 +8,7 @@ here once.  Units: slug, slug ft², ft, rad/s, ft/s (the core's).
 
 To add a parameter: add its slot name and vehicle attribute at the end of
 :data:`PARAM_SOURCES` (appending keeps every existing index); a kernel reads
-it as ``P[NAME]`` after ``from .params import NAME``.
+it as ``P[PRM.name]`` (:data:`PRM`, the layout every index derives from).
 """
 
 from __future__ import annotations
@@ -18,9 +18,10 @@ import operator
 
 import numpy as np
 
+from ..inputs.layout import layout
 from ..inputs.parameters import InputError
 
-__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
+__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "PRM", "SPRING", "THRUST", "params_from_vehicle", "params_batch", "index",
            "check_reduced"]
 
 #: (slot, vehicle attribute) in slot order.
@@ -77,17 +78,31 @@ PARAM_SOURCES = PARAM_SOURCES + (
     for f in THRUST_FIELDS + tuple(f"t{j}" for j in range(_MAX_POINTS))
     + tuple(f"f{j}" for j in range(_MAX_POINTS)))
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
-(M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
- L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0,
- EY1, EZ1, EY2, EZ2, IZZ1, IXY1, IXZ1, IYZ1, IZZ2, IXY2, IYZ2,
- AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS, SEP_ON, N_SPRINGS) = range(34)
-#: First slot of spring k: SPRING0 + SPRING_STRIDE * k + (offset of the field).
-SPRING0, SPRING_STRIDE = 34, len(SPRING_FIELDS)
-#: First slot of a thrust table; its times start at + THRUST_T, forces at + THRUST_F.
+#: The vector's layout: ``PRM.<slot>`` is the index of slot ``<slot>`` (every index below
+#: derives from it, by name).
+PRM = layout("Param", PARAM_NAMES)
+#: The layouts of one spring's and one thrust table's fields (offsets from its first slot).
+SPRING = layout("SpringField", SPRING_FIELDS)
+THRUST = layout("ThrustField", THRUST_FIELDS)
+# the kernels' names of the scalar slots
+M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2 = PRM.m1, PRM.m2, PRM.ixx1, PRM.iyy1, PRM.ixx2, PRM.iyy2, PRM.ixz2
+L1, SPACING, L30, TRAVEL = PRM.l1, PRM.spacing, PRM.l30, PRM.travel
+MU, U1, DX0, P0, Q0, R0 = PRM.mu, PRM.u1, PRM.dx0, PRM.p0, PRM.q0, PRM.r0
+EY1, EZ1, EY2, EZ2 = PRM.ey1, PRM.ez1, PRM.ey2, PRM.ez2
+IZZ1, IXY1, IXZ1, IYZ1 = PRM.izz1, PRM.ixy1, PRM.ixz1, PRM.iyz1
+IZZ2, IXY2, IYZ2 = PRM.izz2, PRM.ixy2, PRM.iyz2
+AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS = (PRM.aft_end, PRM.aft_radius, PRM.forward_end,
+                                                 PRM.bore_radius)
+SEP_ON, N_SPRINGS = PRM.sep_on, PRM.n_springs
+#: First slot of spring k: SPRING0 + SPRING_STRIDE * k + SPRING.<field>.
+SPRING0, SPRING_STRIDE = PRM.spring0_station, len(SPRING_FIELDS)
+#: First slot of a thrust table (+ THRUST.<field>); its times start at + THRUST_T, forces at
+#: + THRUST_F.
 THRUST_STRIDE = len(THRUST_FIELDS) + 2 * _MAX_POINTS
-LOWER_THRUST0 = SPRING0 + SPRING_STRIDE * _MAX_SPRINGS
-UPPER_THRUST0 = LOWER_THRUST0 + THRUST_STRIDE
-THRUST_T, THRUST_F = len(THRUST_FIELDS), len(THRUST_FIELDS) + _MAX_POINTS
+LOWER_THRUST0, UPPER_THRUST0 = PRM.lower_thrust_n, PRM.upper_thrust_n
+THRUST_T, THRUST_F = PRM.lower_thrust_t0 - LOWER_THRUST0, PRM.lower_thrust_f0 - LOWER_THRUST0
+assert SPRING0 + SPRING_STRIDE * _MAX_SPRINGS == LOWER_THRUST0
+assert LOWER_THRUST0 + THRUST_STRIDE == UPPER_THRUST0
 assert UPPER_THRUST0 + THRUST_STRIDE == len(PARAM_NAMES)
 
 

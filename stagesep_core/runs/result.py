@@ -229,40 +229,41 @@ class SeparationResult:
         p1m, p2m = self.in_phase(1), self.in_phase(2)
         last2 = np.flatnonzero(p2m)[-1]
         first2 = np.flatnonzero(p2m)[0]
-        ev = _hl.event_values()
-        ev[_hl.EV_T_FRONT], ev[_hl.EV_T_REAR] = self.t_front_release, self.t_rear_release
-        ev[_hl.EV_ROLL_FRONT], ev[_hl.EV_ROLL_REAR] = self.roll[first2], self.roll[last2]
-        ev[_hl.EV_Q1_FRONT], ev[_hl.EV_R1_FRONT] = self.q1[first2], self.r1[first2]
+        ev, EV = _hl.event_values(), _hl.EV
+        ev[EV.t_front], ev[EV.t_rear] = self.t_front_release, self.t_rear_release
+        ev[EV.roll_front], ev[EV.roll_rear] = self.roll[first2], self.roll[last2]
+        ev[EV.q1_front], ev[EV.r1_front] = self.q1[first2], self.r1[first2]
         t1, t2 = self.t[p1m], self.t[p2m]
-        ev[_hl.EV_LAT_PEAK] = refined_peak(self.upper_lateral_rate[p2m], t2)
-        ev[_hl.EV_P1_REAR], ev[_hl.EV_Q1_REAR] = self.p1[last2], self.q1[last2]
-        ev[_hl.EV_R1_REAR] = self.r1[last2]
-        ev[_hl.EV_Q2_REAR], ev[_hl.EV_R2_REAR] = self.q2[last2], self.r2[last2]
-        ev[_hl.EV_REL_REAR] = self.relative_angle[last2]
-        ev[_hl.EV_DX_REAR] = self.dx[last2]
-        ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m], t1)
-        ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m], t2)
-        ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m], t2)
+        ev[EV.lateral_rate_peak] = refined_peak(self.upper_lateral_rate[p2m], t2)
+        ev[EV.p1_rear], ev[EV.q1_rear] = self.p1[last2], self.q1[last2]
+        ev[EV.r1_rear] = self.r1[last2]
+        ev[EV.q2_rear], ev[EV.r2_rear] = self.q2[last2], self.r2[last2]
+        ev[EV.relative_angle_rear] = self.relative_angle[last2]
+        ev[EV.dx_rear] = self.dx[last2]
+        ev[EV.friction_peak1] = refined_peak(self.friction[p1m], t1)
+        ev[EV.friction_peak2] = refined_peak(self.friction[p2m], t2)
+        ev[EV.tipoff_peak] = refined_peak(self.tipoff_moment[p2m], t2)
         if self.upper_angular_momentum is not None:
             h1, h0 = self.upper_angular_momentum[last2], self.angular_momentum[0]
             # a release at t = 0 with no guidance: the upper stage is then free, its H1
             # that at t = 0 ever after
             hi = self.upper_angular_momentum[0]
-            ev[_hl.EV_POINTING] = _hl.vector_angle(*h1, *h0)
-            ev[_hl.EV_POINTING_INHERITED] = _hl.vector_angle(*hi, *h0)
-            ev[_hl.EV_POINTING_SEPARATION] = _hl.vector_angle(*h1, *hi)
+            ev[EV.pointing] = _hl.vector_angle(*h1, *h0)
+            ev[EV.pointing_inherited] = _hl.vector_angle(*hi, *h0)
+            ev[EV.pointing_separation] = _hl.vector_angle(*h1, *hi)
         if self.aft_excursion is not None and math.isfinite(self.t_aft_end_exit):
             # over [0, t_exit], phase by phase (the release samples appear twice)
             window = [self.in_phase(k) & (self.t <= self.t_aft_end_exit) for k in (1, 2, 3)]
             window = [w for w in window if w.any()]
-            ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w], self.t[w]) for w in window)
-            ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w], self.t[w]) for w in window)
-            ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
+            ev[EV.excursion_max] = max(refined_peak(self.aft_excursion[w], self.t[w]) for w in window)
+            ev[EV.aft_circle_max] = max(refined_peak(self.aft_circle_max[w], self.t[w])
+                                        for w in window)
+            ev[EV.t_exit] = self.t_aft_end_exit
         if self.spring_work is not None and self.vehicle.has_separation_system:
             # issue 16: the springs' work at the end of the window (the last sample there)
             at = np.flatnonzero(self.t <= self.t_window_end)
-            ev[_hl.EV_SPRING_WORK] = self.spring_work[at[-1]] if at.size else 0.0
-            ev[_hl.EV_T_RECONTACT] = self.t_recontact
+            ev[EV.spring_work] = self.spring_work[at[-1]] if at.size else 0.0
+            ev[EV.t_recontact] = self.t_recontact
         row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row
