@@ -3,9 +3,11 @@
 Run:  .venv/bin/python benchmarks/bench_separation.py [n_cases]
 Prints the engine's warm cost per case, one thread, for the Kestrel example (four springs,
 the booster's tail-off) with an upper-stage thrust table added (two tables in all), for
-Kestrel without its separation system (dx0 = 3 m/s), and for Scanner case 1; the spin is
-varied over the cases so that no two are alike.  Target: <= 1 ms a case with four springs
-and two thrust tables.  The machine may be shared: Scanner case 1 is the load reference
+Kestrel without its separation system (dx0 = 3 m/s), for Scanner case 1, and for the
+recontact watch (issue 23): a residual thrust that closes the gap, one that coasts to the
+30 s horizon and one that ends at once; the spin is varied over the cases so that no two are
+alike.  Targets: <= 1 ms a case with four springs and two thrust tables; a case that coasts
+to the horizon not more than twice one that ends at once.  The machine may be shared: Scanner case 1 is the load reference
 (0.44 ms a case quiet), and the load average is printed.
 """
 
@@ -38,10 +40,20 @@ def vehicles():
                                                 lower_thrust=sep.lower_thrust,
                                                 upper_thrust=ignition))
     plain = k.replace(separation=None, dx0=3.0 / 0.3048)
+    # issue 23, the recontact watch: a residual thrust that catches the upper stage (the gap
+    # closes at 15.6 s), and one too weak to close it before the 30 s horizon (the watch
+    # coasts to it), against the same vehicle whose thrust ends at 0.3 s (a clean end)
+    quiet = scanner(1).replace(q0=0.0, r0=0.0, mu=0.0, dx0=5.0, lower_ixz=0.0)
+    def residual(force, until):
+        return quiet.replace(separation=SeparationSystem(
+            lower_thrust=ThrustTable(time=(0.0, until), force=(force, force))))
     return {"Kestrel, 4 springs + 2 thrust tables": two,
             "Kestrel, 4 springs + tail-off": k,
             "Kestrel, no separation system": plain,
-            "Scanner case 1": scanner(1)}
+            "Scanner case 1": scanner(1),
+            "Scanner, 15 lb residual: closes at 15.6 s": residual(15.0, 40.0),
+            "Scanner, 4 lb residual: to the 30 s horizon": residual(4.0, 40.0),
+            "Scanner, 15 lb for 0.3 s: clean": residual(15.0, 0.3)}
 
 
 def bench(v, n, repeats=5):

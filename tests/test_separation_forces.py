@@ -127,7 +127,7 @@ def _release_time(dx0, a, x):
 
 def test_c_constant_residual_thrust_closed_form_release_times():
     T, dx0 = 40.0, 20.0
-    v = _quiet(dx0=dx0).replace(separation=SeparationSystem(lower_thrust=_thrust(T)))
+    v = _quiet(dx0=dx0).replace(separation=SeparationSystem(lower_thrust=_thrust(T, 40.0)))
     a = T / v.lower.mass
     g = v.guide
     t1 = _release_time(dx0, a, g.front_release_travel)
@@ -136,13 +136,15 @@ def test_c_constant_residual_thrust_closed_form_release_times():
     assert s["t_front_release_s"] == pytest.approx(t1, rel=1e-9)
     assert s["t_rear_release_s"] == pytest.approx(t2, rel=1e-9)
     assert s["separation_velocity_ft_s"] == pytest.approx(dx0 - a * t2, rel=1e-9)
-    # without the clearance geometry the window lasts while the thrust does: the stages
-    # close again when the relative velocity reaches 0, at dx0 / a
-    assert s["t_recontact_s"] == pytest.approx(dx0 / a, rel=1e-7)
+    # the recontact watch (issue 23): the thrust lasts past the closure, the gap is a parabola
+    # symmetric about dx0 / a (its maximum): the rear shoe is back at the rail end at
+    # 2 dx0 / a - t_rear
+    closure = 2.0 * dx0 / a - t2
+    assert s["t_recontact_s"] == pytest.approx(closure, rel=1e-6)
     row, st = _batch_row(v)
     assert st == STATUS_RECONTACT
     assert row["t_rear_release_s"] == pytest.approx(t2, rel=1e-8)
-    assert row["t_recontact_s"] == pytest.approx(dx0 / a, rel=1e-7)
+    assert row["t_recontact_s"] == pytest.approx(closure, rel=1e-6)
 
 
 def test_c_thrust_that_ends_in_time_no_recontact():
@@ -155,8 +157,10 @@ def test_c_thrust_that_ends_in_time_no_recontact():
 
 def test_c_large_thrust_binds_with_a_clear_status():
     v = _quiet(dx0=5.0).replace(separation=SeparationSystem(lower_thrust=_thrust(200.0)))
-    with pytest.raises(SeparationStalled):
+    with pytest.raises(SeparationStalled, match="thrust stopped the sliding"):   # mu = 0
         simulate(v)
+    with pytest.raises(SeparationStalled, match="friction and thrust stopped the sliding"):
+        simulate(v.replace(mu=0.1))
     row, st = _batch_row(v)
     assert st in (3, 13) and math.isnan(row["t_rear_release_s"])
 

@@ -214,7 +214,10 @@ def test_every_headline_key_can_be_required():
                   lower=dataclasses.replace(v.lower, forward_end=18.5, bore_radius=0.7))
     nominal = simulate(v, model="exact").summary()
     # (issue 16: spring_energy_ft_lb needs springs; t_recontact_s is NaN unless the stages
-    # close again, and a recontact fails every row)
+    # close again, and a recontact fails every row; issue 23: the watch's numbers need a
+    # separation system)
+    watch = ("spring_energy_ft_lb", "t_recontact_s", "recontact_at",
+             "recontact_closing_velocity_ft_s", "gap_min_after_release_ft")
     req = parse_requirements({"limits": {k: {"max": 1e9} for k in HEADLINE_KEYS
-                                         if k not in ("spring_energy_ft_lb", "t_recontact_s")}})
+                                         if k not in watch}})
     assert evaluate(req, nominal).passed

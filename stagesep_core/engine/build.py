@@ -31,7 +31,7 @@ import numpy as np
 
 from . import control, dense, events, jumps, peaks, phase, plugin, solve, step, tableau
 from ..inputs.parameters import InputError
-from ..inputs.statuses import RECONTACT
+from ..inputs.statuses import RECONTACT, WATCH_HORIZON
 from .model import BatchModel, never_stall, no_break, noop_handoff, noop_obs
 
 __all__ = ["BatchEngine", "BatchOutput", "ENGINE_MODULES", "DEFAULT_RTOL", "DEFAULT_ATOL",
@@ -277,6 +277,9 @@ class BatchEngine:
         if "t_recontact_s" in self.model.columns:     # recontact: its own status, numbers kept
             rc = (status == 0) & np.isfinite(out[:, self.model.columns.index("t_recontact_s")])
             status[rc] = RECONTACT
+        if "recontact_at" in self.model.columns:      # the watch's horizon: its own status
+            at = out[:, self.model.columns.index("recontact_at")]
+            status[(status == 0) & (at == 3.0)] = WATCH_HORIZON
         if self.model.trust is not None:        # the trust rule, at the source
             self.model.trust(out, status)
         return BatchOutput(tuple(self.model.columns), out, status, steps)

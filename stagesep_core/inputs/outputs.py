@@ -135,7 +135,7 @@ OUTPUTS = (
            event="dx_rear"),
     Output("spring_energy_ft_lb", "work done by the springs", "spring work", "energy", ".4g",
            _AS, short="spring work"),
-    # NaN unless the stages close again before the aft end clears (status RECONTACT)
+    # NaN unless the gap between the stages closes again (status RECONTACT; issue 23)
     Output("t_recontact_s", "recontact time (stages close again)", "recontact time", "time",
            ".4f", _AS, event="t_recontact"),
     # the split of upper_momentum_pointing_deg (issue 15): the angle a release at t = 0 with
@@ -147,6 +147,17 @@ OUTPUTS = (
     Output("upper_pointing_from_separation_deg", "upper pointing from separation",
            "pointing from the separation", "angle", ".2f", _A,
            short="pointing from separation"),
+    # the end of the separation (issue 23; docs/models.md, "The end of the separation"):
+    # separation complete, and the recontact watch that runs on from rear release
+    Output("t_separation_complete_s", "separation complete (shoes off, springs done)",
+           "separation complete", "time", ".4f", event="t_sep_complete"),
+    Output("recontact_at", "recontact at (1 rails, 2 aft end, 3 horizon)", "recontact at",
+           "ratio", ".0f", _AS, event="recontact_at"),
+    Output("recontact_closing_velocity_ft_s", "recontact closing velocity",
+           "closing velocity at recontact", "speed", ".3f", _AS,
+           event="recontact_closing_velocity"),
+    Output("gap_min_after_release_ft", "closest re-approach after release (gap minimum)",
+           "closest re-approach", "length", ".4f", _AS, event="gap_min_after_release"),
 )
 
 #: ``{key: Output}``.

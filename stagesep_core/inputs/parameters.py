@@ -292,7 +292,8 @@ SEPARATION_PARAMETERS: tuple = (
     Parameter("springs.stroke", "spring_stroke", low=0.0, high=100.0, default=0.0,
               meaning="extension at which the spring stops pushing", low_open=True, **_LEN),
     Parameter("thrust.time", "thrust_time", "s", "s", 1.0, 0.0, 1000.0, 0.0,
-              "table times from t = 0 (increasing; linear between points, 0 after the last)"),
+              "table times from t = 0 (increasing; linear between points, 0 before the first "
+              "and after the last)"),
     Parameter("thrust.force", "thrust_force", low=-1e7, high=1e7, default=0.0,
               meaning="thrust along the stage's +x axis at the table times (negative = net "
                       "drag)", **_FORCE),
@@ -313,6 +314,15 @@ SEPARATION_PARAMETERS: tuple = (
     Parameter("thrust.time_shift", "thrust_time_shift", "s", "s", 1.0, -100.0, 100.0, 0.0,
               "delay of the whole table (a dispersion of ignition or tail-off timing)",
               required=False),
+    Parameter("thrust.station", "thrust_station", low=-1000.0, high=1000.0, default=0.0,
+              meaning="where the line of action crosses the stage's axis (e.g. the nozzle "
+                      "throat), along it from the stage's c.g. (negative = aft; the offsets "
+                      "and misalignments are about this point)", required=False, **_LEN),
+    # issue 23: how long the recontact watch may run (from t = 0) before it gives up
+    Parameter("recontact.horizon", "recontact_horizon", "s", "s", 1.0, 0.0, 50.0, 30.0,
+              "longest time (from t = 0) the recontact watch follows the stages in free flight "
+              "(vehicle file key recontact_horizon; within the engine's 60 s time limit)",
+              low_open=True, required=False),
 )
 _BY_SEPARATION = {p.name: p for p in SEPARATION_PARAMETERS}
 

@@ -26,14 +26,18 @@ import numpy as np
 
 from .outputs import EXACT_ONLY_KEYS, HEADLINE_KEYS
 
-__all__ = ["OK", "RECONTACT", "STALLED", "SPIN_REVERSED", "NONFINITE", "INVALID", "INTEGRATION", "FAILED",
+__all__ = ["OK", "RECONTACT", "WATCH_HORIZON", "STALLED", "SPIN_REVERSED", "NONFINITE", "INVALID", "INTEGRATION", "FAILED",
            "TEXT", "text", "untrusted_row", "distrust", "TRUST_RULE"]
 
 OK = 0
-#: The engine's phase 3 (free flight), kind 5: the relative axial velocity turned negative
-#: before the aft end cleared the lower stage -- the stages close again.  The case keeps its
-#: numbers (``t_recontact_s`` says when); every requirement counts it as an exceedance.
+#: The engine's phase 3 (free flight), kind 5: the gap between the stages closed again (the
+#: recontact watch, issue 23: the rear shoe back at the rail end, or the aft end back inside
+#: the lower stage).  The case keeps its numbers (``t_recontact_s`` says when,
+#: ``recontact_at`` where); every requirement counts it as an exceedance.
 RECONTACT = 25
+#: Kind 6: the recontact watch reached its horizon (``recontact_horizon``) while the gap can
+#: still close; numbers kept; counted as a recontact (conservative).
+WATCH_HORIZON = 26
 # The runners' codes (90-99).
 INVALID = 90            # the case's input was refused
 SPIN_REVERSED = 91      # trust rule: spin at rear release not positive
@@ -56,8 +60,10 @@ TEXT = {
     21: "phase 3: no event (aft-end exit) before t_max",
     22: "phase 3: step size underflow",
     24: "phase 3: step limit reached",
-    RECONTACT: "recontact: the stages close again (relative axial velocity turned negative "
-               "before the aft end cleared the lower stage)",
+    RECONTACT: "recontact: the gap between the stages closed again (the rear shoe back at the "
+               "rail end, or the aft end back inside the lower stage)",
+    WATCH_HORIZON: "recontact watch: the horizon was reached while the gap can still close "
+                   "(counted as a recontact)",
     # runners
     INVALID: "invalid input",
     SPIN_REVERSED: "no result: spin at rear release not positive (the coning angle of Eq. (60) "

@@ -298,8 +298,8 @@ class ThrustTable:
     Parameters
     ----------
     time : tuple of float
-        Increasing times from t = 0, s (2 to 32 points; linear between them, the first
-        force before the first time, 0 after the last).
+        Increasing times from t = 0, s (2 to 32 points; linear between them, 0 before the
+        first time and after the last).
     force : tuple of float
         Force along the stage's +x axis at ``time``, lb (negative = net drag).
     offset_y, offset_z : float
@@ -309,7 +309,12 @@ class ThrustTable:
     level : float
         Factor on the forces (dispersion of the level; 1 as given).
     time_shift : float
-        Delay of the whole table, s (dispersion of ignition or tail-off timing).
+        Delay of the whole table, s (dispersion of ignition or tail-off timing): no force
+        before its first time (plus the shift).
+    station : float
+        Where the line of action crosses the stage's axis (e.g. the nozzle throat), ft along
+        it from the stage's c.g. (negative = aft; measured like the springs' stations); the
+        offsets and misalignments are about this point.  0: the c.g. station.
     """
 
     time: tuple
@@ -320,6 +325,7 @@ class ThrustTable:
     misalignment_z: float = 0.0
     level: float = 1.0
     time_shift: float = 0.0
+    station: float = 0.0
     label: str = field(default="thrust", compare=False)
 
     def __post_init__(self):
@@ -340,12 +346,13 @@ class ThrustTable:
         if any(b <= a for a, b in zip(self.time, self.time[1:])):
             raise InputError(f"{lab}.time", list(self.time), "must be strictly increasing")
         _sep(self, "thrust", ("offset_y", "offset_z", "misalignment_y", "misalignment_z",
-                              "level", "time_shift"), lab)
+                              "level", "time_shift", "station"), lab)
 
     def at(self, t: float) -> float:
-        """Force at time t (level and shift applied), lb."""
+        """Force at time t (level and shift applied; 0 before the first time and after the
+        last), lb."""
         u = t - self.time_shift
-        if u > self.time[-1]:
+        if u > self.time[-1] or u < self.time[0]:
             return 0.0
         return self.level * float(np.interp(u, self.time, self.force))
 
@@ -357,8 +364,12 @@ class SeparationSystem:
     springs: tuple = ()
     lower_thrust: ThrustTable | None = None
     upper_thrust: ThrustTable | None = None
+    #: How long the recontact watch follows the stages (from t = 0), s (issue 23).
+    watch_horizon: float = 30.0
 
     def __post_init__(self):
+        object.__setattr__(self, "watch_horizon", _reg.check_separation(
+            "recontact.horizon", self.watch_horizon, "recontact_horizon"))
         springs = tuple(self.springs)
         if len(springs) > _reg.MAX_SPRINGS:
             raise InputError("springs", len(springs), f"at most {_reg.MAX_SPRINGS} springs")

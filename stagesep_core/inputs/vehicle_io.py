@@ -134,7 +134,7 @@ _SPRING_KEYS = {"station": "station", "radius": "radius", "azimuth_deg": "azimut
                 "force": "force", "rate": "rate", "stroke": "stroke"}
 _THRUST_KEYS = {"time": "time", "force": "force", "offset_y": "offset_y", "offset_z": "offset_z",
                 "misalignment_y_deg": "misalignment_y", "misalignment_z_deg": "misalignment_z",
-                "level": "level", "time_shift": "time_shift"}
+                "level": "level", "time_shift": "time_shift", "station": "station"}
 
 
 def _core_value(group: str, key: str, field: str, value, units: str, label: str):
@@ -174,6 +174,8 @@ def _entries(table, group: str, keys: dict, units: str, label: str) -> dict:
 
 def _split_separation(data: dict, units: str):
     """(data without the separation entries, SeparationSystem or None)."""
+    data = dict(data)
+    horizon = data.pop("recontact_horizon", None)      # s in both unit systems
     springs = data.get("springs")
     thrust = {g: data[g].get("thrust") for g in ("lower", "upper")
               if isinstance(data.get(g), dict) and "thrust" in data[g]}
@@ -194,8 +196,9 @@ def _split_separation(data: dict, units: str):
     tables = {g: ThrustTable(label=f"{g}.thrust", **_entries(t, "thrust", _THRUST_KEYS, units,
                                                             f"{g}.thrust"))
               for g, t in thrust.items()}
+    extra = {} if horizon is None else {"watch_horizon": horizon}
     return data, SeparationSystem(springs=made, lower_thrust=tables.get("lower"),
-                                  upper_thrust=tables.get("upper"))
+                                  upper_thrust=tables.get("upper"), **extra)
 
 
 def _in_si(exc: InputError) -> InputError:
@@ -325,7 +328,8 @@ def check_file(path) -> list:
         problems.append(f"units = {units!r}: must be \"US\" (slug, ft, s) or \"SI\" (kg, m, s)")
     problems += [f"{k} = {data[k]!r}: unknown entry; allowed: units, name and the tables "
                  + ", ".join(f"[{g}]" for g in _reg.GROUPS)
-                 for k in sorted(set(data) - {"units", "name", "dispersions", "springs", *_reg.GROUPS})]
+                 for k in sorted(set(data) - {"units", "name", "dispersions", "springs",
+                                              "recontact_horizon", *_reg.GROUPS})]
     if "name" in data and not isinstance(data["name"], str):
         problems.append(f"name = {data['name']!r}: must be a string")
     if units in ("US", "SI"):

@@ -27,17 +27,18 @@ from . import params as _params_module
 from . import separation_forces as _sep_module
 from .exact import (DS, FREE_SIZE, KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, ROLL2, W_C, W_I1, W_SEP,
                     W_SHOE, W_TAU, W_W1, aft_end_free, aft_end_phase2, free_deriv, free_forces,
-                    free_window, front_release, initial_momentum, initial_state, is_recontact,
-                    kane, phase1_deriv, phase1_to_phase2, phase2_deriv, phase2_to_free_state,
+                    front_release, initial_momentum, initial_state, kane, phase1_deriv, phase1_to_phase2, phase2_deriv, phase2_to_free_state,
                     rear_release, spring_work_free, spring_work_rails, stall)
 from .exact_free import rotate as _rotate
-from .exact_free import upper_initial_momentum
-from .separation_forces import next_knot, spring_end, spring_extension
+from .exact_free import (WATCH_AFT_END, WATCH_HORIZON, WATCH_RAILS, gap_and_speed,
+                         springs_done, upper_initial_momentum, watch_end, watch_outcome)
+from .separation_forces import SPRING_SIDE0, next_knot, spring_end, spring_extension
 from ..inputs import outputs as _outputs_module
 from ..inputs.layout import layout
-from .headline import (EV, HEADLINE_KEYS, event_values, headline_row, lateral_rate, peak_slots,
+from .headline import (EV, HEADLINE_KEYS, REAPPROACH_SLOPE, event_values, headline_row, lateral_rate, peak_slots,
                        take_peaks, tipoff_moment, vector_angle)
-from .params import AFT_END, AFT_RADIUS, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES, SEP_ON, UPPER_THRUST0
+from .params import (AFT_END, AFT_RADIUS, FORWARD_END, LOWER_THRUST0, N_SPRINGS, PARAM_NAMES,
+                     SEP_ON, UPPER_THRUST0)
 
 __all__ = ["exact_model"]
 
@@ -63,7 +64,10 @@ def _upper_body_rates(wk):
 #: the engine's jumps (:mod:`stagesep_core.engine.jumps`).  The thrust tables' knots are
 #: kinks at known times: :func:`next_break`.
 N_SPRING_JUMP = 8
-N_SEP_SWITCH = N_SPRING_JUMP
+#: The last jump: the aft end leaving the lower stage's forward end (issue 23; fwd − aft, so
+#: its side is +1 inside, −1 once out): the recontact watch and the clearance window read it.
+EXIT_JUMP = N_SPRING_JUMP
+N_SEP_SWITCH = N_SPRING_JUMP + 1
 
 
 #: Each phase's peak observables (the engine keeps their maxima: ``pk1``, ``pk2``, ``pk3``); one
@@ -74,7 +78,13 @@ OBS1 = layout("ExactObs1", ("friction_peak1",))                          # Eq. (
 OBS2 = layout("ExactObs2", ("lateral_rate_peak", "friction_peak2",     # upper axes; Eq. (26)
                             "tipoff_peak",                              # Eq. (61)
                             "excursion_phase2", "aft_circle_phase2"))   # aft end, circle
-OBS3 = layout("ExactObs3", ("excursion_free", "aft_circle_free"))
+#: Phase 3 (the recontact watch, issue 23) also keeps: the last time inside the lower stage
+#: (the aft-end exit) and with a spring still pushing (separation complete: t, less
+#: REAPPROACH_SLOPE times the extension past the end of stroke), the closest
+#: re-approach (−gap while the gap closes, far below elsewhere) and the closing speed.
+OBS3 = layout("ExactObs3", ("excursion_free", "aft_circle_free", "exit_time", "springs_time",
+                            "reapproach", "closing_speed"))
+
 PEAKS1, PEAKS2 = peak_slots(OBS1), peak_slots(OBS2)
 
 
@@ -121,6 +131,17 @@ def switch3(t, y, P, out):
     if P[SEP_ON] != 0.0:
         free_forces(t, y, P, fo)
     _sep_switches(t, P, fo[12:], out, 0)
+    if P[SEP_ON] != 0.0 and P[AFT_END] == P[AFT_END]:
+        out[EXIT_JUMP] = P[FORWARD_END] - aft_end_free(y, P)[0]
+
+
+def _exited(P):
+    # the aft end is out of the lower stage (the exit jump's side)
+    return P[SPRING_SIDE0 + EXIT_JUMP] < 0.0
+
+
+def event3(t, y, P):
+    return watch_end(t, y, P, _exited(P), False)
 
 
 def obs1(t, y, P, out):
@@ -152,10 +173,30 @@ def to3(t, y2, P, y3):
 def obs3(t, y, P, out):
     out[OBS3.excursion_free] = -np.inf
     out[OBS3.aft_circle_free] = -np.inf
-    if P[AFT_END] == P[AFT_END]:
+    out[OBS3.exit_time] = -np.inf
+    out[OBS3.springs_time] = -np.inf
+    out[OBS3.reapproach] = -np.inf
+    out[OBS3.closing_speed] = -np.inf
+    exited = P[SEP_ON] != 0.0 and _exited(P)
+    if P[AFT_END] == P[AFT_END] and not exited:      # the clearance window: until the exit
         axial, excursion, far = aft_end_free(y, P)
         out[OBS3.excursion_free] = excursion
         out[OBS3.aft_circle_free] = far
+        out[OBS3.exit_time] = t
+    if P[SEP_ON] == 0.0:
+        return
+    if P[N_SPRINGS] > 0.0:
+        # t while a spring pushes, falling steeply past its end of stroke (continuous, so that
+        # the peak's refinement finds the last end of stroke, whatever side a step is on)
+        fo = np.empty(20)
+        free_forces(t, y, P, fo)
+        for k in range(int(P[N_SPRINGS])):
+            past = spring_extension(P, k, fo[12 + k]) - spring_end(P, k)
+            out[OBS3.springs_time] = max(out[OBS3.springs_time],
+                                         t - REAPPROACH_SLOPE * max(0.0, past))
+    gap, speed = gap_and_speed(y, P)
+    out[OBS3.reapproach] = -gap if speed <= 0.0 else -gap - REAPPROACH_SLOPE * speed
+    out[OBS3.closing_speed] = -speed
 
 
 def _pointing(wk, y2e, P, ev):
@@ -172,6 +213,27 @@ def _pointing(wk, y2e, P, ev):
     ev[EV.pointing] = vector_angle(h1[0], h1[1], h1[2], h0[0], h0[1], h0[2])
     ev[EV.pointing_inherited] = vector_angle(hi[0], hi[1], hi[2], h0[0], h0[1], h0[2])
     ev[EV.pointing_separation] = vector_angle(h1[0], h1[1], h1[2], hi[0], hi[1], hi[2])
+
+
+def _watch(t2, t3, y3e, pk3, P, ev):
+    """The recontact watch's event values (issue 23) from its end (t3, y3e) and its peaks."""
+    if t3 > t2:
+        ev[EV.spring_work] = spring_work_free(t3, y3e, P)
+    if pk3[OBS3.springs_time] > t2:
+        ev[EV.t_sep_complete] = pk3[OBS3.springs_time]
+    if t3 > t2 and P[N_SPRINGS] > 0.0 and abs(springs_done(t3, y3e, P)) < 1e-9:
+        # the watch ended as the last spring did (a clean end): that is the instant (the
+        # peak above can miss it by a step when the phase ends at that jump)
+        ev[EV.t_sep_complete] = t3
+    outcome = watch_outcome(t3, y3e, P, _exited(P))
+    if outcome == WATCH_RAILS or outcome == WATCH_AFT_END:
+        ev[EV.t_recontact] = t3
+        ev[EV.recontact_closing_velocity] = -gap_and_speed(y3e, P)[1]
+        ev[EV.recontact_at] = outcome
+    elif outcome == WATCH_HORIZON:
+        ev[EV.recontact_at] = outcome
+    if pk3[OBS3.closing_speed] >= 0.0:               # the gap closed for a while: its minimum
+        ev[EV.gap_min_after_release] = -pk3[OBS3.reapproach]
 
 
 def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
@@ -197,26 +259,24 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     take_peaks(pk1, PEAKS1, ev)
     take_peaks(pk2, PEAKS2, ev)
     _pointing(wk, y2e, P, ev)
-    recontact = False
+    ev[EV.t_sep_complete] = t2
+    exited = P[AFT_END] == P[AFT_END]                 # without a separation system: at t3
     if P[SEP_ON] != 0.0:
-        # issue 16: spring work at the end of the window; the window ended by a recontact?
-        ev[EV.spring_work] = spring_work_rails(wk, P)
-        if t3 > t2:
-            ev[EV.spring_work] = spring_work_free(t3, y3e, P)
-            recontact = is_recontact(t3, y3e, P)
-        if recontact:
-            ev[EV.t_recontact] = t3
-    if P[AFT_END] == P[AFT_END] and not recontact:
+        ev[EV.spring_work] = spring_work_rails(wk, P)    # issue 16: at the end of the watch
+        _watch(t2, t3, y3e, pk3, P, ev)
+        exited = _exited(P)
+    if exited:
         # phase 1: the geometric axes coincide, excursion 0, the circle at aft_radius
         ev[EV.excursion_max] = max(0.0, pk2[OBS2.excursion_phase2], pk3[OBS3.excursion_free])
         ev[EV.aft_circle_max] = max(P[AFT_RADIUS], pk2[OBS2.aft_circle_phase2],
                                     pk3[OBS3.aft_circle_free])
-        ev[EV.t_exit] = t3
+        ev[EV.t_exit] = t3 if P[SEP_ON] == 0.0 else pk3[OBS3.exit_time]
     headline_row(ev, P, out)
 
 
-_ADAPTORS = ("_upper_body_rates", "_pointing", "_sep_switches", "init1", "switch1", "switch2",
-             "switch3", "obs1", "obs2", "to3", "obs3", "headline", "next_break")
+_ADAPTORS = ("_upper_body_rates", "_pointing", "_sep_switches", "_exited", "_watch", "init1",
+             "switch1", "switch2", "switch3", "event3", "obs1", "obs2", "to3", "obs3", "headline",
+             "next_break")
 
 
 def exact_model():
@@ -234,13 +294,15 @@ def exact_model():
     fn.pop("_upper_body_rates")
     fn.pop("_pointing")
     fn.pop("_sep_switches")
+    fn.pop("_exited")
+    fn.pop("_watch")
     return BatchModel(
         name="exact", n_phase1=PHASE1_SIZE, n_phase2=PHASE2_SIZE, columns=tuple(HEADLINE_KEYS),
         rhs1=phase1_deriv, rhs2=phase2_deriv, event1=front_release, event2=rear_release,
         to2=phase1_to_phase2, stall1=stall, stall2=stall,
         n_obs1=len(OBS1), n_obs2=len(OBS2), n_switch1=4 + N_SEP_SWITCH, n_switch2=2 + N_SEP_SWITCH,
-        n_switch3=N_SEP_SWITCH, n_jump=N_SPRING_JUMP,
-        n_phase3=FREE_SIZE, rhs3=free_deriv, event3=free_window, n_obs3=len(OBS3),
+        n_switch3=N_SEP_SWITCH, n_jump=N_SEP_SWITCH,
+        n_phase3=FREE_SIZE, rhs3=free_deriv, n_obs3=len(OBS3),
         first_step=FIRST_STEP, default_rtol=DEFAULT_RTOL, param_names=tuple(PARAM_NAMES),
         sources=tuple(inspect.getfile(m) for m in (sys.modules[__name__], _exact_module,
                                                    _exact_free_module, _hl_module, _outputs_module,

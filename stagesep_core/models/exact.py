@@ -44,8 +44,8 @@ from .separation_forces import rail_forces, spring_extension, springs_work
 # free flight and geometry: split into .exact_free, one name space here
 from .exact_free import (  # noqa: F401 (re-exported)
     FREE_SIZE, aft_end_exit, aft_end_free, circle_max_distance, forces_end, free_axial_speed,
-    free_deriv, free_forces, free_rhs, free_window, initial_momentum, is_recontact,
-    spring_work_free,
+    free_deriv, free_forces, free_rhs, initial_momentum, spring_work_free, watch_end,
+    watch_outcome,
 )
 from .exact_free import cross3 as _cross3, rotate as _rotate, rotate_t as _rotate_t  # noqa: F401
 from .exact_free import torque_free_rates as _torque_free_rates  # noqa: F401

@@ -3,11 +3,28 @@ solve_ivp phases (:class:`~stagesep_core.models.phases.Phase`)."""
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
+from .exact_free import WATCH_AFT_END, WATCH_RAILS
 from .exact_model import ExactModel
 from ..inputs.vehicle import Vehicle
 from .phases import Phase, event
 
-__all__ = ["ExactPhases"]
+__all__ = ["ExactPhases", "FreeEnd"]
+
+
+@dataclass
+class FreeEnd:
+    """What ended a leg of free flight: the aft-end exit (the leg ``then`` goes on with its
+    event), the recontact watch's end (:data:`.exact_free.WATCH_RAILS`, ...), or nothing
+    more to do (``then`` None)."""
+
+    t_exit: float = math.nan
+    t_recontact: float = math.nan
+    outcome: int = -1
+    closing_velocity: float = math.nan
+    then: object = None
 
 
 class ExactPhases:
@@ -37,7 +54,8 @@ class ExactPhases:
         # With the clearance geometry, free flight ends when the aft end leaves the bore;
         # with a separation system also at a recontact (exact.free_window).
         if self.vehicle.has_separation_system:
-            exit_event = event(self.m.free_window, True, 1.0)
+            # the recontact watch (issue 23); first leg until the aft-end exit (free_end)
+            exit_event = self._watch(exited=False)
         else:
             exit_event = (event(self.m.aft_end_exit, True, 1.0)
                           if self.vehicle.has_clearance_geometry else None)
@@ -48,9 +66,26 @@ class ExactPhases:
         """Terminal events at the separation system's jumps and kinks."""
         return tuple(event(f, True, 0.0) for f in self.m.kink_functions(phase))
 
-    def is_recontact(self, t, y) -> bool:
-        """Whether free flight ended at a recontact (not at the aft-end exit)."""
-        return self.vehicle.has_separation_system and self.m.is_recontact(t, y)
+    def _watch(self, exited):
+        geometry = self.vehicle.has_clearance_geometry
+        return event(lambda t, y: self.m.watch_end(t, y, exited, geometry and not exited),
+                     True, 1.0)
+
+    def free_end(self, t, y, exited: bool = False) -> FreeEnd:
+        """What ended the free-flight leg at (t, y) (the first leg: ``exited`` False)."""
+        v = self.vehicle
+        if not v.has_separation_system:
+            return FreeEnd(t_exit=t if v.has_clearance_geometry else math.nan)
+        outcome = self.m.watch_outcome(t, y, exited)
+        if v.has_clearance_geometry and not exited and self.m.aft_end_exit(t, y) >= -1e-9 \
+                and outcome != WATCH_RAILS:
+            # the aft end left the lower stage: the watch goes on, now also at the aft end
+            return FreeEnd(t_exit=t, then=self._watch(exited=True))
+        end = FreeEnd(outcome=outcome)
+        if outcome in (WATCH_RAILS, WATCH_AFT_END):
+            end.t_recontact = t
+            end.closing_velocity = -self.m.gap_speed(y)
+        return end
 
     def phase1_to_phase2(self, y):
         return self.m.phase1_to_phase2(y)

@@ -16,18 +16,23 @@ import numpy as np
 from .._jit import njit
 from .params import (AFT_END, AFT_RADIUS, DX0, EY1, EY2, EZ1, EZ2, FORWARD_END, IXX1, IXX2,
                      IXY1, IXY2, IXZ1, IXZ2, IYY1, IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30,
-                     LOWER_THRUST0, M1, M2, N_SPRINGS, P0, Q0, R0, SEP_ON, THRUST, THRUST_F, THRUST_T,
-                     UPPER_THRUST0)
-from .separation_forces import free_forces, spring_end, spring_extension, springs_work
+                     LOWER_THRUST0, M1, M2, N_SPRINGS, P0, Q0, R0, SEP_ON, SPACING, THRUST,
+                     THRUST_F, THRUST_T, TRAVEL, UPPER_THRUST0, HORIZON)
+from .headline import WATCH_AFT_END, WATCH_CLEAN, WATCH_HORIZON, WATCH_RAILS  # noqa: F401
+from .separation_forces import (free_forces, spring_end, spring_extension, springs_work,
+                                thrust_direction, thrust_magnitude)
 
 __all__ = ["cross3", "rotate", "rotate_t", "torque_free_rates", "inertia_solve", "free_forces",
            "free_deriv", "free_rhs", "initial_momentum", "upper_initial_momentum",
            "circle_max_distance", "aft_end_free",
-           "aft_end_exit", "free_axial_speed", "forces_end", "free_window", "is_recontact",
-           "spring_work_free"]
+           "aft_end_exit", "free_axial_speed", "point_axial_speed", "rear_gap", "forces_end",
+           "closing_ahead", "springs_done", "watch_parts", "watch_end", "watch_outcome", "gap_and_speed",
+           "spring_work_free", "WATCH_CLEAN", "WATCH_RAILS", "WATCH_AFT_END", "WATCH_HORIZON"]
 
 #: Free-flight state: q1(4), v1(3), ω1(3), q2(4), v2(3), ω2(3), R1 − R2 (3), roll, work.
 FREE_SIZE = 25
+# How the recontact watch ended (watch_outcome): headline.WATCH_* (a clean separation, the
+# gap closed at the rails, at the aft end, the horizon reached while the gap can still close)
 
 
 @njit
@@ -232,10 +237,10 @@ def aft_end_exit(t, z, P):
 
 
 @njit
-def free_axial_speed(z, P):
-    """Rear-shoe point's speed along x̂2 relative to the lower stage in free flight, ft/s
-    (ṡ's continuation: negative = the stages close again)."""
-    arm = rotate(z, 0, P[L1], P[EY1], P[EZ1])
+def point_axial_speed(z, P, ax, ay, az):
+    """Speed along x̂2, relative to the lower stage, of the upper-stage point −(ax, ay, az)
+    from the upper c.g. (upper axes) in free flight, ft/s."""
+    arm = rotate(z, 0, ax, ay, az)
     w1 = rotate(z, 0, z[7], z[8], z[9])
     v1 = rotate(z, 0, z[4], z[5], z[6])
     v2 = rotate(z, 10, z[14], z[15], z[16])
@@ -243,6 +248,22 @@ def free_axial_speed(z, P):
     dv = rotate_t(z, 10, v1[0] - c[0] - v2[0], v1[1] - c[1] - v2[1], v1[2] - c[2] - v2[2])
     d = rotate_t(z, 10, z[20] - arm[0], z[21] - arm[1], z[22] - arm[2])
     return dv[0] - (z[18] * d[2] - z[19] * d[1])         # − (ω2 × d)_x, lower axes
+
+
+@njit
+def free_axial_speed(z, P):
+    """Rear-shoe point's speed along x̂2 relative to the lower stage in free flight, ft/s
+    (ṡ's continuation: negative = the stages close again)."""
+    return point_axial_speed(z, P, P[L1], P[EY1], P[EZ1])
+
+
+@njit
+def rear_gap(z, P):
+    """The rear shoe's station along x̂2 from the lower c.g. less the rail end's (l30 +
+    phase-1 travel + shoe spacing): 0 at rear release, back to 0 when the stages close, ft."""
+    arm = rotate(z, 0, P[L1], P[EY1], P[EZ1])
+    d = rotate_t(z, 10, z[20] - arm[0], z[21] - arm[1], z[22] - arm[2])
+    return d[0] - (P[L30] + P[TRAVEL] + P[SPACING])
 
 
 @njit
@@ -267,30 +288,99 @@ def forces_end(t, z, P):
 
 
 @njit
-def free_window(t, z, P):
-    """Free-flight event (rising): the aft end passes the lower stage's forward end
-    (:func:`aft_end_exit`); with a separation system also the recontact, the rear-shoe
-    point's axial speed turning negative, and without the clearance geometry the window
-    is until the separation forces end (:func:`forces_end`)."""
-    if P[SEP_ON] == 0.0:
-        return aft_end_exit(t, z, P)
-    if P[FORWARD_END] == P[FORWARD_END]:
-        g = aft_end_free(z, P)[0] - P[FORWARD_END]
-    else:
-        g = forces_end(t, z, P)
-    return max(g, -free_axial_speed(z, P))
+def _thrust_closing(P, t):
+    """The tables' closing relative acceleration at t: the lower stage's axial thrust per
+    unit mass less the upper stage's, ft/s² (> 0 pushes the stages together)."""
+    lo = thrust_magnitude(P, LOWER_THRUST0, t) * thrust_direction(P, LOWER_THRUST0)[0]
+    up = thrust_magnitude(P, UPPER_THRUST0, t) * thrust_direction(P, UPPER_THRUST0)[0]
+    return lo / P[M2] - up / P[M1]
 
 
 @njit
-def is_recontact(t, z, P):
-    """True when :func:`free_window` ended by the recontact (the stages closing again)."""
-    if P[SEP_ON] == 0.0:
-        return False
+def closing_ahead(t, P):
+    """The largest closing relative acceleration the thrust tables give from t on, ft/s²:
+    at t and at each later knot (linear between knots, 0 after the last); ≤ 0 when nothing
+    left pushes the stages together."""
+    worst = _thrust_closing(P, t)
+    for base in (LOWER_THRUST0, UPPER_THRUST0):
+        for j in range(int(P[base + THRUST.n])):
+            tk = P[base + THRUST_T + j] + P[base + THRUST.time_shift]
+            if tk > t:
+                worst = max(worst, _thrust_closing(P, tk))
+    return worst
+
+
+@njit
+def springs_done(t, z, P):
+    """min over springs of (extension − end of stroke): ≥ 0 once every spring has ended
+    (+1 without springs), ft."""
+    g = 1.0
+    if P[N_SPRINGS] > 0.0:
+        fo = np.empty(20)
+        free_forces(t, z, P, fo)
+        g = math.inf
+        for k in range(int(P[N_SPRINGS])):
+            g = min(g, spring_extension(P, k, fo[12 + k]) - spring_end(P, k))
+    return g
+
+
+@njit
+def watch_parts(t, z, P, exited):
+    """The recontact watch's end conditions (each ≥ 0 when it holds): the gap closed at the
+    rails (the rear shoe back at the rail end, closing), at the aft end (back inside the
+    lower stage's forward end after it left it: ``exited``), a clean separation (every
+    spring ended, the stages opening, no thrust left that pushes them together; with the
+    clearance geometry also the aft end out), the horizon (``watch_horizon`` from t = 0)."""
+    v = free_axial_speed(z, P)
+    rails = min(-rear_gap(z, P), -v)
+    aft = -math.inf
+    clean = min(springs_done(t, z, P), v, -closing_ahead(t, P))
     if P[FORWARD_END] == P[FORWARD_END]:
-        g = aft_end_free(z, P)[0] - P[FORWARD_END]
-    else:
-        g = forces_end(t, z, P)
-    return -free_axial_speed(z, P) >= g
+        gap = aft_end_free(z, P)[0] - P[FORWARD_END]
+        clean = min(clean, gap)
+        if exited:
+            aft = min(-gap, -point_axial_speed(z, P, P[AFT_END], P[EY1], P[EZ1]))
+    return rails, aft, clean, t - P[HORIZON]
+
+
+@njit
+def watch_end(t, z, P, exited, stop_at_exit):
+    """Free-flight event (rising).  Without a separation system: the aft-end exit
+    (:func:`aft_end_exit`, as before).  With one: the recontact watch's end
+    (:func:`watch_parts`); ``stop_at_exit`` also ends it at the aft-end exit (the one-case
+    path's first leg: it goes on with ``exited``)."""
+    if P[SEP_ON] == 0.0:
+        return aft_end_exit(t, z, P)
+    rails, aft, clean, horizon = watch_parts(t, z, P, exited)
+    g = max(max(rails, aft), max(clean, horizon))
+    if stop_at_exit and not exited and P[FORWARD_END] == P[FORWARD_END]:
+        g = max(g, aft_end_free(z, P)[0] - P[FORWARD_END])
+    return g
+
+
+@njit
+def watch_outcome(t, z, P, exited):
+    """How the watch ended at (t, z): :data:`WATCH_RAILS`, :data:`WATCH_AFT_END`,
+    :data:`WATCH_CLEAN` or :data:`WATCH_HORIZON` (the condition that holds best)."""
+    rails, aft, clean, horizon = watch_parts(t, z, P, exited)
+    best, code = rails, WATCH_RAILS
+    if aft > best:
+        best, code = aft, WATCH_AFT_END
+    if clean > best:
+        best, code = clean, WATCH_CLEAN
+    if horizon > best:
+        code = WATCH_HORIZON
+    return code
+
+
+@njit
+def gap_and_speed(z, P):
+    """The gap (rail end to rear shoe; with the clearance geometry the aft end to the lower
+    stage's forward end), ft, and its rate (the point's axial speed), ft/s."""
+    if P[FORWARD_END] == P[FORWARD_END]:
+        return (aft_end_free(z, P)[0] - P[FORWARD_END],
+                point_axial_speed(z, P, P[AFT_END], P[EY1], P[EZ1]))
+    return rear_gap(z, P), free_axial_speed(z, P)
 
 
 @njit

@@ -15,8 +15,8 @@ from .exact import (KANE_WORK, PHASE1_SIZE, PHASE2_SIZE, W_C, W_I1, W_RHO, W_SHO
                     W_W1, aft_end_phase2, front_release, initial_state, kane, phase1_rhs,
                     phase1_to_phase2, phase2_rhs, phase2_to_free_state, quat_to_matrix,
                     rear_release, spring_extensions, spring_work_rails, stall)
-from .exact_free import (FREE_SIZE, aft_end_exit, aft_end_free, free_rhs, free_window,
-                         is_recontact, spring_work_free)
+from .exact_free import (FREE_SIZE, aft_end_exit, aft_end_free, free_rhs, gap_and_speed,
+                         spring_work_free, watch_end, watch_outcome)
 from .params import (AFT_END, EY1, EY2, EZ1, EZ2, IXX1, IXX2, IXY1, IXY2, IXZ1, IXZ2, IYY1,
                      IYY2, IYZ1, IYZ2, IZZ1, IZZ2, L1, L30, LOWER_THRUST0, M1, M2, N_SPRINGS,
                      SPACING, THRUST, THRUST_T, UPPER_THRUST0, params_from_vehicle)
@@ -30,7 +30,7 @@ OUT_NAMES = ("p1", "q1", "r1", "p2", "q2", "r2", "f1", "f2", "g1", "g2", "fricti
              "dx", "l3", "relative_angle", "roll", "energy", "friction_work",
              "hx", "hy", "hz", "constraint_residual",
              "h1x", "h1y", "h1z", "aft_axial", "aft_excursion", "aft_circle_max",
-             "spring_work")
+             "spring_work", "watch_gap", "watch_gap_speed")
 
 
 @njit
@@ -99,6 +99,7 @@ def _outputs(Y, phase, prm, ts):
             if geometry:
                 out[24, j], out[25, j], out[26, j] = aft_end_free(y, prm)
             out[27, j] = spring_work_free(ts[j], y, prm)
+            out[28, j], out[29, j] = gap_and_speed(y, prm)      # the recontact watch's gap
             continue
         kane(y, phase, prm, wk, ts[j])
         shoe, tau = wk[W_SHOE:W_SHOE + 4], wk[W_TAU]
@@ -132,6 +133,7 @@ def _outputs(Y, phase, prm, ts):
         if geometry:
             out[24, j], out[25, j], out[26, j] = aft_end_phase2(wk, s, prm)
         out[27, j] = spring_work_rails(wk, prm)
+        out[28, j], out[29, j] = math.nan, math.nan
     return out
 
 
@@ -185,21 +187,27 @@ class ExactModel:
         P = self.prm
         out = []
         for k in range(int(P[N_SPRINGS])):
-            out.append(lambda t, y, k=k: float(spring_end(P, k) - spring_extensions(
+            end = (lambda t, y, k=k: float(spring_end(P, k) - spring_extensions(
                 t, np.ascontiguousarray(y, dtype=float), phase, P)[k]))
+            end.ends_separation = True       # the separation is complete after the last one
+            out.append(end)
         for base in (LOWER_THRUST0, UPPER_THRUST0):
             for j in range(int(P[base + THRUST.n])):
                 knot = P[base + THRUST_T + j] + P[base + THRUST.time_shift]
                 out.append(lambda t, y, knot=knot: t - knot)
         return out
 
-    def free_window(self, t, z):
-        """Free-flight event with a separation system: see :func:`free_window`."""
-        return free_window(t, np.ascontiguousarray(z, dtype=float), self.prm)
+    def watch_end(self, t, z, exited, stop_at_exit):
+        """Free-flight event with a separation system: see :func:`watch_end`."""
+        return watch_end(t, np.ascontiguousarray(z, dtype=float), self.prm, exited, stop_at_exit)
 
-    def is_recontact(self, t, z):
-        """True when the free-flight window ended by the recontact."""
-        return bool(is_recontact(t, np.ascontiguousarray(z, dtype=float), self.prm))
+    def watch_outcome(self, t, z, exited):
+        """How the recontact watch ended: see :func:`watch_outcome`."""
+        return int(watch_outcome(t, np.ascontiguousarray(z, dtype=float), self.prm, exited))
+
+    def gap_speed(self, z):
+        """The recontact watch's gap rate (its point's axial speed), ft/s."""
+        return float(gap_and_speed(np.ascontiguousarray(z, dtype=float), self.prm)[1])
 
     # ----------------------------------------------------------------- events
     def front_release(self, t, y):

@@ -1,9 +1,11 @@
 """Force element: the stages' thrust tables (issue 16).
 
 A thrust table acts on its own stage only, along d = (1, tan α_y, tan α_z)/|·| (body axes;
-α the misalignments) through the point (0, offset_y − e_y, offset_z − e_z) from that stage's
-c.g.: T(t) = level · table(t − time_shift), linear between the points, the first force before
-the first time, 0 after the last.  The element is written once (:func:`act`) and applied in
+α the misalignments) through the point (station, offset_y − e_y, offset_z − e_z) from that
+stage's c.g. (station: where the line of action crosses the stage's axis, e.g. the nozzle
+throat, along the axis from the c.g., negative = aft; 0 = the c.g. station): T(t) = level ·
+table(t − time_shift), linear between the points, 0 before the first time and after the last
+(issue 23: a table that starts later, or a time shift, delays the force).  The element is written once (:func:`act`) and applied in
 every phase's frame (:mod:`.force_frames`).  Units slug, ft, s, lb, rad.
 """
 
@@ -43,7 +45,9 @@ def thrust_magnitude(P, base, t):
         return 0.0
     u = t - P[base + THRUST.time_shift]
     T, F = base + THRUST_T, base + THRUST_F
-    if u <= P[T]:
+    if u < P[T]:
+        return 0.0                              # before the table's first time
+    if u == P[T]:
         return P[base + THRUST.level] * P[F]
     if u > P[T + n - 1]:
         return 0.0
@@ -64,8 +68,9 @@ def thrust_direction(P, base):
 
 @njit
 def thrust_point(P, base, ey, ez):
-    """Point of application from the stage's c.g. (c.g. offset ey, ez), body axes, ft."""
-    return 0.0, P[base + THRUST.offset_y] - ey, P[base + THRUST.offset_z] - ez
+    """Point where the line of action crosses the station plane, from the stage's c.g. (c.g.
+    offset ey, ez), body axes, ft."""
+    return P[base + THRUST.station], P[base + THRUST.offset_y] - ey, P[base + THRUST.offset_z] - ez
 
 
 @njit

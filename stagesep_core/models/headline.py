@@ -31,6 +31,12 @@ __all__ = ["HEADLINE_KEYS", "HEADLINE_UNITS", "EXACT_ONLY_KEYS", "EVENT_VALUES",
 #: Human-readable label and unit (the core's) of each headline key.
 HEADLINE_UNITS = {o.key: (o.label, unit(o.quantity, "US")) for o in OUTPUTS}
 
+#: How the recontact watch ended (issue 23; the ``recontact_at`` column: 1, 2, 3; NaN clean).
+WATCH_CLEAN, WATCH_RAILS, WATCH_AFT_END, WATCH_HORIZON = 0, 1, 2, 3
+#: The closest re-approach is the peak of −gap where the gap closes and of −gap − this times
+#: its opening speed where it opens (far below: never the peak), s.
+REAPPROACH_SLOPE = 1000.0
+
 #: The columns' layout (``H.<key>``: the column of headline key ``key``).
 H = COLUMNS
 

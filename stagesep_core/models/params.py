@@ -66,7 +66,7 @@ PARAM_SOURCES = (
 SPRING_FIELDS = ("station", "radius", "azimuth", "force", "rate", "stroke")
 #: Scalar fields of a thrust table's slots, before its time and force points.
 THRUST_FIELDS = ("n", "level", "time_shift", "offset_y", "offset_z", "misalignment_y",
-                 "misalignment_z")
+                 "misalignment_z", "station")
 _MAX_SPRINGS, _MAX_POINTS = 8, 32          # = parameters.MAX_SPRINGS, MAX_THRUST_POINTS
 PARAM_SOURCES = PARAM_SOURCES + (
     ("sep_on", "separation.sep_on"),           # 1: springs or thrust given, else 0
@@ -76,7 +76,9 @@ PARAM_SOURCES = PARAM_SOURCES + (
     (f"{g}_thrust_{f}", f"separation.{g}_thrust_{f}")
     for g in ("lower", "upper")
     for f in THRUST_FIELDS + tuple(f"t{j}" for j in range(_MAX_POINTS))
-    + tuple(f"f{j}" for j in range(_MAX_POINTS)))
+    + tuple(f"f{j}" for j in range(_MAX_POINTS))) + (
+    ("watch_horizon", "separation.watch_horizon"),   # issue 23: the recontact watch's end, s
+)
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
 #: The vector's layout: ``PRM.<slot>`` is the index of slot ``<slot>`` (every index below
 #: derives from it, by name).
@@ -93,7 +95,7 @@ IZZ1, IXY1, IXZ1, IYZ1 = PRM.izz1, PRM.ixy1, PRM.ixz1, PRM.iyz1
 IZZ2, IXY2, IYZ2 = PRM.izz2, PRM.ixy2, PRM.iyz2
 AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS = (PRM.aft_end, PRM.aft_radius, PRM.forward_end,
                                                  PRM.bore_radius)
-SEP_ON, N_SPRINGS = PRM.sep_on, PRM.n_springs
+SEP_ON, N_SPRINGS, HORIZON = PRM.sep_on, PRM.n_springs, PRM.watch_horizon
 #: First slot of spring k: SPRING0 + SPRING_STRIDE * k + SPRING.<field>.
 SPRING0, SPRING_STRIDE = PRM.spring0_station, len(SPRING_FIELDS)
 #: First slot of a thrust table (+ THRUST.<field>); its times start at + THRUST_T, forces at
@@ -103,7 +105,7 @@ LOWER_THRUST0, UPPER_THRUST0 = PRM.lower_thrust_n, PRM.upper_thrust_n
 THRUST_T, THRUST_F = PRM.lower_thrust_t0 - LOWER_THRUST0, PRM.lower_thrust_f0 - LOWER_THRUST0
 assert SPRING0 + SPRING_STRIDE * _MAX_SPRINGS == LOWER_THRUST0
 assert LOWER_THRUST0 + THRUST_STRIDE == UPPER_THRUST0
-assert UPPER_THRUST0 + THRUST_STRIDE == len(PARAM_NAMES)
+assert UPPER_THRUST0 + THRUST_STRIDE == HORIZON
 
 
 def _separation_slot(vehicle, slot: str) -> float:
@@ -115,6 +117,8 @@ def _separation_slot(vehicle, slot: str) -> float:
         return 1.0
     if slot == "n_springs":
         return float(len(sep.springs))
+    if slot == "watch_horizon":
+        return float(sep.watch_horizon)
     if slot.startswith("spring"):
         k, f = slot[6:].split("_", 1)
         return float(getattr(sep.springs[int(k)], f)) if int(k) < len(sep.springs) else 0.0

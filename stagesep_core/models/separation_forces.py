@@ -10,6 +10,10 @@ returns what its equations need.  The parameters' layout is :mod:`.params`.
 Adding an element: its module, and its line in :data:`ELEMENTS` and :func:`act_all`
 (``docs/architecture.md``, "Add a force element").
 
+numba's disk cache (``cache=True``) keys a kernel on its own file only: a kernel whose callee
+in another file (an element, a :mod:`.params` constant) changed keeps its old machine code
+until its own file changes or the ``__pycache__`` files are removed (``*.nbi``, ``*.nbc``).
+
 Units slug, ft, s, lb, rad.
 """
 

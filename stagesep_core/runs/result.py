@@ -90,8 +90,18 @@ class SeparationResult:
     t_recontact : float
         When the stages close again before the window ends, s (NaN: no recontact).
     t_window_end : float
-        End of the free-flight window (aft-end exit, recontact or the separation forces'
-        end), s; the rear release when there is none.
+        End of the free-flight window (the recontact watch's end with a separation system,
+        else the aft-end exit), s; the rear release when there is none.
+    watch_gap, watch_gap_speed : ndarray or None
+        The recontact watch's gap (rail end to rear shoe; with the clearance geometry the
+        aft end to the lower stage's forward end), ft, and its rate, ft/s (free flight;
+        NaN before it).
+    t_separation_complete : float
+        Both shoes off the rails and every spring at the end of its stroke, s.
+    watch_outcome : int
+        How the recontact watch ended (``models.exact_free.WATCH_*``; -1: no watch).
+    closing_velocity : float
+        The gap's closing speed at a recontact, ft/s (NaN: none).
     """
 
     model: str
@@ -128,6 +138,11 @@ class SeparationResult:
     spring_work: np.ndarray | None = None
     t_recontact: float = math.nan
     t_window_end: float = math.nan
+    watch_gap: np.ndarray | None = None
+    watch_gap_speed: np.ndarray | None = None
+    t_separation_complete: float = math.nan
+    watch_outcome: int = -1
+    closing_velocity: float = math.nan
 
     # --- derived histories -------------------------------------------------
     @property
@@ -224,6 +239,23 @@ class SeparationResult:
         out["status"] = why or "ok"
         return out
 
+    def _watch_values(self, ev) -> None:
+        """The recontact watch's event values (issue 23): where and how fast the gap closed,
+        or the horizon; the closest re-approach (the gap's smallest value after its first
+        maximum: over the samples where it closes, refined as the batch engine's peak)."""
+        EV = _hl.EV
+        if self.watch_outcome in (_hl.WATCH_RAILS, _hl.WATCH_AFT_END, _hl.WATCH_HORIZON):
+            ev[EV.recontact_at] = self.watch_outcome
+        if math.isfinite(self.t_recontact):
+            ev[EV.recontact_closing_velocity] = self.closing_velocity
+        if self.watch_gap is None:
+            return
+        w = (self.phase == 3) & (self.t <= self.t_window_end)
+        gap, speed = self.watch_gap[w], self.watch_gap_speed[w]
+        if gap.size and np.max(-speed) >= 0.0:
+            f = np.where(speed <= 0.0, -gap, -gap - _hl.REAPPROACH_SLOPE * speed)
+            ev[EV.gap_min_after_release] = -refined_peak(f, self.t[w])
+
     def _headline_row(self) -> np.ndarray:
         """The headline row (layout :data:`HEADLINE_KEYS`) from the stored histories."""
         p1m, p2m = self.in_phase(1), self.in_phase(2)
@@ -264,6 +296,10 @@ class SeparationResult:
             at = np.flatnonzero(self.t <= self.t_window_end)
             ev[EV.spring_work] = self.spring_work[at[-1]] if at.size else 0.0
             ev[EV.t_recontact] = self.t_recontact
+            self._watch_values(ev)
+        ev[EV.t_sep_complete] = (self.t_separation_complete
+                                 if math.isfinite(self.t_separation_complete)
+                                 else self.t_rear_release)
         row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row

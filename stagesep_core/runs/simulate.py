@@ -51,18 +51,20 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
     restart times (the pieces' joints)."""
     kinks = list(phase.kinks)
     pieces = []
+    done = []           # times of the kinks that end the separation system's action
     while True:
         sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
                         events=(events + kinks) or None, dense_output=True)
         pieces.append(sol)
         main = any(len(sol.t_events[i]) for i in range(len(events)))
         fired = [k for i, k in enumerate(kinks) if len(sol.t_events[len(events) + i])]
+        done += [sol.t[-1] for k in fired if getattr(k, "ends_separation", False)]
         if sol.status != 1 or main or not fired:
             break
         t0, y0 = sol.t[-1], sol.y[:, -1]
         kinks = [k for k in kinks if k not in fired]
     if len(pieces) == 1:
-        return sol, sol.sol, np.empty(0)
+        return sol, sol.sol, np.empty(0), done
     ends = np.array([p.t[-1] for p in pieces])
     fns = [p.sol for p in pieces]
 
@@ -70,16 +72,17 @@ def _solve_with_kinks(phase: Phase, t0, y0, t_end, rtol, atol, events):
         ts = np.atleast_1d(ts)
         which = np.minimum(np.searchsorted(ends, ts), len(fns) - 1)
         return np.column_stack([fns[w](t) for w, t in zip(which, ts)])
-    return sol, dense, ends[:-1]
+    return sol, dense, ends[:-1], done
 
 
-def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
+def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step, stopper="friction"):
     events = [e for e in (phase.release, phase.stall) if e is not None]
     joints = np.empty(0)
+    done = []
     if phase.kinks:
-        sol, dense, joints = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
+        sol, dense, joints, done = _solve_with_kinks(phase, t0, y0, t_end, rtol, atol, events)
         sol.sol = dense
-        sol.t_events = sol.t_events[:len(events)]
+        sol.t_events = (sol.t_events or [])[:len(events)]   # None: no event was left
     else:
         sol = solve_ivp(phase.rhs, (t0, t_end), y0, method="DOP853", rtol=rtol, atol=atol,
                         events=events or None, dense_output=True)
@@ -91,7 +94,7 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
     if phase.stall is not None and len(sol.t_events[len(events) - 1]) > 0 and not released:
         raise SeparationStalled(
             f"separation stalled (binding) in phase {phase.number} at t = {t1:.4f} s: "
-            "friction stopped the sliding before the shoes came free", phase=phase.number)
+            f"{stopper} stopped the sliding before the shoes came free", phase=phase.number)
     if phase.release is not None and not released:
         raise RuntimeError(f"phase {phase.number} did not end by t = {t_end:g} s")
     n = max(2, int(np.ceil((t1 - t0) / max_output_step)) + 1)
@@ -104,7 +107,7 @@ def _integrate(phase: Phase, t0, y0, t_end, rtol, atol, max_output_step):
                                             np.nextafter(joints, np.inf)]))
     Y = sol.sol(ts)
     Y[:, 0], Y[:, -1] = y0, y1
-    return ts, Y, t1, y1
+    return ts, Y, t1, y1, max(done, default=float("nan"))
 
 
 def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: float = 0.2,
@@ -156,13 +159,20 @@ def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: 
                          f"must be >= max(t_max, free_flight_time) / 1e7 = "
                          f"{max(t_max, free_flight_time) / 1e7:g} s (stored samples)")
     m = entry.one_case(vehicle)
+    sep = vehicle.separation
+    thrust = sep is not None and (sep.lower_thrust is not None or sep.upper_thrust is not None)
+    stopper = {(True, False): "friction", (False, True): "thrust",
+               (True, True): "friction and thrust"}.get(
+        (vehicle.conditions.mu > 0.0, thrust), "friction")   # what can stop the sliding
     pieces = []
+    done = []               # when the kinks that end the separation system's action fired
     y = m.initial_state()
     t = 0.0
     # Phase 1 (skipped when the front shoes start at the rail end).
     p1 = m.phase1()
     if vehicle.guide.phase1_travel > 0.0:
-        ts, Y, t, y = _integrate(p1, t, y, t_max, rtol, atol, max_output_step)
+        ts, Y, t, y, t_done = _integrate(p1, t, y, t_max, rtol, atol, max_output_step, stopper)
+        done.append(t_done)
     else:
         ts, Y = np.array([0.0]), y[:, None]
     pieces.append((1, ts, p1.outputs(ts, Y)))
@@ -170,7 +180,8 @@ def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: 
     # Hand-off: front shoes free.
     y = m.phase1_to_phase2(y)
     p2 = m.phase2()
-    ts, Y, t, y = _integrate(p2, t, y, t + t_max, rtol, atol, max_output_step)
+    ts, Y, t, y, t_done = _integrate(p2, t, y, t + t_max, rtol, atol, max_output_step, stopper)
+    done.append(t_done)
     pieces.append((2, ts, p2.outputs(ts, Y)))
     t_rear = t
     # Hand-off: rear shoes free.
@@ -178,31 +189,45 @@ def simulate(vehicle: Vehicle, model: str = DEFAULT_MODEL, *, free_flight_time: 
     p3 = m.free()
     t_exit = t_recontact = float("nan")
     t_window = t_rear
-    if p3.release is not None:
-        # Free flight until the aft-end exit (the clearance window), then the rest of
-        # free_flight_time without repeating the exit sample (nothing jumps there).
+    watch = {}
+    exited = False
+    while p3.release is not None:
+        # Free flight until the free-flight event (the aft-end exit: the clearance window;
+        # with a separation system the recontact watch, issue 23, in legs: the adaptor says
+        # what ended each and what comes next), then the rest of free_flight_time without
+        # repeating the end sample (nothing jumps there).
         if p3.release(t, y) < 0.0:
-            ts, Y, t, y = _integrate(p3, t, y, t + t_max, rtol, atol, max_output_step)
-            pieces.append((3, ts, p3.outputs(ts, Y)))
-        if getattr(m, "is_recontact", None) is not None and m.is_recontact(t, y):
-            t_recontact = t
-        elif vehicle.has_clearance_geometry:
-            t_exit = t
+            ts, Y, t, y, t_done = _integrate(p3, t, y, t + t_max, rtol, atol, max_output_step)
+            keep = slice(1, None) if pieces[-1][0] == 3 else slice(None)
+            pieces.append((3, ts[keep], p3.outputs(ts[keep], Y[:, keep])))
+            done.append(t_done)
+        end = m.free_end(t, y, exited) if hasattr(m, "free_end") else None
+        if end is None:
+            t_exit = t if vehicle.has_clearance_geometry else t_exit
+        else:
+            t_exit = end.t_exit if end.then is not None or not exited else t_exit
+            t_recontact = end.t_recontact
+            watch = {"watch_outcome": end.outcome, "closing_velocity": end.closing_velocity}
+        exited = exited or (end is not None and end.then is not None)
         t_window = t
-        p3.release = None
+        p3.release = None if end is None else end.then
     if t_rear + free_flight_time > t:
-        ts, Y, t, y = _integrate(p3, t, y, t_rear + free_flight_time, rtol, atol, max_output_step)
+        ts, Y, t, y, _ = _integrate(p3, t, y, t_rear + free_flight_time, rtol, atol,
+                                    max_output_step)
         keep = slice(1, None) if pieces[-1][0] == 3 else slice(None)
         pieces.append((3, ts[keep], p3.outputs(ts[keep], Y[:, keep])))
-    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit, t_recontact, t_window)
+    done = [x for x in done if x == x]
+    watch["t_separation_complete"] = max([t_rear] + done)
+    return _assemble(vehicle, model, pieces, t_front, t_rear, t_exit, t_recontact, t_window,
+                     **watch)
 
 
 def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan"),
-              t_recontact=float("nan"), t_window=float("nan")):
+              t_recontact=float("nan"), t_window=float("nan"), **watch):
     """Join the phases' outputs into one :class:`SeparationResult`."""
     optional = ("energy", "friction_work", "angular_momentum", "constraint_residual",
                 "upper_angular_momentum", "aft_axial", "aft_excursion", "aft_circle_max",
-                "spring_work")
+                "spring_work", "watch_gap", "watch_gap_speed")
     keys = list(HISTORY_FIELDS) + [k for k in optional if k in pieces[0][2]]
     cols = {key: np.concatenate([np.broadcast_to(np.asarray(out[key], dtype=float),
                                                  (len(ts),) + np.shape(out[key])[1:])
@@ -212,4 +237,4 @@ def _assemble(vehicle, model, pieces, t_front, t_rear, t_exit=float("nan"),
     return SeparationResult(model=model, vehicle=vehicle, t=t, phase=phase,
                             t_front_release=float(t_front), t_rear_release=float(t_rear),
                             t_aft_end_exit=float(t_exit), t_recontact=float(t_recontact),
-                            t_window_end=float(t_window), **cols)
+                            t_window_end=float(t_window), **watch, **cols)
