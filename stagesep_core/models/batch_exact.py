@@ -264,7 +264,9 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     if P[SEP_ON] != 0.0:
         ev[EV.spring_work] = spring_work_rails(wk, P)    # issue 16: at the end of the watch
         _watch(t2, t3, y3e, pk3, P, ev)
-        exited = _exited(P)
+        # out of the lower stage: past the exit jump, or ending at it (a clean end there)
+        exited = _exited(P) or (P[AFT_END] == P[AFT_END] and t3 > t2
+                                and aft_end_free(y3e, P)[0] - P[FORWARD_END] >= -1e-9)
     if exited:
         # phase 1: the geometric axes coincide, excursion 0, the circle at aft_radius
         ev[EV.excursion_max] = max(0.0, pk2[OBS2.excursion_phase2], pk3[OBS3.excursion_free])
