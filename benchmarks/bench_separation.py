@@ -25,6 +25,7 @@ import numpy as np  # noqa: E402
 
 from stagesep_core import scanner  # noqa: E402
 from stagesep_core.engine import get_engine  # noqa: E402
+import stagesep_core.models.table  # noqa: E402,F401  (registers the batch models)
 from stagesep_core.models.params import params_batch  # noqa: E402
 from stagesep_core.inputs.vehicle import SeparationSystem, ThrustTable  # noqa: E402
 from stagesep_core.inputs.vehicle_io import load_vehicle  # noqa: E402
