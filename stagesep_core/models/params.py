@@ -8,7 +8,7 @@ here once.  Units: slug, slug ft², ft, rad/s, ft/s (the core's).
 
 To add a parameter: add its slot name and vehicle attribute at the end of
 :data:`PARAM_SOURCES` (appending keeps every existing index); a kernel reads
-it as ``P[NAME]`` after ``from .params import NAME``.
+it as ``P[PRM.name]`` (:data:`PRM`, the layout every index derives from).
 """
 
 from __future__ import annotations
@@ -18,10 +18,11 @@ import operator
 
 import numpy as np
 
+from ..inputs.layout import layout
 from ..inputs.parameters import InputError
 
-__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "params_from_vehicle", "params_batch", "index",
-           "check_reduced", "check_rigid_shoes"]
+__all__ = ["PARAM_SOURCES", "PARAM_NAMES", "PRM", "SPRING", "THRUST", "params_from_vehicle",
+           "params_batch", "index", "check_reduced", "check_rigid_shoes"]
 
 #: (slot, vehicle attribute) in slot order.
 PARAM_SOURCES = (
@@ -65,7 +66,7 @@ PARAM_SOURCES = (
 SPRING_FIELDS = ("station", "radius", "azimuth", "force", "rate", "stroke")
 #: Scalar fields of a thrust table's slots, before its time and force points.
 THRUST_FIELDS = ("n", "level", "time_shift", "offset_y", "offset_z", "misalignment_y",
-                 "misalignment_z")
+                 "misalignment_z", "station")
 _MAX_SPRINGS, _MAX_POINTS = 8, 32          # = parameters.MAX_SPRINGS, MAX_THRUST_POINTS
 PARAM_SOURCES = PARAM_SOURCES + (
     ("sep_on", "separation.sep_on"),           # 1: springs or thrust given, else 0
@@ -75,29 +76,43 @@ PARAM_SOURCES = PARAM_SOURCES + (
     (f"{g}_thrust_{f}", f"separation.{g}_thrust_{f}")
     for g in ("lower", "upper")
     for f in THRUST_FIELDS + tuple(f"t{j}" for j in range(_MAX_POINTS))
-    + tuple(f"f{j}" for j in range(_MAX_POINTS)))
-# compliant guide shoes (issue 27), appended: NaN stiffness = rigid shoes
-PARAM_SOURCES = PARAM_SOURCES + (
+    + tuple(f"f{j}" for j in range(_MAX_POINTS))) + (
+    ("watch_horizon", "separation.watch_horizon"),   # issue 23: the recontact watch's end, s
+    # compliant guide shoes (issue 27): NaN stiffness = rigid shoes
     ("shoe_stiffness", "guide.shoe_stiffness"),
     ("shoe_free_play", "guide.shoe_free_play"),
     ("shoe_damping", "guide.shoe_damping"),
     ("shoe_damping_ratio", "guide.shoe_damping_ratio"),
 )
 PARAM_NAMES = tuple(name for name, _ in PARAM_SOURCES)
-(M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2,
- L1, SPACING, L30, TRAVEL, MU, U1, DX0, P0, Q0, R0,
- EY1, EZ1, EY2, EZ2, IZZ1, IXY1, IXZ1, IYZ1, IZZ2, IXY2, IYZ2,
- AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS, SEP_ON, N_SPRINGS) = range(34)
-#: First slot of spring k: SPRING0 + SPRING_STRIDE * k + (offset of the field).
-SPRING0, SPRING_STRIDE = 34, len(SPRING_FIELDS)
-#: First slot of a thrust table; its times start at + THRUST_T, forces at + THRUST_F.
+#: The vector's layout: ``PRM.<slot>`` is the index of slot ``<slot>`` (every index below
+#: derives from it, by name).
+PRM = layout("Param", PARAM_NAMES)
+#: The layouts of one spring's and one thrust table's fields (offsets from its first slot).
+SPRING = layout("SpringField", SPRING_FIELDS)
+THRUST = layout("ThrustField", THRUST_FIELDS)
+# the kernels' names of the scalar slots
+M1, M2, IXX1, IYY1, IXX2, IYY2, IXZ2 = PRM.m1, PRM.m2, PRM.ixx1, PRM.iyy1, PRM.ixx2, PRM.iyy2, PRM.ixz2
+L1, SPACING, L30, TRAVEL = PRM.l1, PRM.spacing, PRM.l30, PRM.travel
+MU, U1, DX0, P0, Q0, R0 = PRM.mu, PRM.u1, PRM.dx0, PRM.p0, PRM.q0, PRM.r0
+EY1, EZ1, EY2, EZ2 = PRM.ey1, PRM.ez1, PRM.ey2, PRM.ez2
+IZZ1, IXY1, IXZ1, IYZ1 = PRM.izz1, PRM.ixy1, PRM.ixz1, PRM.iyz1
+IZZ2, IXY2, IYZ2 = PRM.izz2, PRM.ixy2, PRM.iyz2
+AFT_END, AFT_RADIUS, FORWARD_END, BORE_RADIUS = (PRM.aft_end, PRM.aft_radius, PRM.forward_end,
+                                                 PRM.bore_radius)
+SEP_ON, N_SPRINGS, HORIZON = PRM.sep_on, PRM.n_springs, PRM.watch_horizon
+#: First slot of spring k: SPRING0 + SPRING_STRIDE * k + SPRING.<field>.
+SPRING0, SPRING_STRIDE = PRM.spring0_station, len(SPRING_FIELDS)
+#: First slot of a thrust table (+ THRUST.<field>); its times start at + THRUST_T, forces at
+#: + THRUST_F.
 THRUST_STRIDE = len(THRUST_FIELDS) + 2 * _MAX_POINTS
-LOWER_THRUST0 = SPRING0 + SPRING_STRIDE * _MAX_SPRINGS
-UPPER_THRUST0 = LOWER_THRUST0 + THRUST_STRIDE
-THRUST_T, THRUST_F = len(THRUST_FIELDS), len(THRUST_FIELDS) + _MAX_POINTS
-SHOE_K, SHOE_DELTA, SHOE_CD, SHOE_ZETA = range(UPPER_THRUST0 + THRUST_STRIDE,
-                                              UPPER_THRUST0 + THRUST_STRIDE + 4)
-assert SHOE_ZETA + 1 == len(PARAM_NAMES)
+LOWER_THRUST0, UPPER_THRUST0 = PRM.lower_thrust_n, PRM.upper_thrust_n
+THRUST_T, THRUST_F = PRM.lower_thrust_t0 - LOWER_THRUST0, PRM.lower_thrust_f0 - LOWER_THRUST0
+SHOE_K, SHOE_DELTA, SHOE_CD, SHOE_ZETA = (PRM.shoe_stiffness, PRM.shoe_free_play, PRM.shoe_damping,
+                                          PRM.shoe_damping_ratio)
+assert SPRING0 + SPRING_STRIDE * _MAX_SPRINGS == LOWER_THRUST0
+assert LOWER_THRUST0 + THRUST_STRIDE == UPPER_THRUST0
+assert UPPER_THRUST0 + THRUST_STRIDE == HORIZON
 
 
 def _separation_slot(vehicle, slot: str) -> float:
@@ -109,6 +124,8 @@ def _separation_slot(vehicle, slot: str) -> float:
         return 1.0
     if slot == "n_springs":
         return float(len(sep.springs))
+    if slot == "watch_horizon":
+        return float(sep.watch_horizon)
     if slot.startswith("spring"):
         k, f = slot[6:].split("_", 1)
         return float(getattr(sep.springs[int(k)], f)) if int(k) < len(sep.springs) else 0.0

@@ -90,8 +90,18 @@ class SeparationResult:
     t_recontact : float
         When the stages close again before the window ends, s (NaN: no recontact).
     t_window_end : float
-        End of the free-flight window (aft-end exit, recontact or the separation forces'
-        end), s; the rear release when there is none.
+        End of the free-flight window (the recontact watch's end with a separation system,
+        else the aft-end exit), s; the rear release when there is none.
+    watch_gap, watch_gap_speed : ndarray or None
+        The recontact watch's gap (rail end to rear shoe; with the clearance geometry the
+        aft end to the lower stage's forward end), ft, and its rate, ft/s (free flight;
+        NaN before it).
+    t_separation_complete : float
+        Both shoes off the rails and every spring at the end of its stroke, s.
+    watch_outcome : int
+        How the recontact watch ended (``models.exact_free.WATCH_*``; -1: no watch).
+    closing_velocity : float
+        The gap's closing speed at a recontact, ft/s (NaN: none).
     """
 
     model: str
@@ -131,6 +141,11 @@ class SeparationResult:
     #: compliant shoes (issue 27): upward crossings of |c| = δ so far, both shoes (phases
     #: 1-2; NaN in free flight); None for rigid shoes
     shoe_impacts: np.ndarray | None = None
+    watch_gap: np.ndarray | None = None
+    watch_gap_speed: np.ndarray | None = None
+    t_separation_complete: float = math.nan
+    watch_outcome: int = -1
+    closing_velocity: float = math.nan
 
     # --- derived histories -------------------------------------------------
     @property
@@ -227,52 +242,74 @@ class SeparationResult:
         out["status"] = why or "ok"
         return out
 
+    def _watch_values(self, ev) -> None:
+        """The recontact watch's event values (issue 23): where and how fast the gap closed,
+        or the horizon; the closest re-approach (the gap's smallest value after its first
+        maximum: over the samples where it closes, refined as the batch engine's peak)."""
+        EV = _hl.EV
+        if self.watch_outcome in (_hl.WATCH_RAILS, _hl.WATCH_AFT_END, _hl.WATCH_HORIZON):
+            ev[EV.recontact_at] = self.watch_outcome
+        if math.isfinite(self.t_recontact):
+            ev[EV.recontact_closing_velocity] = self.closing_velocity
+        if self.watch_gap is None:
+            return
+        w = (self.phase == 3) & (self.t <= self.t_window_end)
+        gap, speed = self.watch_gap[w], self.watch_gap_speed[w]
+        if gap.size and np.max(-speed) >= 0.0:
+            f = np.where(speed <= 0.0, -gap, -gap - _hl.REAPPROACH_SLOPE * speed)
+            ev[EV.gap_min_after_release] = -refined_peak(f, self.t[w])
+
     def _headline_row(self) -> np.ndarray:
         """The headline row (layout :data:`HEADLINE_KEYS`) from the stored histories."""
         p1m, p2m = self.in_phase(1), self.in_phase(2)
         last2 = np.flatnonzero(p2m)[-1]
         first2 = np.flatnonzero(p2m)[0]
-        ev = _hl.event_values()
-        ev[_hl.EV_T_FRONT], ev[_hl.EV_T_REAR] = self.t_front_release, self.t_rear_release
-        ev[_hl.EV_ROLL_FRONT], ev[_hl.EV_ROLL_REAR] = self.roll[first2], self.roll[last2]
-        ev[_hl.EV_Q1_FRONT], ev[_hl.EV_R1_FRONT] = self.q1[first2], self.r1[first2]
+        ev, EV = _hl.event_values(), _hl.EV
+        ev[EV.t_front], ev[EV.t_rear] = self.t_front_release, self.t_rear_release
+        ev[EV.roll_front], ev[EV.roll_rear] = self.roll[first2], self.roll[last2]
+        ev[EV.q1_front], ev[EV.r1_front] = self.q1[first2], self.r1[first2]
         t1, t2 = self.t[p1m], self.t[p2m]
-        ev[_hl.EV_LAT_PEAK] = refined_peak(self.upper_lateral_rate[p2m], t2)
-        ev[_hl.EV_P1_REAR], ev[_hl.EV_Q1_REAR] = self.p1[last2], self.q1[last2]
-        ev[_hl.EV_R1_REAR] = self.r1[last2]
-        ev[_hl.EV_Q2_REAR], ev[_hl.EV_R2_REAR] = self.q2[last2], self.r2[last2]
-        ev[_hl.EV_REL_REAR] = self.relative_angle[last2]
-        ev[_hl.EV_DX_REAR] = self.dx[last2]
-        ev[_hl.EV_FRICTION1] = refined_peak(self.friction[p1m], t1)
-        ev[_hl.EV_FRICTION2] = refined_peak(self.friction[p2m], t2)
-        ev[_hl.EV_TIPOFF] = refined_peak(self.tipoff_moment[p2m], t2)
+        ev[EV.lateral_rate_peak] = refined_peak(self.upper_lateral_rate[p2m], t2)
+        ev[EV.p1_rear], ev[EV.q1_rear] = self.p1[last2], self.q1[last2]
+        ev[EV.r1_rear] = self.r1[last2]
+        ev[EV.q2_rear], ev[EV.r2_rear] = self.q2[last2], self.r2[last2]
+        ev[EV.relative_angle_rear] = self.relative_angle[last2]
+        ev[EV.dx_rear] = self.dx[last2]
+        ev[EV.friction_peak1] = refined_peak(self.friction[p1m], t1)
+        ev[EV.friction_peak2] = refined_peak(self.friction[p2m], t2)
+        ev[EV.tipoff_peak] = refined_peak(self.tipoff_moment[p2m], t2)
         if self.upper_angular_momentum is not None:
             h1, h0 = self.upper_angular_momentum[last2], self.angular_momentum[0]
             # a release at t = 0 with no guidance: the upper stage is then free, its H1
             # that at t = 0 ever after
             hi = self.upper_angular_momentum[0]
-            ev[_hl.EV_POINTING] = _hl.vector_angle(*h1, *h0)
-            ev[_hl.EV_POINTING_INHERITED] = _hl.vector_angle(*hi, *h0)
-            ev[_hl.EV_POINTING_SEPARATION] = _hl.vector_angle(*h1, *hi)
+            ev[EV.pointing] = _hl.vector_angle(*h1, *h0)
+            ev[EV.pointing_inherited] = _hl.vector_angle(*hi, *h0)
+            ev[EV.pointing_separation] = _hl.vector_angle(*h1, *hi)
         if self.aft_excursion is not None and math.isfinite(self.t_aft_end_exit):
             # over [0, t_exit], phase by phase (the release samples appear twice)
             window = [self.in_phase(k) & (self.t <= self.t_aft_end_exit) for k in (1, 2, 3)]
             window = [w for w in window if w.any()]
-            ev[_hl.EV_EXCURSION] = max(refined_peak(self.aft_excursion[w], self.t[w]) for w in window)
-            ev[_hl.EV_CIRCLE] = max(refined_peak(self.aft_circle_max[w], self.t[w]) for w in window)
-            ev[_hl.EV_T_EXIT] = self.t_aft_end_exit
+            ev[EV.excursion_max] = max(refined_peak(self.aft_excursion[w], self.t[w]) for w in window)
+            ev[EV.aft_circle_max] = max(refined_peak(self.aft_circle_max[w], self.t[w])
+                                        for w in window)
+            ev[EV.t_exit] = self.t_aft_end_exit
         if self.spring_work is not None and self.vehicle.has_separation_system:
             # issue 16: the springs' work at the end of the window (the last sample there)
             at = np.flatnonzero(self.t <= self.t_window_end)
-            ev[_hl.EV_SPRING_WORK] = self.spring_work[at[-1]] if at.size else 0.0
-            ev[_hl.EV_T_RECONTACT] = self.t_recontact
+            ev[EV.spring_work] = self.spring_work[at[-1]] if at.size else 0.0
+            ev[EV.t_recontact] = self.t_recontact
+            self._watch_values(ev)
+        ev[EV.t_sep_complete] = (self.t_separation_complete
+                                 if math.isfinite(self.t_separation_complete)
+                                 else self.t_rear_release)
         if self.upper_angular_momentum is not None:   # the exact model (issue 27)
-            ev[_hl.EV_REAR_SHOE] = max(refined_peak(np.hypot(self.f1, self.g1)[m], self.t[m])
-                                       for m in (p1m, p2m) if m.any())
-            ev[_hl.EV_FRONT_SHOE] = (refined_peak(np.hypot(self.f2, self.g2)[p1m], t1)
-                                     if self.vehicle.guide.phase1_travel > 0.0 else 0.0)
-            ev[_hl.EV_SHOE_IMPACTS] = (0.0 if self.shoe_impacts is None
-                                       else self.shoe_impacts[last2])
+            ev[EV.rear_shoe_peak] = max(refined_peak(np.hypot(self.f1, self.g1)[m], self.t[m])
+                                        for m in (p1m, p2m) if m.any())
+            ev[EV.front_shoe_peak] = (refined_peak(np.hypot(self.f2, self.g2)[p1m], t1)
+                                      if self.vehicle.guide.phase1_travel > 0.0 else 0.0)
+            ev[EV.shoe_impacts] = (0.0 if self.shoe_impacts is None
+                                   else self.shoe_impacts[last2])
         row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row
