@@ -323,6 +323,7 @@ def test_batch_agrees_with_one_case_path_on_new_outputs_and_general_mass_propert
     # separation system, issue 16; the recontact watch's numbers without one, issue 23)
     by_design = [out.columns.index(k) for k in ("t_recontact_s", "spring_energy_ft_lb",
                                                 "recontact_at", "recontact_closing_velocity_ft_s",
+                                                "t_separation_complete_s",
                                                 "gap_min_after_release_ft")]
     assert np.all(np.isfinite(np.delete(out.data[:-1], by_design, 1)))
 

@@ -114,7 +114,7 @@ def test_a_vehicle_without_a_separation_system_has_no_watch():
     row, status = _batch(v)
     for r in (s, row):
         assert math.isnan(r["recontact_at"]) and math.isnan(r["gap_min_after_release_ft"])
-        assert r["t_separation_complete_s"] == r["t_rear_release_s"]
+        assert math.isnan(r["t_separation_complete_s"])      # no separation system
     assert status == 0
 
 

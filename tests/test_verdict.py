@@ -216,7 +216,7 @@ def test_every_headline_key_can_be_required():
     # (issue 16: spring_energy_ft_lb needs springs; t_recontact_s is NaN unless the stages
     # close again, and a recontact fails every row; issue 23: the watch's numbers need a
     # separation system)
-    watch = ("spring_energy_ft_lb", "t_recontact_s", "recontact_at",
+    watch = ("spring_energy_ft_lb", "t_recontact_s", "recontact_at", "t_separation_complete_s",
              "recontact_closing_velocity_ft_s", "gap_min_after_release_ft")
     req = parse_requirements({"limits": {k: {"max": 1e9} for k in HEADLINE_KEYS
                                          if k not in watch}})

@@ -150,7 +150,8 @@ OUTPUTS = (
     # the end of the separation (issue 23; docs/models.md, "The end of the separation"):
     # separation complete, and the recontact watch that runs on from rear release
     Output("t_separation_complete_s", "separation complete (shoes off, springs done)",
-           "separation complete", "time", ".4f", event="t_sep_complete"),
+           "separation complete", "time", ".4f", _AS,
+           event="t_sep_complete"),
     Output("recontact_at", "recontact at (1 rails, 2 aft end, 3 horizon)", "recontact at",
            "ratio", ".0f", _AS, event="recontact_at"),
     Output("recontact_closing_velocity_ft_s", "recontact closing velocity",

@@ -259,9 +259,9 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     take_peaks(pk1, PEAKS1, ev)
     take_peaks(pk2, PEAKS2, ev)
     _pointing(wk, y2e, P, ev)
-    ev[EV.t_sep_complete] = t2
     exited = P[AFT_END] == P[AFT_END]                 # without a separation system: at t3
     if P[SEP_ON] != 0.0:
+        ev[EV.t_sep_complete] = t2
         ev[EV.spring_work] = spring_work_rails(wk, P)    # issue 16: at the end of the watch
         _watch(t2, t3, y3e, pk3, P, ev)
         # out of the lower stage: past the exit jump, or ending at it (a clean end there)

@@ -132,7 +132,6 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev[EV.r2_rear] = y2e[4]
     ev[EV.relative_angle_rear] = relative_angle(y2e[8], y2e[9])
     ev[EV.dx_rear] = y2e[6]
-    ev[EV.t_sep_complete] = t2                      # no separation system: at rear release
     take_peaks(pk1, PEAKS1, ev)
     take_peaks(pk2, PEAKS2, ev)
     headline_row(ev, P, out)

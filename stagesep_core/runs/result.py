@@ -297,9 +297,9 @@ class SeparationResult:
             ev[EV.spring_work] = self.spring_work[at[-1]] if at.size else 0.0
             ev[EV.t_recontact] = self.t_recontact
             self._watch_values(ev)
-        ev[EV.t_sep_complete] = (self.t_separation_complete
-                                 if math.isfinite(self.t_separation_complete)
-                                 else self.t_rear_release)
+            ev[EV.t_sep_complete] = (self.t_separation_complete
+                                     if math.isfinite(self.t_separation_complete)
+                                     else self.t_rear_release)
         row = np.full(len(HEADLINE_KEYS), np.nan)     # a key headline_row does not fill: NaN
         _hl.headline_row(ev, self._params, row)
         return row
