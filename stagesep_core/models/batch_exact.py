@@ -270,9 +270,9 @@ def headline(t1, y1e, y2s, t2, y2e, t3, y3e, pk1, pk2, pk3, P, out):
     ev[EV.front_shoe_peak] = pk1[OBS1.front_shoe_phase1] if P[TRAVEL] > 0.0 else 0.0  # free at t = 0
     ev[EV.shoe_impacts] = 0.0                        # rigid shoes (issue 27): no impacts
     _pointing(wk, y2e, P, ev)
-    ev[EV.t_sep_complete] = t2
     exited = P[AFT_END] == P[AFT_END]                 # without a separation system: at t3
     if P[SEP_ON] != 0.0:
+        ev[EV.t_sep_complete] = t2
         ev[EV.spring_work] = spring_work_rails(wk, P)    # issue 16: at the end of the watch
         _watch(t2, t3, y3e, pk3, P, ev)
         # out of the lower stage: past the exit jump, or ending at it (a clean end there)

@@ -300,9 +300,9 @@ class SeparationResult:
             ev[EV.spring_work] = self.spring_work[at[-1]] if at.size else 0.0
             ev[EV.t_recontact] = self.t_recontact
             self._watch_values(ev)
-        ev[EV.t_sep_complete] = (self.t_separation_complete
-                                 if math.isfinite(self.t_separation_complete)
-                                 else self.t_rear_release)
+            ev[EV.t_sep_complete] = (self.t_separation_complete
+                                     if math.isfinite(self.t_separation_complete)
+                                     else self.t_rear_release)
         if self.upper_angular_momentum is not None:   # the exact model (issue 27)
             ev[EV.rear_shoe_peak] = max(refined_peak(np.hypot(self.f1, self.g1)[m], self.t[m])
                                         for m in (p1m, p2m) if m.any())
